@@ -1,0 +1,117 @@
+//! Values over a square grid of shapes, evaluated in parallel, singular points masked.
+
+use super::ConnectionError;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// A square grid `[lo, hi]²` with `n` points per axis (endpoints included).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ShapeGrid {
+    /// Lower end of both axes.
+    pub lo: f64,
+    /// Upper end of both axes.
+    pub hi: f64,
+    /// Points per axis.
+    pub n: usize,
+}
+
+/// A grid that cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid shape grid: {reason}")]
+pub struct GridError {
+    /// What is wrong.
+    pub reason: String,
+}
+
+/// The largest accepted number of points per axis.
+pub const MAX_GRID: usize = 4001;
+
+impl ShapeGrid {
+    /// A grid over `[lo, hi]²` with `n ≥ 2` points per axis.
+    pub fn new(lo: f64, hi: f64, n: usize) -> Result<Self, GridError> {
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Err(GridError {
+                reason: format!("the range {lo},{hi} must be finite"),
+            });
+        }
+        if lo >= hi {
+            return Err(GridError {
+                reason: format!("the range {lo},{hi} is empty or reversed (need LO < HI)"),
+            });
+        }
+        if !(2..=MAX_GRID).contains(&n) {
+            return Err(GridError {
+                reason: format!("{n} points per axis; need 2 to {MAX_GRID}"),
+            });
+        }
+        Ok(Self { lo, hi, n })
+    }
+
+    /// The `i`-th axis value.
+    pub fn coordinate(&self, i: usize) -> f64 {
+        if i + 1 == self.n {
+            self.hi
+        } else {
+            self.lo + (self.hi - self.lo) * i as f64 / (self.n - 1) as f64
+        }
+    }
+
+    /// All axis values.
+    pub fn axis(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.coordinate(i)).collect()
+    }
+
+    /// The shape at column `i1` (α1) and row `i2` (α2).
+    pub fn shape(&self, i1: usize, i2: usize) -> [f64; 2] {
+        [self.coordinate(i1), self.coordinate(i2)]
+    }
+}
+
+/// `K` values at every grid point; `None` where the evaluation failed (singular shapes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridField<const K: usize> {
+    /// The grid.
+    pub grid: ShapeGrid,
+    /// Row-major values: index `i2 * n + i1` (rows are α2, columns α1).
+    pub values: Vec<Option<[f64; K]>>,
+}
+
+impl<const K: usize> GridField<K> {
+    /// The value at column `i1`, row `i2`.
+    pub fn get(&self, i1: usize, i2: usize) -> Option<[f64; K]> {
+        self.values[i2 * self.grid.n + i1]
+    }
+
+    /// Component `k` over the grid (`None` where masked).
+    pub fn component(&self, k: usize) -> Vec<Option<f64>> {
+        self.values.iter().map(|v| v.map(|a| a[k])).collect()
+    }
+
+    /// Number of masked points.
+    pub fn masked(&self) -> usize {
+        self.values.iter().filter(|v| v.is_none()).count()
+    }
+
+    /// Applies `f` to every unmasked value.
+    pub fn map<const M: usize>(&self, f: impl Fn([f64; K]) -> [f64; M]) -> GridField<M> {
+        GridField {
+            grid: self.grid,
+            values: self.values.iter().map(|v| v.map(&f)).collect(),
+        }
+    }
+}
+
+/// Evaluates `f` at every point of `grid`, rows in parallel; errors become masked points.
+pub fn evaluate<const K: usize, F>(grid: &ShapeGrid, f: F) -> GridField<K>
+where
+    F: Fn([f64; 2]) -> Result<[f64; K], ConnectionError> + Sync,
+{
+    let n = grid.n;
+    let mut values = vec![None; n * n];
+    values.par_chunks_mut(n).enumerate().for_each(|(i2, row)| {
+        for (i1, v) in row.iter_mut().enumerate() {
+            *v = f(grid.shape(i1, i2)).ok();
+        }
+    });
+    GridField { grid: *grid, values }
+}

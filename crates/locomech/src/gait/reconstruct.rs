@@ -1,0 +1,71 @@
+//! Exact reconstruction of the net displacement of one gait cycle.
+
+use super::Gait;
+use super::velocity::{Crossing, GaitError, GaitVelocity, SCAN_SAMPLES};
+use crate::connection::{ConnectionError, LocalConnection};
+use crate::lie::Pose;
+use crate::ode::{NoObserver, OdeOptions, OdeStats, OdeSystem, integrate};
+
+/// The result of one gait cycle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitOutcome {
+    /// `g(T)` with `g(0) = e`: the net displacement expressed in the initial body frame.
+    pub displacement: Pose<f64>,
+    /// The body-frame loop integral `∫ξ dt = −∮A`.
+    pub loop_integral: [f64; 3],
+    /// Removable crossings of the singular set passed on the way.
+    pub crossings: Vec<Crossing>,
+    /// Integrator counters.
+    pub stats: OdeStats,
+}
+
+struct Reconstruction<'v, 'a, C, G, const NB: usize> {
+    velocity: &'v GaitVelocity<'a, C, G, 3, NB>,
+}
+
+impl<C: LocalConnection<3, NB>, G: Gait<NB>, const NB: usize> OdeSystem<6> for Reconstruction<'_, '_, C, G, NB> {
+    type Error = ConnectionError;
+    fn rhs(&self, t: f64, y: &[f64; 6], dy: &mut [f64; 6]) -> Result<(), ConnectionError> {
+        let xi = self.velocity.eval(t)?;
+        let (s, c) = y[2].sin_cos();
+        dy[0] = c * xi[0] - s * xi[1];
+        dy[1] = s * xi[0] + c * xi[1];
+        dy[2] = xi[2];
+        dy[3] = xi[0];
+        dy[4] = xi[1];
+        dy[5] = xi[2];
+        Ok(())
+    }
+}
+
+/// Integrates `ġ = T_eL_g ξ`, `ξ = −A(b) ḃ`, over one period of `gait` from `g(0) = e`.
+///
+/// ```
+/// use locomech::gait::{reconstruct, EllipseGait};
+/// use locomech::ode::OdeOptions;
+/// use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
+/// let snake = WheeledChain::three_link(1.0, BodyFrame::Link1).unwrap();
+/// // A small loop away from the singular line α1 = α2.
+/// let gait = EllipseGait::new([0.6, -0.6], [0.1, 0.1], 1.0, 1.0).unwrap();
+/// let out = reconstruct(&snake, &gait, &OdeOptions::with_tolerances(1e-10, 1e-12)).unwrap();
+/// assert!(out.displacement.x.is_finite());
+/// ```
+pub fn reconstruct<C, G, const NB: usize>(conn: &C, gait: &G, opts: &OdeOptions) -> Result<GaitOutcome, GaitError>
+where
+    C: LocalConnection<3, NB>,
+    G: Gait<NB>,
+{
+    let velocity = GaitVelocity::new(conn, gait, SCAN_SAMPLES)?;
+    let period = gait.period();
+    let mut o = *opts;
+    o.h_max = o.h_max.min(period / 8.0);
+    let sys = Reconstruction { velocity: &velocity };
+    let sol = integrate(&sys, 0.0, [0.0; 6], period, &o, &mut NoObserver)?;
+    let y = sol.y;
+    Ok(GaitOutcome {
+        displacement: Pose::new(y[0], y[1], y[2]),
+        loop_integral: [y[3], y[4], y[5]],
+        crossings: velocity.crossings,
+        stats: sol.stats,
+    })
+}

@@ -1,0 +1,71 @@
+//! Validation of physical parameters, shared by every system.
+
+/// A parameter value that a system cannot accept.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid parameter {name} = {value}: {reason}")]
+pub struct InvalidParameter {
+    /// The parameter's name, in the paper's symbols (`R`, `Ml`, `k`, ...).
+    pub name: String,
+    /// The rejected value.
+    pub value: f64,
+    /// Why it was rejected.
+    pub reason: &'static str,
+}
+
+impl InvalidParameter {
+    /// A new error for parameter `name`.
+    pub fn new(name: impl Into<String>, value: f64, reason: &'static str) -> Self {
+        Self {
+            name: name.into(),
+            value,
+            reason,
+        }
+    }
+}
+
+/// Accepts a finite value.
+pub fn finite(name: &str, value: f64) -> Result<f64, InvalidParameter> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(InvalidParameter::new(name, value, "must be a finite number"))
+    }
+}
+
+/// Accepts a finite, strictly positive value.
+pub fn positive(name: &str, value: f64) -> Result<f64, InvalidParameter> {
+    finite(name, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(InvalidParameter::new(name, value, "must be positive"))
+    }
+}
+
+/// Accepts a finite, non-negative value.
+pub fn non_negative(name: &str, value: f64) -> Result<f64, InvalidParameter> {
+    finite(name, value)?;
+    if value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(InvalidParameter::new(name, value, "must not be negative"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_what_it_should() {
+        assert!(positive("R", 1.0).is_ok());
+        assert!(positive("R", 0.0).is_err());
+        assert!(positive("R", -1.0).is_err());
+        assert!(positive("R", f64::NAN).is_err());
+        assert!(positive("R", f64::INFINITY).is_err());
+        assert!(non_negative("J", 0.0).is_ok());
+        assert!(non_negative("J", -0.1).is_err());
+        let e = positive("Ml", -2.0).unwrap_err();
+        assert_eq!(e.to_string(), "invalid parameter Ml = -2: must be positive");
+    }
+}
