@@ -62,6 +62,15 @@ pub trait LocalConnection<const NG: usize, const NB: usize>: Sync {
         T::one()
     }
 
+    /// The fiber velocity `ξ = −A(b) ḃ`.
+    fn velocity<T: Scalar>(
+        &self,
+        b: &SVector<T, NB>,
+        b_dot: &SVector<T, NB>,
+    ) -> Result<SVector<T, NG>, ConnectionError> {
+        Ok(-(self.connection(b)? * b_dot))
+    }
+
     /// `A(b)` at a numeric shape.
     fn connection_at(&self, b: [f64; NB]) -> Result<SMatrix<f64, NG, NB>, ConnectionError> {
         check_finite(&b)?;
@@ -76,6 +85,16 @@ pub trait LocalConnection<const NG: usize, const NB: usize>: Sync {
         let value = a.map(|v| v.re);
         let partials = std::array::from_fn(|k| a.map(|v| v.eps.0.map_or(0.0, |e| e[k])));
         Ok(Jacobian { value, partials })
+    }
+
+    /// The `(α1, α2)` component of the exterior derivative,
+    /// `dA_i = ∂A_{i,2}/∂α1 − ∂A_{i,1}/∂α2` (the whole 2-form when `NB = 2`), exact.
+    fn exterior_derivative(&self, b: [f64; NB]) -> Result<SVector<f64, NG>, ConnectionError> {
+        if NB < 2 {
+            return Ok(SVector::zeros());
+        }
+        let j = self.jacobian(b)?;
+        Ok(j.partials[0].column(1) - j.partials[1].column(0))
     }
 }
 
@@ -103,8 +122,7 @@ pub fn exterior_derivative<const NG: usize, C: LocalConnection<NG, 2> + ?Sized>(
     c: &C,
     b: [f64; 2],
 ) -> Result<SVector<f64, NG>, ConnectionError> {
-    let j = c.jacobian(b)?;
-    Ok(curl(&j))
+    c.exterior_derivative(b)
 }
 
 /// `∂_1 A_{:,2} − ∂_2 A_{:,1}` from a Jacobian.

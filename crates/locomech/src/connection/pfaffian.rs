@@ -24,6 +24,21 @@ pub trait PfaffianSystem<const NB: usize>: Sync {
     }
 }
 
+/// Re-expresses reduced Pfaffian constraints in another body frame `g' = g h(b)`.
+///
+/// With `J_h = h⁻¹ ∂h/∂b`, `ξ = Ad_h (ξ' − J_h ḃ)`, so `ω_ξ ξ + ω_b ḃ = 0` becomes
+/// `(ω_ξ Ad_h) ξ' + (ω_b − ω_ξ Ad_h J_h) ḃ = 0`.
+pub fn change_frame<T: Scalar, const NB: usize>(
+    wx: &SMatrix<T, 3, 3>,
+    wb: &SMatrix<T, 3, NB>,
+    h: &crate::lie::Pose<T>,
+    jh: &SMatrix<T, 3, NB>,
+) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, NB>) {
+    let wx2 = wx * h.adjoint();
+    let wb2 = wb - wx2 * jh;
+    (wx2, wb2)
+}
+
 /// The cofactor (adjugate) matrix `adj(M)` with `M adj(M) = det(M) I`.
 pub fn adjugate3<T: Scalar>(m: &SMatrix<T, 3, 3>) -> SMatrix<T, 3, 3> {
     let c = |r0: usize, r1: usize, c0: usize, c1: usize| m[(r0, c0)] * m[(r1, c1)] - m[(r0, c1)] * m[(r1, c0)];
@@ -53,6 +68,14 @@ fn row_norm_product<T: Scalar>(m: &SMatrix<T, 3, 3>) -> T {
     })
 }
 
+/// `|det| / ∏‖rows‖ ≥ SINGULAR_TOLERANCE`, without square roots.
+fn regular(det: f64, m: &SMatrix<f64, 3, 3>) -> bool {
+    let rows = (0..3).fold(1.0, |acc, r| {
+        acc * (m[(r, 0)].powi(2) + m[(r, 1)].powi(2) + m[(r, 2)].powi(2))
+    });
+    det * det >= SINGULAR_TOLERANCE * SINGULAR_TOLERANCE * rows
+}
+
 fn singular<S: PfaffianSystem<NB> + ?Sized, const NB: usize, T: Scalar>(s: &S, b: &SVector<T, NB>) -> ConnectionError {
     ConnectionError::SingularShape {
         shape: b.iter().map(|v| v.value()).collect(),
@@ -68,11 +91,32 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
             });
         }
         let (wx, wb) = self.pfaffian(b);
-        let measure = det3(&wx) / row_norm_product(&wx);
-        if measure.value().is_nan() || measure.value().abs() < SINGULAR_TOLERANCE {
+        let adj = adjugate3(&wx);
+        let det = wx[(0, 0)] * adj[(0, 0)] + wx[(0, 1)] * adj[(1, 0)] + wx[(0, 2)] * adj[(2, 0)];
+        if !regular(det.value(), &wx.map(|v| v.value())) {
             return Err(singular(self, b));
         }
-        wx.lu().solve(&wb).ok_or_else(|| singular(self, b))
+        Ok(adj * wb / det)
+    }
+
+    /// `ξ = −adj(ω_ξ) (ω_b ḃ) / det ω_ξ`.
+    fn velocity<T: Scalar>(
+        &self,
+        b: &SVector<T, NB>,
+        b_dot: &SVector<T, NB>,
+    ) -> Result<SVector<T, 3>, ConnectionError> {
+        if b.iter().any(|v| !v.value().is_finite()) {
+            return Err(ConnectionError::NonFiniteShape {
+                shape: b.iter().map(|v| v.value()).collect(),
+            });
+        }
+        let (wx, wb) = self.pfaffian(b);
+        let adj = adjugate3(&wx);
+        let det = wx[(0, 0)] * adj[(0, 0)] + wx[(0, 1)] * adj[(1, 0)] + wx[(0, 2)] * adj[(2, 0)];
+        if !regular(det.value(), &wx.map(|v| v.value())) {
+            return Err(singular(self, b));
+        }
+        Ok(adj * (wb * b_dot) * (-T::one() / det))
     }
 
     fn fraction<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<(SMatrix<T, 3, NB>, T), ConnectionError> {
@@ -89,28 +133,74 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
     /// Exact derivatives without pushing dual numbers through the solve:
     /// `∂A = ω_ξ⁻¹ (∂ω_b − ∂ω_ξ A)`.
     fn jacobian(&self, b: [f64; NB]) -> Result<Jacobian<3, NB>, ConnectionError> {
-        check_finite(&b)?;
-        let bd: SVector<DualSVec64<NB>, NB> = SVector::from_fn(|i, _| DualSVec64::<NB>::from_re(b[i]).derivative(i));
-        let (wx, wb) = self.pfaffian(&bd);
-        let wx0 = wx.map(|v| v.re);
-        let wb0 = wb.map(|v| v.re);
-        let measure = det3(&wx0) / row_norm_product(&wx0);
-        if measure.is_nan() || measure.abs() < SINGULAR_TOLERANCE {
-            return Err(singular(self, &SVector::<f64, NB>::from(b)));
-        }
-        let lu = wx0.lu();
-        let value = lu
-            .solve(&wb0)
-            .ok_or_else(|| singular(self, &SVector::<f64, NB>::from(b)))?;
+        let d = DualPfaffian::new(self, b)?;
         let mut partials = [SMatrix::<f64, 3, NB>::zeros(); NB];
         for (k, p) in partials.iter_mut().enumerate() {
-            let dwx = wx.map(|v| v.eps.0.map_or(0.0, |e| e[k]));
-            let dwb = wb.map(|v| v.eps.0.map_or(0.0, |e| e[k]));
-            let rhs = dwb - dwx * value;
-            *p = lu
-                .solve(&rhs)
-                .ok_or_else(|| singular(self, &SVector::<f64, NB>::from(b)))?;
+            *p = d.inv * (d.dwb[k] - d.dwx[k] * d.value);
         }
-        Ok(Jacobian { value, partials })
+        Ok(Jacobian {
+            value: d.value,
+            partials,
+        })
+    }
+
+    /// `dA_{01} = ω_ξ⁻¹ [(∂_0 ω_b)_1 − (∂_1 ω_b)_0 − (∂_0 ω_ξ A_1 − ∂_1 ω_ξ A_0)]`: one solve.
+    fn exterior_derivative(&self, b: [f64; NB]) -> Result<SVector<f64, 3>, ConnectionError> {
+        if NB < 2 {
+            return Ok(SVector::zeros());
+        }
+        let d = DualPfaffian::new(self, b)?;
+        let rhs =
+            d.dwb[0].column(1) - d.dwb[1].column(0) - (d.dwx[0] * d.value.column(1) - d.dwx[1] * d.value.column(0));
+        Ok(d.inv * rhs)
+    }
+}
+
+/// A Pfaffian system evaluated with first derivatives, and its connection value.
+struct DualPfaffian<const NB: usize> {
+    inv: SMatrix<f64, 3, 3>,
+    value: SMatrix<f64, 3, NB>,
+    dwx: [SMatrix<f64, 3, 3>; NB],
+    dwb: [SMatrix<f64, 3, NB>; NB],
+}
+
+impl<const NB: usize> DualPfaffian<NB> {
+    #[inline]
+    fn new<S: PfaffianSystem<NB> + ?Sized>(sys: &S, b: [f64; NB]) -> Result<Self, ConnectionError> {
+        check_finite(&b)?;
+        let bd: SVector<DualSVec64<NB>, NB> = SVector::from_fn(|i, _| DualSVec64::<NB>::from_re(b[i]).derivative(i));
+        let (wx, wb) = sys.pfaffian(&bd);
+        let mut wx0 = SMatrix::<f64, 3, 3>::zeros();
+        let mut dwx = [SMatrix::<f64, 3, 3>::zeros(); NB];
+        for (i, v) in wx.iter().enumerate() {
+            wx0[i] = v.re;
+            if let Some(e) = v.eps.0 {
+                for k in 0..NB {
+                    dwx[k][i] = e[k];
+                }
+            }
+        }
+        let mut wb0 = SMatrix::<f64, 3, NB>::zeros();
+        let mut dwb = [SMatrix::<f64, 3, NB>::zeros(); NB];
+        for (i, v) in wb.iter().enumerate() {
+            wb0[i] = v.re;
+            if let Some(e) = v.eps.0 {
+                for k in 0..NB {
+                    dwb[k][i] = e[k];
+                }
+            }
+        }
+        let adj = adjugate3(&wx0);
+        let det = wx0[(0, 0)] * adj[(0, 0)] + wx0[(0, 1)] * adj[(1, 0)] + wx0[(0, 2)] * adj[(2, 0)];
+        if !regular(det, &wx0) {
+            return Err(singular(sys, &SVector::<f64, NB>::from(b)));
+        }
+        let inv = adj * (1.0 / det);
+        Ok(Self {
+            inv,
+            value: inv * wb0,
+            dwx,
+            dwb,
+        })
     }
 }

@@ -29,6 +29,15 @@ pub trait Gait<const NB: usize>: Sync {
     fn shape<T: Scalar>(&self, t: T) -> SVector<T, NB>;
     /// `ḃ(t)`.
     fn velocity<T: Scalar>(&self, t: T) -> SVector<T, NB>;
+    /// Samples per period when scanning the gait for singular-set crossings (more for gaits
+    /// with higher harmonics).
+    fn scan_samples(&self) -> usize {
+        64
+    }
+    /// `(b(t), ḃ(t))` together (implementations share their trigonometry).
+    fn state<T: Scalar>(&self, t: T) -> (SVector<T, NB>, SVector<T, NB>) {
+        (self.shape(t), self.velocity(t))
+    }
 }
 
 /// The elliptical gait family `α1 = c1 + B1 cos ωt`, `α2 = c2 + B2 cos(ωt − φ)`.
@@ -99,6 +108,11 @@ impl Gait<2> for EllipseGait {
     fn period(&self) -> f64 {
         std::f64::consts::TAU / self.omega
     }
+    /// An ellipse crosses a curve a few times per period; close pairs of roots are caught by
+    /// refining minima of the singularity measure.
+    fn scan_samples(&self) -> usize {
+        32
+    }
     fn shape<T: Scalar>(&self, t: T) -> SVector<T, 2> {
         let wt = t * T::cst(self.omega);
         SVector::<T, 2>::new(
@@ -111,6 +125,22 @@ impl Gait<2> for EllipseGait {
         SVector::<T, 2>::new(
             -T::cst(self.amplitude[0] * self.omega) * wt.sin(),
             -T::cst(self.amplitude[1] * self.omega) * (wt - T::cst(self.phase)).sin(),
+        )
+    }
+    fn state<T: Scalar>(&self, t: T) -> (SVector<T, 2>, SVector<T, 2>) {
+        let wt = t * T::cst(self.omega);
+        let (s1, c1) = wt.sin_cos();
+        // wt − φ by the addition formulas (one sine/cosine pair per call)
+        let (sp, cp) = self.phase.sin_cos();
+        let (s2, c2) = (s1 * T::cst(cp) - c1 * T::cst(sp), c1 * T::cst(cp) + s1 * T::cst(sp));
+        let [b1, b2] = self.amplitude;
+        let w = self.omega;
+        (
+            SVector::<T, 2>::new(
+                T::cst(self.center[0]) + T::cst(b1) * c1,
+                T::cst(self.center[1]) + T::cst(b2) * c2,
+            ),
+            SVector::<T, 2>::new(-T::cst(b1 * w) * s1, -T::cst(b2 * w) * s2),
         )
     }
 }
@@ -165,6 +195,9 @@ impl<const NB: usize> Gait<NB> for FourierGait<NB> {
     fn period(&self) -> f64 {
         std::f64::consts::TAU / self.omega
     }
+    fn scan_samples(&self) -> usize {
+        32 * self.cos.len().max(1)
+    }
     fn shape<T: Scalar>(&self, t: T) -> SVector<T, NB> {
         let mut b = SVector::<T, NB>::from_fn(|i, _| T::cst(self.mean[i]));
         for (k, (c, s)) in self.cos.iter().zip(&self.sin).enumerate() {
@@ -195,6 +228,9 @@ pub struct Reversed<G>(pub G);
 impl<const NB: usize, G: Gait<NB>> Gait<NB> for Reversed<G> {
     fn period(&self) -> f64 {
         self.0.period()
+    }
+    fn scan_samples(&self) -> usize {
+        self.0.scan_samples()
     }
     fn shape<T: Scalar>(&self, t: T) -> SVector<T, NB> {
         self.0.shape(T::cst(self.0.period()) - t)

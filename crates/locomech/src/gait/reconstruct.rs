@@ -1,10 +1,12 @@
 //! Exact reconstruction of the net displacement of one gait cycle.
 
 use super::Gait;
-use super::velocity::{Crossing, GaitError, GaitVelocity, SCAN_SAMPLES};
+use super::velocity::{Crossing, GaitError, GaitVelocity};
 use crate::connection::{ConnectionError, LocalConnection};
 use crate::lie::Pose;
 use crate::ode::{NoObserver, OdeOptions, OdeStats, OdeSystem, integrate};
+use nalgebra::SVector;
+use std::cell::Cell;
 
 /// The result of one gait cycle.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,19 +23,32 @@ pub struct GaitOutcome {
 
 struct Reconstruction<'v, 'a, C, G, const NB: usize> {
     velocity: &'v GaitVelocity<'a, C, G, 3, NB>,
+    /// The last `(t, ξ(t))`: DOP853 evaluates its last stage and the next step's first at the
+    /// same time, and `ξ` depends on `t` only.
+    last: Cell<(f64, SVector<f64, 3>)>,
 }
 
-impl<C: LocalConnection<3, NB>, G: Gait<NB>, const NB: usize> OdeSystem<6> for Reconstruction<'_, '_, C, G, NB> {
+/// State `[x, y, cos θ, sin θ, ∫ξx, ∫ξy, ∫ξθ]`: the heading is carried by its cosine and sine
+/// (no trigonometry in the right-hand side) and recovered exactly as `θ = ∫ξθ`.
+impl<C: LocalConnection<3, NB>, G: Gait<NB>, const NB: usize> OdeSystem<7> for Reconstruction<'_, '_, C, G, NB> {
     type Error = ConnectionError;
-    fn rhs(&self, t: f64, y: &[f64; 6], dy: &mut [f64; 6]) -> Result<(), ConnectionError> {
-        let xi = self.velocity.eval(t)?;
-        let (s, c) = y[2].sin_cos();
+    fn rhs(&self, t: f64, y: &[f64; 7], dy: &mut [f64; 7]) -> Result<(), ConnectionError> {
+        let (tl, xl) = self.last.get();
+        let xi = if tl == t {
+            xl
+        } else {
+            let xi = self.velocity.eval(t)?;
+            self.last.set((t, xi));
+            xi
+        };
+        let (c, s) = (y[2], y[3]);
         dy[0] = c * xi[0] - s * xi[1];
         dy[1] = s * xi[0] + c * xi[1];
-        dy[2] = xi[2];
-        dy[3] = xi[0];
-        dy[4] = xi[1];
-        dy[5] = xi[2];
+        dy[2] = -s * xi[2];
+        dy[3] = c * xi[2];
+        dy[4] = xi[0];
+        dy[5] = xi[1];
+        dy[6] = xi[2];
         Ok(())
     }
 }
@@ -55,16 +70,26 @@ where
     C: LocalConnection<3, NB>,
     G: Gait<NB>,
 {
-    let velocity = GaitVelocity::new(conn, gait, SCAN_SAMPLES)?;
+    let velocity = GaitVelocity::new(conn, gait, gait.scan_samples())?;
     let period = gait.period();
     let mut o = *opts;
     o.h_max = o.h_max.min(period / 8.0);
-    let sys = Reconstruction { velocity: &velocity };
-    let sol = integrate(&sys, 0.0, [0.0; 6], period, &o, &mut NoObserver)?;
+    let sys = Reconstruction {
+        velocity: &velocity,
+        last: Cell::new((f64::NAN, SVector::zeros())),
+    };
+    let sol = integrate(
+        &sys,
+        0.0,
+        [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        period,
+        &o,
+        &mut NoObserver,
+    )?;
     let y = sol.y;
     Ok(GaitOutcome {
-        displacement: Pose::new(y[0], y[1], y[2]),
-        loop_integral: [y[3], y[4], y[5]],
+        displacement: Pose::new(y[0], y[1], y[6]),
+        loop_integral: [y[4], y[5], y[6]],
         crossings: velocity.crossings,
         stats: sol.stats,
     })

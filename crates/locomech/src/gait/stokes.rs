@@ -30,8 +30,8 @@ pub struct StokesEstimate {
     pub evaluations: usize,
 }
 
-/// Finest quadrature level tried (radial nodes × angular nodes = 256 × 4096).
-const MAX_LEVEL: u32 = 4;
+/// Finest quadrature level tried (radial nodes × angular nodes = 512 × 4096).
+const MAX_LEVEL: u32 = 6;
 
 /// Stokes estimates for `gait` (its removable `crossings` from the reconstruction, if any).
 pub fn stokes<C, G>(conn: &C, gait: &G, crossings: &[Crossing], rtol: f64) -> StokesEstimate
@@ -72,8 +72,8 @@ where
     let mut evaluations = 0usize;
     let mut previous: Option<([f64; 3], [f64; 3])> = None;
     for level in 0..=MAX_LEVEL {
-        let n_r = 16usize << level;
-        let n_t = 256usize << level;
+        let n_r = 8usize << level;
+        let n_t = 64usize << level;
         let Ok(rule) = GaussLegendre::new(n_r) else {
             break;
         };

@@ -15,9 +15,6 @@ use nalgebra::SVector;
 use num_dual::Dual3_64;
 use serde::Serialize;
 
-/// Default number of samples per period when scanning a gait for singular-set crossings.
-pub const SCAN_SAMPLES: usize = 1024;
-
 /// Relative size of `N ḃ` at a crossing below which the crossing counts as removable.
 const REMOVABLE_TOLERANCE: f64 = 1e-7;
 
@@ -89,30 +86,32 @@ where
     G: Gait<NB>,
 {
     /// Scans the gait (`samples` points per period) and prepares its velocity.
+    ///
+    /// Sign changes of the singularity measure between samples are roots; local minima of its
+    /// magnitude are refined, so that a pair of close roots or a tangential contact between two
+    /// samples is not missed.
     pub fn new(conn: &'a C, gait: &'a G, samples: usize) -> Result<Self, GaitError> {
         let period = gait.period();
-        let m = samples.max(64);
-        let times: Vec<f64> = (0..m).map(|k| period * k as f64 / m as f64).collect();
+        let m = samples.max(16);
+        let h = period / m as f64;
+        let times: Vec<f64> = (0..m).map(|k| h * k as f64).collect();
         let measure = |t: f64| conn.singularity_measure(&gait.shape(t));
-        let s: Vec<f64> = times.iter().map(|&t| measure(t)).collect();
-        if s.iter().any(|v| !v.is_finite()) {
-            let k = s.iter().position(|v| !v.is_finite()).unwrap_or(0);
-            return Err(ConnectionError::NonFiniteShape {
-                shape: gait.shape(times[k]).iter().copied().collect(),
+        let mut s = Vec::with_capacity(m);
+        for &t in &times {
+            let b = gait.shape(t);
+            if b.iter().any(|v| !v.is_finite()) {
+                return Err(ConnectionError::NonFiniteShape {
+                    shape: b.iter().copied().collect(),
+                }
+                .into());
             }
-            .into());
+            s.push(conn.singularity_measure(&b));
         }
         if s.iter().all(|v| v.abs() < 1e-9) {
             return Err(GaitError::OnSingularSet);
         }
-        let mut nscale = 0.0f64;
-        for &t in &times {
-            let (n, _) = conn.fraction(&gait.shape(t))?;
-            nscale = nscale.max((n * gait.velocity(t)).norm());
-        }
         let shape_at = |t: f64| -> Vec<f64> { gait.shape(t).iter().copied().collect() };
 
-        // Roots of the singularity measure.
         let mut roots = Vec::new();
         for k in 0..m {
             let (t0, s0) = (times[k], s[k]);
@@ -127,37 +126,51 @@ where
                 roots.push(refine_root(&measure, t0, t1, s0, s1));
             }
         }
-        // Tangential contacts: local minima of |s| that come close to zero without a sign change.
+        // Local minima of |s| without a sign change at the samples: where the parabola through
+        // the three samples dips to (or through) zero, refine; a sign change at the minimum
+        // means two close roots, a vanishing minimum a tangential contact.
         for k in 0..m {
-            let prev = s[(k + m - 1) % m];
-            let next = s[(k + 1) % m];
-            let here = s[k];
-            if here != 0.0
-                && here.abs() < 1e-6
-                && here.abs() <= prev.abs()
-                && here.abs() <= next.abs()
-                && prev.signum() == here.signum()
-                && next.signum() == here.signum()
-            {
-                let h = period / m as f64;
-                let (tm, sm) = golden_min(&|t| measure(t).abs(), times[k] - h, times[k] + h);
-                if sm < 1e-12 {
-                    let tm = tm.rem_euclid(period);
-                    return Err(GaitError::Tangency {
-                        t: tm,
-                        shape: shape_at(tm),
-                    });
-                }
+            let (prev, here, next) = (s[(k + m - 1) % m], s[k], s[(k + 1) % m]);
+            let same = prev.signum() == here.signum() && next.signum() == here.signum();
+            if here == 0.0 || !same || here.abs() > prev.abs() || here.abs() > next.abs() {
+                continue;
+            }
+            let curv = 0.5 * (prev + next) - here;
+            let slope = 0.5 * (next - prev);
+            let dip = if curv != 0.0 {
+                here - slope * slope / (4.0 * curv)
+            } else {
+                here
+            };
+            if dip.abs() > 0.25 * here.abs() && dip.signum() == here.signum() {
+                continue;
+            }
+            let (tm, _) = golden_min(&|t| measure(t).abs(), times[k] - h, times[k] + h);
+            let sm = measure(tm);
+            if sm.abs() < 1e-12 {
+                let tm = tm.rem_euclid(period);
+                return Err(GaitError::Tangency {
+                    t: tm,
+                    shape: shape_at(tm),
+                });
+            }
+            if sm.signum() != here.signum() {
+                roots.push(refine_root(&measure, times[k] - h, tm, prev, sm).rem_euclid(period));
+                roots.push(refine_root(&measure, tm, times[k] + h, sm, next).rem_euclid(period));
             }
         }
+        roots.sort_by(f64::total_cmp);
 
         let mut patches = Vec::with_capacity(roots.len());
         let mut crossings = Vec::with_capacity(roots.len());
         for &t_c in &roots {
             let td = Dual3_64::from_re(t_c).derivative();
-            let (n, den) = conn.fraction(&gait.shape(td))?;
-            let num: SVector<Dual3_64, NG> = -(n * gait.velocity(td));
+            let (b, bd) = gait.state(td);
+            let (n, den) = conn.fraction(&b)?;
+            let num: SVector<Dual3_64, NG> = -(n * bd);
             let n0 = num.map(|v| v.re).norm();
+            // the size of the terms whose cancellation makes N ḃ vanish at a removable crossing
+            let nscale = n.map(|v| v.re).norm() * bd.map(|v| v.re).norm();
             if n0 > REMOVABLE_TOLERANCE * nscale.max(f64::MIN_POSITIVE) {
                 return Err(GaitError::SlantCrossing {
                     t: t_c,
@@ -199,16 +212,20 @@ where
     /// `−A(b(t)) ḃ(t)`.
     pub fn eval(&self, t: f64) -> Result<SVector<f64, NG>, ConnectionError> {
         for p in &self.patches {
-            let tau = (t - p.t_c + 0.5 * self.period).rem_euclid(self.period) - 0.5 * self.period;
+            let mut tau = t - p.t_c;
+            if tau > 0.5 * self.period {
+                tau -= self.period;
+            } else if tau < -0.5 * self.period {
+                tau += self.period;
+            }
             if tau.abs() < self.window {
                 let num = p.num[0] + (p.num[1] + p.num[2] * tau) * tau;
                 let den = p.den[0] + (p.den[1] + p.den[2] * tau) * tau;
                 return Ok(num / den);
             }
         }
-        let b = self.gait.shape(t);
-        let a = self.conn.connection(&b)?;
-        Ok(-(a * self.gait.velocity(t)))
+        let (b, bd) = self.gait.state(t);
+        self.conn.velocity(&b, &bd)
     }
 }
 
@@ -252,7 +269,10 @@ fn golden_min(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
     let mut c = b - g * (b - a);
     let mut d = a + g * (b - a);
     let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..120 {
+    for _ in 0..80 {
+        if (b - a).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(1.0) {
+            break;
+        }
         if fc < fd {
             b = d;
             d = c;

@@ -430,7 +430,7 @@ impl<const N: usize> Dop853<N> {
                 deno = 1.0;
             }
             let err = h * err * (1.0 / (N as f64 * deno)).sqrt();
-            let fac11 = err.powf(1.0 / 8.0);
+            let fac11 = err.sqrt().sqrt().sqrt();
             // safety 0.9, step ratio clamped to [1/3, 6]
             let fac = (fac11 / 0.9).clamp(1.0 / 6.0, 3.0);
             if err <= 1.0 {

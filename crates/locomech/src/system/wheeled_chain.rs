@@ -35,6 +35,8 @@ pub struct LinkKinematics<T> {
     pub position: SVector<T, 2>,
     /// Link heading relative to the body frame.
     pub heading: T,
+    /// `(cos, sin)` of the heading.
+    pub direction: SVector<T, 2>,
     /// `∂position/∂α_j` as columns.
     pub d_position: SMatrix<T, 2, 2>,
     /// `∂heading/∂α_j`.
@@ -89,47 +91,44 @@ impl WheeledChain {
     pub fn links<T: Scalar>(&self, b: &SVector<T, 2>) -> [LinkKinematics<T>; 3] {
         let half = |r: f64| T::cst(0.5 * r);
         let [r1, r2, r3] = self.lengths;
+        let (s1, c1) = b[0].sin_cos();
+        let (s2, c2) = b[1].sin_cos();
+        // Unit vectors along the links: headings 0, α1, α1 + α2 (addition formulas, no extra trig).
+        let u = [
+            SVector::<T, 2>::new(T::one(), T::zero()),
+            SVector::<T, 2>::new(c1, s1),
+            SVector::<T, 2>::new(c1 * c2 - s1 * s2, s1 * c2 + c1 * s2),
+        ];
         let heading = [T::zero(), b[0], b[0] + b[1]];
         let d_heading = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
-        let u = heading.map(|h| SVector::<T, 2>::new(h.cos(), h.sin()));
         let perp = |v: &SVector<T, 2>| SVector::<T, 2>::new(-v[1], v[0]);
         let p1 = SVector::<T, 2>::zeros();
         let p2 = u[0] * half(r1) + u[1] * half(r2);
         let p3 = p2 + u[1] * half(r2) + u[2] * half(r3);
         let z = SVector::<T, 2>::zeros();
-        let dp1 = SMatrix::<T, 2, 2>::zeros();
-        let dp2 = SMatrix::<T, 2, 2>::from_columns(&[perp(&u[1]) * half(r2), z]);
-        let dp3 = SMatrix::<T, 2, 2>::from_columns(&[
-            perp(&u[1]) * T::cst(r2) + perp(&u[2]) * half(r3),
-            perp(&u[2]) * half(r3),
-        ]);
-        let link1 = [
-            LinkKinematics {
-                position: p1,
-                heading: heading[0],
-                d_position: dp1,
-                d_heading: d_heading[0],
-            },
-            LinkKinematics {
-                position: p2,
-                heading: heading[1],
-                d_position: dp2,
-                d_heading: d_heading[1],
-            },
-            LinkKinematics {
-                position: p3,
-                heading: heading[2],
-                d_position: dp3,
-                d_heading: d_heading[2],
-            },
+        let dp = [
+            SMatrix::<T, 2, 2>::zeros(),
+            SMatrix::<T, 2, 2>::from_columns(&[perp(&u[1]) * half(r2), z]),
+            SMatrix::<T, 2, 2>::from_columns(&[
+                perp(&u[1]) * T::cst(r2) + perp(&u[2]) * half(r3),
+                perp(&u[2]) * half(r3),
+            ]),
         ];
+        let positions = [p1, p2, p3];
+        let link1: [LinkKinematics<T>; 3] = std::array::from_fn(|i| LinkKinematics {
+            position: positions[i],
+            heading: heading[i],
+            direction: u[i],
+            d_position: dp[i],
+            d_heading: d_heading[i],
+        });
         match self.frame {
             BodyFrame::Link1 => link1,
             BodyFrame::Middle => {
-                // Re-express in the frame h = (p2, θ2 − θ1): q = Rot(−α1)(p − p2), ψ = heading − α1,
+                // Re-express in the frame h = (p2, α1): q = Rot(−α1)(p − p2), ψ = heading − α1,
                 // ∂q/∂α_j = Rot(−α1)(∂p/∂α_j − ∂p2/∂α_j) − (∂α1/∂α_j) perp(q).
                 let frame = link1[1];
-                let (s, c) = frame.heading.sin_cos();
+                let (c, s) = (frame.direction[0], frame.direction[1]);
                 let rot_t = SMatrix::<T, 2, 2>::new(c, s, -s, c);
                 link1.map(|l| {
                     let q = rot_t * (l.position - frame.position);
@@ -142,6 +141,7 @@ impl WheeledChain {
                     LinkKinematics {
                         position: q,
                         heading: l.heading - frame.heading,
+                        direction: rot_t * l.direction,
                         d_position: dq,
                         d_heading: [l.d_heading[0] - frame.d_heading[0], l.d_heading[1] - frame.d_heading[1]],
                     }
@@ -154,21 +154,34 @@ impl WheeledChain {
 impl PfaffianSystem<2> for WheeledChain {
     /// Row `i`: the velocity of wheel `i` perpendicular to its link vanishes,
     /// `n_i · (ξ_lin + ξθ perp(p_i) + ∂p_i/∂b ḃ) = 0` with `n_i = (−sin ψ_i, cos ψ_i)`.
+    ///
+    /// In the link-1 frame, with `u_i` the unit vector along link `i`, the rows reduce to
+    /// `[−sin ψ_i, cos ψ_i, u_i · p_i | u_i · ∂p_i/∂α1, u_i · ∂p_i/∂α2]` (since
+    /// `n · perp(v) = u · v`); the middle-link frame follows by the change of body frame
+    /// [`change_frame`](crate::connection::pfaffian::change_frame).
+    #[inline]
     fn pfaffian<T: Scalar>(&self, b: &SVector<T, 2>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
-        let links = self.links(b);
-        let mut wx = SMatrix::<T, 3, 3>::zeros();
-        let mut wb = SMatrix::<T, 3, 2>::zeros();
-        for (i, l) in links.iter().enumerate() {
-            let (s, c) = l.heading.sin_cos();
-            let n = SVector::<T, 2>::new(-s, c);
-            wx[(i, 0)] = n[0];
-            wx[(i, 1)] = n[1];
-            wx[(i, 2)] = c * l.position[0] + s * l.position[1];
-            for j in 0..2 {
-                wb[(i, j)] = n.dot(&l.d_position.column(j));
+        let [r1, r2, r3] = self.lengths.map(|r| T::cst(r));
+        let half = T::cst(0.5);
+        let (s1, c1) = b[0].sin_cos();
+        let (s2, c2) = b[1].sin_cos();
+        let (s12, c12) = (s1 * c2 + c1 * s2, c1 * c2 - s1 * s2);
+        let (o, l) = (T::zero(), T::one());
+        // u2 · p2, u3 · p3 (p2 = R1/2 u1 + R2/2 u2, p3 = p2 + R2/2 u2 + R3/2 u3)
+        let u2p2 = half * (r1 * c1 + r2);
+        let u3p3 = half * (r1 * c12 + r2 * c2) + half * r2 * c2 + half * r3;
+        let wx = SMatrix::<T, 3, 3>::new(o, l, o, -s1, c1, u2p2, -s12, c12, u3p3);
+        // u2 · ∂p2 = (R2/2, 0); u3 · ∂p3 = (R2 cos α2 + R3/2, R3/2)
+        let wb = SMatrix::<T, 3, 2>::new(o, o, half * r2, o, r2 * c2 + half * r3, half * r3);
+        match self.frame {
+            BodyFrame::Link1 => (wx, wb),
+            BodyFrame::Middle => {
+                // h = (p2, α1) in the link-1 frame; J_h = h⁻¹ ∂h/∂b = [[0, 0], [R2/2, 0], [1, 0]].
+                let p2 = [half * (r1 + r2 * c1), half * r2 * s1];
+                let jh = SMatrix::<T, 3, 2>::new(o, o, half * r2, o, l, o);
+                crate::connection::pfaffian::change_frame(&wx, &wb, &crate::lie::Pose::new(p2[0], p2[1], b[0]), &jh)
             }
         }
-        (wx, wb)
     }
 
     fn singularity_reason(&self) -> &'static str {

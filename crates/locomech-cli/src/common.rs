@@ -1,0 +1,175 @@
+//! Conventions shared by every command: `--param NAME=VALUE`, number lists, output formats,
+//! atomic file writes.
+
+use anyhow::{Context, Result, bail};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+
+/// How results are printed on stdout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Format {
+    /// Aligned text for people.
+    #[default]
+    Table,
+    /// One JSON document.
+    Json,
+    /// Comma-separated values with a header row.
+    Csv,
+}
+
+/// Parses a number, naming the flag in the error.
+pub fn number(s: &str, what: &str) -> Result<f64> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("invalid {what} '{s}': not a number"))?;
+    if !v.is_finite() {
+        bail!("invalid {what} '{s}': must be a finite number");
+    }
+    Ok(v)
+}
+
+/// Parses `N` comma-separated numbers (`what` names the flag and its form, e.g. `--shape A1,A2`).
+pub fn numbers<const N: usize>(s: &str, what: &str) -> Result<[f64; N]> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != N {
+        bail!("invalid {what} '{s}': expected {N} comma-separated numbers");
+    }
+    let mut out = [0.0; N];
+    for (o, p) in out.iter_mut().zip(parts) {
+        *o = number(p, what)?;
+    }
+    Ok(out)
+}
+
+/// Parses repeated `--param NAME=VALUE[,NAME=VALUE…]` against the names a command knows.
+pub fn params(raw: &[String], known: &[&str]) -> Result<BTreeMap<String, f64>> {
+    let mut out = BTreeMap::new();
+    for item in raw.iter().flat_map(|r| r.split(',')) {
+        let item = item.trim();
+        if item.is_empty() {
+            bail!("invalid --param '': expected NAME=VALUE");
+        }
+        let Some((name, value)) = item.split_once('=') else {
+            bail!("invalid --param '{item}': expected NAME=VALUE");
+        };
+        let name = name.trim();
+        if !known.contains(&name) {
+            bail!(
+                "unknown parameter '{name}' in --param '{item}' (known: {})",
+                known.join(", ")
+            );
+        }
+        let v = number(value, &format!("--param {name}"))?;
+        if out.insert(name.to_string(), v).is_some() {
+            bail!("parameter '{name}' given twice");
+        }
+    }
+    Ok(out)
+}
+
+/// Prints a serialisable value as one JSON document.
+pub fn print_json<T: Serialize + ?Sized>(value: &T) -> Result<()> {
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    serde_json::to_writer_pretty(&mut out, value)?;
+    writeln!(out)?;
+    out.flush()?;
+    Ok(())
+}
+
+/// Prints CSV rows under a header.
+pub fn print_csv(header: &[&str], rows: &[Vec<String>]) -> Result<()> {
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(std::io::stdout().lock()));
+    w.write_record(header)?;
+    for r in rows {
+        w.write_record(r)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Formats a number for tables.
+pub fn fmt(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e5).contains(&v.abs()) {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.6e}")
+    }
+}
+
+/// Formats an optional number for CSV (empty when absent).
+pub fn csv_num(v: Option<f64>) -> String {
+    v.map(|x| format!("{x}")).unwrap_or_default()
+}
+
+/// Writes a file atomically: a temporary file in the same folder, flushed to disk, renamed.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .context("output path has no file name")?
+        .to_string_lossy()
+        .to_string();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)?;
+        Ok(())
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e).with_context(|| format!("cannot write {}", path.display()));
+    }
+    Ok(())
+}
+
+/// Creates an output folder (and its parents), with a readable error.
+pub fn create_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create output folder {}", dir.display()))
+}
+
+/// A table as CSV bytes (`None` cells empty).
+pub fn table_csv(table: &locomech::figures::Table) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(&table.columns)?;
+    for r in &table.rows {
+        w.write_record(r.iter().map(|v| csv_num(*v)))?;
+    }
+    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_negative_lists_and_rejects_garbage() {
+        assert_eq!(numbers::<2>("-0.9,-0.1", "--shape").unwrap(), [-0.9, -0.1]);
+        assert!(numbers::<2>("1", "--shape").is_err());
+        assert!(numbers::<2>("1,nan", "--shape").is_err());
+        assert!(numbers::<2>("1,inf", "--shape").is_err());
+        assert!(numbers::<2>("1;2", "--shape").is_err());
+    }
+
+    #[test]
+    fn parses_params() {
+        let p = params(&["R1=1,R2=2".into(), "R3=0.5".into()], &["R", "R1", "R2", "R3"]).unwrap();
+        assert_eq!(p["R2"], 2.0);
+        assert!(
+            params(&["Q=1".into()], &["R"])
+                .unwrap_err()
+                .to_string()
+                .contains("unknown parameter 'Q'")
+        );
+        assert!(params(&["R".into()], &["R"]).is_err());
+        assert!(params(&["R=1,R=2".into()], &["R"]).is_err());
+        assert!(params(&["R=NaN".into()], &["R"]).is_err());
+    }
+}

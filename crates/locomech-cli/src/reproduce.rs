@@ -1,0 +1,155 @@
+//! `locomech reproduce`: every figure of the paper as a folder (PNG, SVG, CSV data, caption)
+//! plus an `index.html` that shows them all offline.
+
+use crate::common::{self, create_dir, table_csv, write_atomic};
+use crate::plots;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use locomech::figures::{Caption, Table};
+use locomech_plot::Figure;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Arguments of `locomech reproduce`.
+#[derive(Args)]
+pub struct ReproduceArgs {
+    /// Output folder (one subfolder per figure, plus index.html).
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Only this figure (its LaTeX label without `fig:`, e.g. TL-ED).
+    #[arg(long, value_name = "LABEL")]
+    only: Option<String>,
+}
+
+/// A computed figure, ready to be written.
+pub struct Rendered {
+    caption: Caption,
+    tables: Vec<Table>,
+    figure: Figure,
+}
+
+struct FigureSpec {
+    label: &'static str,
+    build: fn() -> Result<Rendered>,
+}
+
+const FIGURES: &[FigureSpec] = &[FigureSpec {
+    label: "TL-ED",
+    build: tl_ed,
+}];
+
+fn tl_ed() -> Result<Rendered> {
+    let f = locomech::figures::snake::tl_ed(&Default::default())?;
+    let gait = plots::gait_curve(&f.path, "gait B1 = B2 = 1, φ = −π/2");
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::curvature_figure(&f.field, &[gait], "R = 1"),
+    })
+}
+
+/// Runs `locomech reproduce`.
+pub fn run(args: ReproduceArgs) -> Result<ExitCode> {
+    let selected: Vec<&FigureSpec> = match &args.only {
+        Some(label) => {
+            let label = label.strip_prefix("fig:").unwrap_or(label);
+            match FIGURES.iter().find(|f| f.label == label) {
+                Some(f) => vec![f],
+                None => bail!(
+                    "unknown figure label '{label}' (known: {})",
+                    FIGURES.iter().map(|f| f.label).collect::<Vec<_>>().join(", ")
+                ),
+            }
+        }
+        None => FIGURES.iter().collect(),
+    };
+    create_dir(&args.out)?;
+    let mut done = Vec::new();
+    for spec in selected {
+        let rendered = (spec.build)().with_context(|| format!("figure {}", spec.label))?;
+        write_figure(&args.out, spec.label, &rendered).with_context(|| format!("figure {}", spec.label))?;
+        eprintln!(
+            "{}: {}",
+            spec.label,
+            rendered.caption.finding.chars().take(120).collect::<String>()
+        );
+        done.push((spec.label, rendered));
+    }
+    write_index(&args.out, &done)?;
+    println!(
+        "wrote {} figure(s) and {}",
+        done.len(),
+        args.out.join("index.html").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_figure(out: &Path, label: &str, r: &Rendered) -> Result<()> {
+    let dir = out.join(label);
+    create_dir(&dir)?;
+    write_atomic(
+        &dir.join(format!("{label}.png")),
+        &locomech_plot::render_png(&r.figure)?,
+    )?;
+    write_atomic(
+        &dir.join(format!("{label}.svg")),
+        locomech_plot::render_svg(&r.figure)?.as_bytes(),
+    )?;
+    for t in &r.tables {
+        write_atomic(&dir.join(format!("{}.csv", t.name)), &table_csv(t)?)?;
+    }
+    let caption = serde_json::to_vec_pretty(&r.caption)?;
+    write_atomic(&dir.join("caption.json"), &caption)?;
+    Ok(())
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn write_index(out: &Path, figures: &[(&str, Rendered)]) -> Result<()> {
+    // Keep entries of figures written by earlier runs with --only.
+    let mut labels: Vec<String> = figures.iter().map(|(l, _)| l.to_string()).collect();
+    for spec in FIGURES {
+        if !labels.iter().any(|l| l == spec.label) && out.join(spec.label).join("caption.json").exists() {
+            labels.push(spec.label.to_string());
+        }
+    }
+    labels.sort_by_key(|l| FIGURES.iter().position(|f| f.label == l).unwrap_or(usize::MAX));
+    let mut html = String::from(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>locomech: reproduced figures</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}figure{margin:2em 0;border-top:1px solid #ccc;padding-top:1em}img{max-width:100%}figcaption p{margin:.4em 0}.claim{color:#555}</style></head><body>\n<h1>Reproduced figures</h1>\n<p>Each figure was computed by <code>locomech reproduce</code>; its folder holds the PNG, the SVG and the CSV data it was drawn from.</p>\n",
+    );
+    for label in &labels {
+        let caption: Caption = match figures.iter().find(|(l, _)| l == label) {
+            Some((_, r)) => r.caption.clone(),
+            None => {
+                let text = std::fs::read_to_string(out.join(label).join("caption.json"))?;
+                serde_json::from_str(&text).with_context(|| format!("{label}/caption.json"))?
+            }
+        };
+        let csvs: Vec<String> = std::fs::read_dir(out.join(label))?
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .filter(|n| n.ends_with(".csv"))
+            .collect();
+        let mut csvs = csvs;
+        csvs.sort();
+        let links: Vec<String> = csvs
+            .iter()
+            .map(|c| format!("<a href=\"{label}/{c}\">{c}</a>"))
+            .collect();
+        html.push_str(&format!(
+            "<figure id=\"{l}\"><h2>Fig. {l}</h2><img src=\"{l}/{l}.png\" alt=\"{t}\">\n<figcaption><p><b>{t}.</b></p><p class=\"claim\"><b>Paper:</b> {c}</p><p><b>Computed:</b> {f}</p><p>Data: {links} · <a href=\"{l}/{l}.svg\">SVG</a></p></figcaption></figure>\n",
+            l = escape(label),
+            t = escape(&caption.title),
+            c = escape(&caption.claim),
+            f = escape(&caption.finding),
+            links = links.join(", "),
+        ));
+    }
+    html.push_str("</body></html>\n");
+    common::write_atomic(&out.join("index.html"), html.as_bytes())
+}

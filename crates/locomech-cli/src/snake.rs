@@ -1,0 +1,539 @@
+//! `locomech snake …`: the three-link kinematic wheeled snake.
+
+use crate::common::{self, Format, csv_num, fmt, number, numbers, print_csv, print_json};
+use crate::plots;
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand, ValueEnum};
+use locomech::connection::grid::ShapeGrid;
+use locomech::connection::{lie_bracket, report};
+use locomech::figures::snake::{curvature_field, curvature_table};
+use locomech::gait::{EllipseGait, GaitError, reconstruct, stokes};
+use locomech::ode::OdeOptions;
+use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `locomech snake`.
+#[derive(Args)]
+pub struct SnakeArgs {
+    #[command(subcommand)]
+    command: SnakeCommand,
+}
+
+/// The body frame, as a flag value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum Frame {
+    /// Centre of link 1, x-axis towards link 2 (the paper's frame).
+    #[default]
+    Link1,
+    /// Centre of the middle link, x-axis along it.
+    Middle,
+}
+
+/// The robot: its frame and link lengths.
+#[derive(Args, Debug, Clone)]
+pub struct RobotArgs {
+    /// Body frame.
+    #[arg(long, value_enum, default_value_t = Frame::Link1)]
+    frame: Frame,
+    /// Parameters: R=… (equal links) or R1=…,R2=…,R3=… (default 1).
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    params: Vec<String>,
+}
+
+impl RobotArgs {
+    /// The wheeled chain these arguments describe.
+    pub fn chain(&self) -> Result<WheeledChain> {
+        let p = common::params(&self.params, &["R", "R1", "R2", "R3"])?;
+        let frame = match self.frame {
+            Frame::Link1 => BodyFrame::Link1,
+            Frame::Middle => BodyFrame::Middle,
+        };
+        let individual = ["R1", "R2", "R3"].iter().any(|k| p.contains_key(*k));
+        if p.contains_key("R") && individual {
+            bail!("give either R (equal links) or R1,R2,R3, not both");
+        }
+        if let Some(r) = p.get("R") {
+            return Ok(WheeledChain::three_link(*r, frame)?);
+        }
+        let len = |k: &str| p.get(k).copied().unwrap_or(1.0);
+        Ok(WheeledChain::new([len("R1"), len("R2"), len("R3")], frame)?)
+    }
+}
+
+#[derive(Subcommand)]
+enum SnakeCommand {
+    /// The local connection A (ξ = −A ḃ), its exterior derivative dA and the bracket [A1, A2] at a shape.
+    Connection {
+        /// The shape α1,α2.
+        #[arg(long, value_name = "A1,A2", allow_hyphen_values = true)]
+        shape: String,
+        #[command(flatten)]
+        robot: RobotArgs,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// Net displacement of the gait α1 = c1 + B1 cos ωt, α2 = c2 + B2 cos(ωt − φ) over one period.
+    Gait {
+        /// Amplitudes B1,B2.
+        #[arg(
+            long,
+            value_name = "B1,B2",
+            allow_hyphen_values = true,
+            required_unless_present = "batch"
+        )]
+        amplitude: Option<String>,
+        /// Phase lag φ of α2 behind α1 (radians).
+        #[arg(
+            long,
+            value_name = "PHI",
+            allow_hyphen_values = true,
+            required_unless_present = "batch"
+        )]
+        phase: Option<String>,
+        /// Centre c1,c2.
+        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0")]
+        center: String,
+        /// Angular frequency ω (only rescales time).
+        #[arg(long, value_name = "W", default_value = "1")]
+        frequency: String,
+        /// Relative tolerance of the integration.
+        #[arg(long, default_value = "1e-10")]
+        rtol: String,
+        /// A CSV file with columns B1,B2,phase,c1,c2: evaluate every row (in parallel).
+        #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["amplitude", "phase"])]
+        batch: Option<PathBuf>,
+        #[command(flatten)]
+        robot: RobotArgs,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// The exterior derivative d(−A) over a shape grid: CSV data and a figure.
+    Curvature {
+        /// Points per axis.
+        #[arg(long, value_name = "N", default_value = "201")]
+        grid: String,
+        /// Range LO,HI of both joint angles (default ±π/2).
+        #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
+        range: Option<String>,
+        /// Output folder.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        #[command(flatten)]
+        robot: RobotArgs,
+        /// Output format of the summary.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+}
+
+/// Runs `locomech snake …`.
+pub fn run(args: SnakeArgs) -> Result<ExitCode> {
+    match args.command {
+        SnakeCommand::Connection { shape, robot, format } => connection(&shape, &robot, format),
+        SnakeCommand::Gait {
+            amplitude,
+            phase,
+            center,
+            frequency,
+            rtol,
+            batch,
+            robot,
+            format,
+        } => {
+            let chain = robot.chain()?;
+            let omega = number(&frequency, "--frequency")?;
+            let rtol = number(&rtol, "--rtol")?;
+            if !(1e-14..=1e-2).contains(&rtol) {
+                bail!("invalid --rtol '{rtol}': must lie in [1e-14, 1e-2]");
+            }
+            match batch {
+                Some(file) => gait_batch(&chain, &file, omega, rtol, format),
+                None => {
+                    let amplitude = numbers::<2>(amplitude.as_deref().unwrap_or_default(), "--amplitude B1,B2")?;
+                    let phase = number(phase.as_deref().unwrap_or_default(), "--phase")?;
+                    let center = numbers::<2>(&center, "--center C1,C2")?;
+                    let gait = EllipseGait::new(center, amplitude, phase, omega)?;
+                    let row = evaluate_gait(&chain, &gait, rtol)?;
+                    print_gait(&row, format)?;
+                    Ok(ExitCode::SUCCESS)
+                }
+            }
+        }
+        SnakeCommand::Curvature {
+            grid,
+            range,
+            out,
+            robot,
+            format,
+        } => curvature(&grid, range.as_deref(), &out, &robot, format),
+    }
+}
+
+fn connection(shape: &str, robot: &RobotArgs, format: Format) -> Result<ExitCode> {
+    let chain = robot.chain()?;
+    let b = numbers::<2>(shape, "--shape A1,A2")?;
+    let r = report(&chain, b)?;
+    let br = lie_bracket(&r.a);
+    let a_rows: Vec<[f64; 2]> = (0..3).map(|i| [r.a[(i, 0)], r.a[(i, 1)]]).collect();
+    match format {
+        Format::Json => print_json(&json!({
+            "shape": b,
+            "A": a_rows,
+            "dA": [r.d_a[0], r.d_a[1], r.d_a[2]],
+            "bracket": [br[0], br[1], br[2]],
+            "frame": frame_name(chain.frame()),
+            "lengths": chain.lengths(),
+        }))?,
+        Format::Csv => {
+            let mut header = vec!["alpha1", "alpha2"];
+            header.extend(["A_x1", "A_x2", "A_y1", "A_y2", "A_theta1", "A_theta2"]);
+            header.extend(["dA_x", "dA_y", "dA_theta", "bracket_x", "bracket_y", "bracket_theta"]);
+            let mut row = vec![b[0], b[1]];
+            row.extend(a_rows.iter().flatten());
+            row.extend(r.d_a.iter());
+            row.extend(br.iter());
+            print_csv(&header, &[row.iter().map(|v| v.to_string()).collect()])?;
+        }
+        Format::Table => {
+            println!(
+                "shape (α1, α2) = ({}, {})   frame {}   links {:?}",
+                b[0],
+                b[1],
+                frame_name(chain.frame()),
+                chain.lengths()
+            );
+            println!("A (ξ = −A ḃ):       column α1      column α2");
+            for (name, row) in ["x", "y", "θ"].iter().zip(&a_rows) {
+                println!("  {name}  {:>16} {:>14}", fmt(row[0]), fmt(row[1]));
+            }
+            println!(
+                "dA       x {}   y {}   θ {}",
+                fmt(r.d_a[0]),
+                fmt(r.d_a[1]),
+                fmt(r.d_a[2])
+            );
+            println!("[A1,A2]  x {}   y {}   θ {}", fmt(br[0]), fmt(br[1]), fmt(br[2]));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn frame_name(f: BodyFrame) -> &'static str {
+    match f {
+        BodyFrame::Link1 => "link1",
+        BodyFrame::Middle => "middle",
+    }
+}
+
+/// The result of one gait, as printed.
+#[derive(Debug, Clone, Serialize)]
+pub struct GaitRow {
+    /// Batch row number (1-based), only in batch output.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    row: Option<usize>,
+    displacement: [f64; 3],
+    loop_integral: [f64; 3],
+    stokes: Option<[f64; 3]>,
+    stokes_note: String,
+    stokes_bracket: Option<[f64; 3]>,
+    crossings: Vec<locomech::gait::Crossing>,
+    rhs_evals: usize,
+    gait: EllipseGait,
+}
+
+fn evaluate_gait(chain: &WheeledChain, gait: &EllipseGait, rtol: f64) -> Result<GaitRow, GaitError> {
+    let opts = OdeOptions::with_tolerances(rtol, rtol * 1e-3);
+    let out = reconstruct(chain, gait, &opts)?;
+    let st = stokes(chain, gait, &out.crossings, rtol.max(1e-12));
+    Ok(GaitRow {
+        row: None,
+        displacement: out.displacement.into(),
+        loop_integral: out.loop_integral,
+        stokes: st.plain,
+        stokes_note: st.note,
+        stokes_bracket: st.bracket_corrected,
+        crossings: out.crossings,
+        rhs_evals: out.stats.rhs_evals,
+        gait: *gait,
+    })
+}
+
+const GAIT_CSV: [&str; 13] = [
+    "displacement_x",
+    "displacement_y",
+    "displacement_theta",
+    "loop_x",
+    "loop_y",
+    "loop_theta",
+    "stokes_x",
+    "stokes_y",
+    "stokes_theta",
+    "stokes_bracket_x",
+    "stokes_bracket_y",
+    "stokes_bracket_theta",
+    "stokes_note",
+];
+
+fn gait_csv_row(r: &GaitRow) -> Vec<String> {
+    let mut row: Vec<String> = r
+        .displacement
+        .iter()
+        .chain(&r.loop_integral)
+        .map(|v| v.to_string())
+        .collect();
+    for s in [r.stokes, r.stokes_bracket] {
+        row.extend((0..3).map(|k| csv_num(s.map(|v| v[k]))));
+    }
+    row.push(r.stokes_note.clone());
+    row
+}
+
+fn print_gait(r: &GaitRow, format: Format) -> Result<()> {
+    match format {
+        Format::Json => print_json(r),
+        Format::Csv => print_csv(&GAIT_CSV, &[gait_csv_row(r)]),
+        Format::Table => {
+            let v = |a: [f64; 3]| format!("x {}   y {}   θ {}", fmt(a[0]), fmt(a[1]), fmt(a[2]));
+            println!("displacement g(T)   {}", v(r.displacement));
+            println!("loop integral −∮A   {}", v(r.loop_integral));
+            match (r.stokes, r.stokes_bracket) {
+                (Some(s), Some(b)) => {
+                    println!("Stokes ∬(−dA)       {}", v(s));
+                    println!("∬(−dA + [A1,A2])    {}", v(b));
+                }
+                _ => println!("Stokes              none"),
+            }
+            println!("note: {}", r.stokes_note);
+            for c in &r.crossings {
+                println!(
+                    "removable crossing of the singular set at t = {:.6}, shape ({:.6}, {:.6})",
+                    c.t, c.shape[0], c.shape[1]
+                );
+            }
+            Ok(())
+        }
+    }
+}
+
+/// One element of the batch output.
+#[derive(Serialize)]
+#[serde(untagged)]
+enum BatchItem {
+    Done(GaitRow),
+    Failed {
+        row: usize,
+        error: String,
+        displacement: Option<[f64; 3]>,
+    },
+}
+
+/// One parsed batch row.
+struct BatchRow {
+    amplitude: [f64; 2],
+    phase: f64,
+    center: [f64; 2],
+}
+
+fn read_batch(file: &std::path::Path) -> Result<Vec<BatchRow>> {
+    let name = file.display().to_string();
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(file)
+        .with_context(|| format!("cannot read batch file {name}"))?;
+    let headers = reader
+        .headers()
+        .with_context(|| format!("cannot read the header of {name}"))?
+        .clone();
+    let need = ["B1", "B2", "phase", "c1", "c2"];
+    let mut idx = [0usize; 5];
+    for (k, col) in need.iter().enumerate() {
+        idx[k] = headers
+            .iter()
+            .position(|h| h == *col)
+            .with_context(|| format!("{name}: missing column '{col}' (need B1,B2,phase,c1,c2)"))?;
+    }
+    let mut rows = Vec::new();
+    for (i, rec) in reader.records().enumerate() {
+        let line = i + 2;
+        let rec = rec.with_context(|| format!("{name}: malformed row at line {line}"))?;
+        let mut v = [0.0; 5];
+        for (k, col) in need.iter().enumerate() {
+            let cell = rec.get(idx[k]).unwrap_or("");
+            v[k] = number(cell, &format!("{name} line {line} column {col}"))?;
+        }
+        rows.push(BatchRow {
+            amplitude: [v[0], v[1]],
+            phase: v[2],
+            center: [v[3], v[4]],
+        });
+    }
+    if rows.is_empty() {
+        bail!("{name}: the batch file has no rows");
+    }
+    Ok(rows)
+}
+
+fn gait_batch(chain: &WheeledChain, file: &std::path::Path, omega: f64, rtol: f64, format: Format) -> Result<ExitCode> {
+    let rows = read_batch(file)?;
+    let gaits: Vec<EllipseGait> = rows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            EllipseGait::new(r.center, r.amplitude, r.phase, omega).with_context(|| format!("batch row {}", i + 1))
+        })
+        .collect::<Result<_>>()?;
+    let results: Vec<Result<GaitRow, GaitError>> = gaits.par_iter().map(|g| evaluate_gait(chain, g, rtol)).collect();
+    let failures: Vec<(usize, String)> = results
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.as_ref().err().map(|e| (i + 1, e.to_string())))
+        .collect();
+    let total = results.len();
+    match format {
+        Format::Json => {
+            let items: Vec<BatchItem> = results
+                .into_iter()
+                .enumerate()
+                .map(|(i, r)| match r {
+                    Ok(mut g) => {
+                        g.row = Some(i + 1);
+                        BatchItem::Done(g)
+                    }
+                    Err(e) => BatchItem::Failed {
+                        row: i + 1,
+                        error: e.to_string(),
+                        displacement: None,
+                    },
+                })
+                .collect();
+            print_json(&items)?;
+        }
+        Format::Csv => {
+            let mut header = vec!["row"];
+            header.extend(GAIT_CSV);
+            header.push("error");
+            let out: Vec<Vec<String>> = results
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    let mut row = vec![(i + 1).to_string()];
+                    match r {
+                        Ok(g) => {
+                            row.extend(gait_csv_row(g));
+                            row.push(String::new());
+                        }
+                        Err(e) => {
+                            row.extend(std::iter::repeat_n(String::new(), GAIT_CSV.len()));
+                            row.push(e.to_string());
+                        }
+                    }
+                    row
+                })
+                .collect();
+            print_csv(&header, &out)?;
+        }
+        Format::Table => {
+            println!("{:>6} {:>14} {:>14} {:>14}", "row", "x", "y", "θ");
+            for (i, r) in results.iter().enumerate() {
+                match r {
+                    Ok(g) => println!(
+                        "{:>6} {:>14} {:>14} {:>14}",
+                        i + 1,
+                        fmt(g.displacement[0]),
+                        fmt(g.displacement[1]),
+                        fmt(g.displacement[2])
+                    ),
+                    Err(e) => println!("{:>6} error: {e}", i + 1),
+                }
+            }
+        }
+    }
+    if let Some((row, msg)) = failures.first() {
+        eprintln!(
+            "error: {} of {} gaits failed (first: row {row}: {msg})",
+            failures.len(),
+            total
+        );
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn curvature(
+    grid: &str,
+    range: Option<&str>,
+    out: &std::path::Path,
+    robot: &RobotArgs,
+    format: Format,
+) -> Result<ExitCode> {
+    let chain = robot.chain()?;
+    let n: usize = grid
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("invalid --grid '{grid}': expected a whole number of points per axis"))?;
+    let [lo, hi] = match range {
+        Some(r) => numbers::<2>(r, "--range LO,HI")?,
+        None => [-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2],
+    };
+    let grid = ShapeGrid::new(lo, hi, n)?;
+    let field = curvature_field(&chain, &grid);
+    common::create_dir(out)?;
+    let table = curvature_table("curvature", &field);
+    common::write_atomic(&out.join("curvature.csv"), &common::table_csv(&table)?)?;
+    let title = format!("links {:?}, frame {}", chain.lengths(), frame_name(chain.frame()));
+    let fig = plots::curvature_figure(&field, &[], &title);
+    common::write_atomic(&out.join("curvature.png"), &locomech_plot::render_png(&fig)?)?;
+    common::write_atomic(&out.join("curvature.svg"), locomech_plot::render_svg(&fig)?.as_bytes())?;
+    let comp = |k: usize| {
+        field
+            .values
+            .iter()
+            .flatten()
+            .map(|v| v[k])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)))
+    };
+    let (xmin, xmax) = comp(0);
+    let (tmin, tmax) = comp(2);
+    let summary = json!({
+        "grid": {"n": n, "lo": lo, "hi": hi},
+        "masked": field.masked(),
+        "neg_dA_x": {"min": xmin, "max": xmax},
+        "neg_dA_theta": {"min": tmin, "max": tmax},
+        "files": ["curvature.csv", "curvature.png", "curvature.svg"],
+    });
+    match format {
+        Format::Json => print_json(&summary)?,
+        Format::Csv => print_csv(
+            &[
+                "n",
+                "lo",
+                "hi",
+                "masked",
+                "neg_dA_x_min",
+                "neg_dA_x_max",
+                "neg_dA_theta_min",
+                "neg_dA_theta_max",
+            ],
+            &[[n as f64, lo, hi, field.masked() as f64, xmin, xmax, tmin, tmax]
+                .iter()
+                .map(|v| v.to_string())
+                .collect()],
+        )?,
+        Format::Table => {
+            println!(
+                "grid {n}×{n} over [{lo}, {hi}]², {} singular points masked",
+                field.masked()
+            );
+            println!("d(−A)_x in [{}, {}]", fmt(xmin), fmt(xmax));
+            println!("d(−A)_θ in [{}, {}]", fmt(tmin), fmt(tmax));
+            println!("wrote {}", out.join("curvature.{csv,png,svg}").display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,176 @@
+//! The `locomech snake` and `locomech reproduce` commands, run as real processes.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn locomech(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_locomech")).args(args).output().expect("the binary runs")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = locomech(args);
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("one JSON document")
+}
+
+/// Runs a command that must fail; returns its one-line error message.
+fn fails(args: &[&str]) -> String {
+    let out = locomech(args);
+    assert!(!out.status.success(), "{args:?} should fail");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("NaN"));
+    err
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+#[test]
+fn connection_reports_a_da_and_bracket() {
+    let v = json(&["snake", "connection", "--shape", "0.5,-0.5", "--format", "json"]);
+    assert_eq!(v["shape"], serde_json::json!([0.5, -0.5]));
+    let a = v["A"].as_array().unwrap();
+    assert_eq!(a.len(), 3);
+    assert!((f(&a[0][0]) - 0.3937864501228539).abs() < 1e-12);
+    assert!(f(&a[1][0]).abs() < 1e-15 && f(&a[1][1]).abs() < 1e-15);
+    assert!((f(&v["dA"][0]) + 1.0876713248350107).abs() < 1e-11);
+    assert!((f(&v["bracket"][1]) - 0.2777280857404015).abs() < 1e-11);
+    // negative numbers are accepted as values; unequal links and the middle frame
+    let m = json(&[
+        "snake", "connection", "--shape", "-0.9,-0.1", "--frame", "middle", "--param", "R1=1,R2=1.5,R3=0.8", "--format", "json",
+    ]);
+    assert_eq!(m["frame"], "middle");
+    assert_eq!(m["lengths"], serde_json::json!([1.0, 1.5, 0.8]));
+    // the default table format is for people
+    let t = locomech(&["snake", "connection", "--shape", "0.5,-0.5"]);
+    assert!(t.status.success());
+    assert!(String::from_utf8_lossy(&t.stdout).contains("dA"));
+    let c = locomech(&["snake", "connection", "--shape", "0.5,-0.5", "--format", "csv"]);
+    assert!(String::from_utf8_lossy(&c.stdout).starts_with("alpha1,alpha2,A_x1"));
+}
+
+#[test]
+fn gait_reports_displacement_loop_integral_and_stokes() {
+    let v = json(&["snake", "gait", "--amplitude", "1,1", "--phase", "-1.5707963267948966", "--format", "json"]);
+    for key in ["displacement", "loop_integral", "stokes", "stokes_note"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert!(f(&v["displacement"][0]) > 1.0, "a clockwise centred circle moves forward");
+    assert!(f(&v["displacement"][2]).abs() < 1e-9);
+    assert!(v["stokes"].is_null());
+    assert!(v["stokes_note"].as_str().unwrap().contains("finite part"));
+    let off = json(&["snake", "gait", "--amplitude", "0.3,0.2", "--phase", "1", "--center", "0.6,-0.6", "--format", "json"]);
+    let s = off["stokes"].as_array().unwrap();
+    assert!((f(&s[0]) - f(&off["loop_integral"][0])).abs() < 1e-8);
+    assert!((f(&off["displacement"][0]) - 0.11212221047960981).abs() < 1e-9);
+}
+
+#[test]
+fn batch_evaluates_rows_in_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("b.csv");
+    std::fs::write(&file, "B1,B2,phase,c1,c2\n1,1,-1.5707963267948966,0,0\n0.3,0.2,1,0.6,-0.6\n0.5,0.5,1,0,0\n").unwrap();
+    let v = json(&["snake", "gait", "--batch", file.to_str().unwrap(), "--format", "json"]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r["row"], i + 1);
+    }
+    assert!((f(&rows[1]["displacement"][0]) - 0.11212221047960981).abs() < 1e-9);
+    // a row that cannot be executed is reported in place, and the exit status says so
+    std::fs::write(&file, "B1,B2,phase,c1,c2\n1,0.9,1.5707963267948966,0,0\n0.3,0.2,1,0.6,-0.6\n").unwrap();
+    let out = locomech(&["snake", "gait", "--batch", file.to_str().unwrap(), "--format", "json"]);
+    assert!(!out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v[0]["error"].as_str().unwrap().contains("slant"));
+    assert!(v[1]["displacement"].is_array());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("1 of 2 gaits failed"));
+}
+
+#[test]
+fn curvature_writes_data_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("curv");
+    let v = json(&["snake", "curvature", "--grid", "41", "--range", "-1.2,1.2", "--out", out.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(v["masked"], 41);
+    assert!((f(&v["neg_dA_x"]["min"]) - 0.25).abs() < 0.05);
+    for name in ["curvature.csv", "curvature.png", "curvature.svg"] {
+        assert!(out.join(name).metadata().unwrap().len() > 100, "{name}");
+    }
+    let csv = std::fs::read_to_string(out.join("curvature.csv")).unwrap();
+    assert!(csv.starts_with("alpha1,alpha2,neg_dA_x,neg_dA_y,neg_dA_theta\n"));
+    assert_eq!(csv.lines().count(), 41 * 41 + 1);
+}
+
+#[test]
+fn reproduce_writes_a_folder_per_figure_and_an_index() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = locomech(&["reproduce", "--out", dir.path().to_str().unwrap(), "--only", "TL-ED"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let fig = dir.path().join("TL-ED");
+    for name in ["TL-ED.png", "TL-ED.svg", "TL-ED.csv", "caption.json"] {
+        assert!(fig.join(name).exists(), "{name}");
+    }
+    let png = std::fs::read(fig.join("TL-ED.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let index = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+    assert!(index.contains("TL-ED/TL-ED.png") && index.contains("Paper:") && index.contains("Computed:"));
+    let caption: Value = serde_json::from_str(&std::fs::read_to_string(fig.join("caption.json")).unwrap()).unwrap();
+    assert!(caption["finding"].as_str().unwrap().contains("R/4"));
+    no_temporary_files(&fig);
+}
+
+fn no_temporary_files(dir: &Path) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().to_string();
+        assert!(!name.contains(".tmp"), "left {name}");
+    }
+}
+
+#[test]
+fn bad_input_is_a_one_line_error_naming_the_input() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["snake", "connection", "--shape", "0.3,0.3"], "(α1, α2) = (0.3, 0.3)"),
+        (&["snake", "connection", "--shape", "0.3;0.2"], "--shape"),
+        (&["snake", "connection", "--shape", "0.3"], "--shape"),
+        (&["snake", "connection", "--shape", "nan,0.1"], "--shape"),
+        (&["snake", "connection", "--shape", "0.1,0.2", "--param", "R=-1"], "R = -1"),
+        (&["snake", "connection", "--shape", "0.1,0.2", "--param", "R=inf"], "--param R"),
+        (&["snake", "connection", "--shape", "0.1,0.2", "--param", "Q=1"], "unknown parameter 'Q'"),
+        (&["snake", "connection", "--shape", "0.1,0.2", "--param", "R=1,R1=2"], "either R"),
+        (&["snake", "gait", "--amplitude", "1,0.9", "--phase", "1.5707963267948966"], "slant"),
+        (&["snake", "gait", "--amplitude", "1,1", "--phase", "x"], "--phase"),
+        (&["snake", "gait", "--amplitude", "1,1", "--phase", "1", "--frequency", "0"], "frequency"),
+        (&["snake", "gait", "--batch", "/nonexistent/b.csv"], "/nonexistent/b.csv"),
+        (&["snake", "curvature", "--grid", "10", "--range", "1,-1", "--out", "/tmp/x"], "reversed"),
+        (&["snake", "curvature", "--grid", "ten", "--out", "/tmp/x"], "--grid"),
+        (&["reproduce", "--only", "fig:nope", "--out", "/tmp/x"], "unknown figure label 'nope'"),
+    ];
+    for (args, needle) in cases {
+        let err = fails(args);
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn bad_batch_files_are_rejected_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        ("empty.csv", "", "missing column"),
+        ("header_only.csv", "B1,B2,phase,c1,c2\n", "no rows"),
+        ("missing_col.csv", "B1,B2,phase,c1\n1,1,1,0\n", "missing column 'c2'"),
+        ("ragged.csv", "B1,B2,phase,c1,c2\n1,1,1,0,0\n1,1\n", "line 3"),
+        ("nan.csv", "B1,B2,phase,c1,c2\n1,NaN,1,0,0\n", "line 2 column B2"),
+        ("text.csv", "B1,B2,phase,c1,c2\n1,1,abc,0,0\n", "column phase"),
+    ];
+    for (name, content, needle) in cases {
+        let p = dir.path().join(name);
+        std::fs::write(&p, content).unwrap();
+        let err = fails(&["snake", "gait", "--batch", p.to_str().unwrap()]);
+        assert!(err.contains(needle), "{name}: {err}");
+    }
+}

@@ -1,0 +1,216 @@
+//! Figures of the three-link kinematic wheeled snake.
+
+use super::{Caption, FigureError, Table};
+use crate::connection::grid::{GridField, ShapeGrid, evaluate};
+use crate::connection::{LocalConnection, exterior_derivative};
+use crate::gait::{EllipseGait, Gait, GaitOutcome, StokesEstimate, reconstruct, stokes};
+use crate::ode::OdeOptions;
+use crate::system::wheeled_chain::{BodyFrame, WheeledChain};
+use std::f64::consts::FRAC_PI_2;
+
+/// `d(−A) = −dA` of a connection over a grid, singular points masked.
+pub fn curvature_field<C: LocalConnection<3, 2>>(conn: &C, grid: &ShapeGrid) -> GridField<3> {
+    evaluate(grid, |b| exterior_derivative(conn, b).map(|d| [-d[0], -d[1], -d[2]]))
+}
+
+/// The CSV table of a curvature field: `alpha1, alpha2, neg_dA_x, neg_dA_y, neg_dA_theta`.
+pub fn curvature_table(name: &str, field: &GridField<3>) -> Table {
+    let n = field.grid.n;
+    let mut rows = Vec::with_capacity(n * n);
+    for i2 in 0..n {
+        for i1 in 0..n {
+            let b = field.grid.shape(i1, i2);
+            let v = field.get(i1, i2);
+            rows.push(vec![
+                Some(b[0]),
+                Some(b[1]),
+                v.map(|v| v[0]),
+                v.map(|v| v[1]),
+                v.map(|v| v[2]),
+            ]);
+        }
+    }
+    Table {
+        name: name.to_string(),
+        columns: ["alpha1", "alpha2", "neg_dA_x", "neg_dA_y", "neg_dA_theta"]
+            .map(String::from)
+            .to_vec(),
+        rows,
+    }
+}
+
+/// Points of a gait's closed curve in shape space.
+pub fn gait_path<G: Gait<2>>(gait: &G, points: usize) -> Vec<[f64; 2]> {
+    let t = gait.period();
+    (0..=points)
+        .map(|k| {
+            let b = gait.shape(t * k as f64 / points as f64);
+            [b[0], b[1]]
+        })
+        .collect()
+}
+
+/// Parameters of Fig. TL-ED.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TlEdParams {
+    /// Link length `R`.
+    pub r: f64,
+    /// The grid.
+    pub grid: ShapeGrid,
+    /// The gait drawn on the plots.
+    pub gait: EllipseGait,
+}
+
+impl Default for TlEdParams {
+    /// `R = 1`, a 201×201 grid over `[−π/2, π/2]²`, and the centred clockwise unit circle
+    /// (`B1 = B2 = 1`, `φ = −π/2`): the gait that moves the robot forward without net rotation.
+    fn default() -> Self {
+        Self {
+            r: 1.0,
+            grid: ShapeGrid {
+                lo: -FRAC_PI_2,
+                hi: FRAC_PI_2,
+                n: 201,
+            },
+            gait: EllipseGait {
+                center: [0.0, 0.0],
+                amplitude: [1.0, 1.0],
+                phase: -FRAC_PI_2,
+                omega: 1.0,
+            },
+        }
+    }
+}
+
+/// The numbers behind the paper's claims about Fig. TL-ED.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TlEdChecks {
+    /// Smallest `d(−A)_x` on the grid and where.
+    pub min_x: (f64, [f64; 2]),
+    /// Largest relative mismatch of `d(−A)` between `(α1, α2)` and `(α2, α1)`.
+    pub symmetry_error: f64,
+    /// Largest relative mismatch of `d(−A)_θ(α1, α2) + d(−A)_θ(−α2, −α1)`.
+    pub antisymmetry_error: f64,
+    /// Largest `|d(−A)_y|`.
+    pub max_abs_y: f64,
+    /// Number of masked (singular) grid points.
+    pub masked: usize,
+}
+
+/// Fig. TL-ED: the x and θ components of `d(−A)` over the joint space, with a gait.
+#[derive(Debug, Clone)]
+pub struct TlEd {
+    /// The parameters used.
+    pub params: TlEdParams,
+    /// `d(−A)` on the grid.
+    pub field: GridField<3>,
+    /// The gait's curve.
+    pub path: Vec<[f64; 2]>,
+    /// The gait's exact displacement.
+    pub outcome: GaitOutcome,
+    /// Its Stokes estimate (none: the singular line is inside).
+    pub stokes: StokesEstimate,
+    /// The checks of the paper's claims.
+    pub checks: TlEdChecks,
+}
+
+/// Computes Fig. TL-ED.
+pub fn tl_ed(p: &TlEdParams) -> Result<TlEd, FigureError> {
+    let snake = WheeledChain::three_link(p.r, BodyFrame::Link1)?;
+    let grid = ShapeGrid::new(p.grid.lo, p.grid.hi, p.grid.n)?;
+    let gait = EllipseGait::new(p.gait.center, p.gait.amplitude, p.gait.phase, p.gait.omega)?;
+    let field = curvature_field(&snake, &grid);
+    let n = grid.n;
+    let mut min_x = (f64::INFINITY, [0.0; 2]);
+    let (mut sym, mut anti, mut max_y) = (0.0f64, 0.0f64, 0.0f64);
+    let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1.0);
+    for i2 in 0..n {
+        for i1 in 0..n {
+            let Some(v) = field.get(i1, i2) else { continue };
+            if v[0] < min_x.0 {
+                min_x = (v[0], grid.shape(i1, i2));
+            }
+            max_y = max_y.max(v[1].abs());
+            if let Some(t) = field.get(i2, i1) {
+                sym = sym.max(rel(v[0], t[0])).max(rel(v[2], t[2]));
+            }
+            // (α1, α2) → (−α2, −α1) is a grid point when the range is symmetric
+            if (grid.lo + grid.hi).abs() < 1e-12
+                && let Some(u) = field.get(n - 1 - i2, n - 1 - i1)
+            {
+                anti = anti.max(rel(v[2], -u[2]));
+            }
+        }
+    }
+    let outcome = reconstruct(&snake, &gait, &OdeOptions::with_tolerances(1e-11, 1e-13))?;
+    let st = stokes(&snake, &gait, &outcome.crossings, 1e-9);
+    let masked = field.masked();
+    Ok(TlEd {
+        params: p.clone(),
+        path: gait_path(&gait, 400),
+        field,
+        outcome,
+        stokes: st,
+        checks: TlEdChecks {
+            min_x,
+            symmetry_error: sym,
+            antisymmetry_error: anti,
+            max_abs_y: max_y,
+            masked,
+        },
+    })
+}
+
+impl TlEd {
+    /// The figure's data tables.
+    pub fn tables(&self) -> Vec<Table> {
+        let mut gait = Table {
+            name: "TL-ED-gait".into(),
+            columns: vec!["alpha1".into(), "alpha2".into()],
+            rows: self.path.iter().map(|b| vec![Some(b[0]), Some(b[1])]).collect(),
+        };
+        gait.rows.shrink_to_fit();
+        vec![curvature_table("TL-ED", &self.field), gait]
+    }
+
+    /// What the paper claims and what the computation shows.
+    pub fn caption(&self) -> Caption {
+        let c = &self.checks;
+        let r = self.params.r;
+        let d = self.outcome.displacement;
+        let l = self.outcome.loop_integral;
+        let g = &self.params.gait;
+        Caption {
+            label: "TL-ED".into(),
+            title: "x (top) and θ (bottom) components of the exterior derivative d(−A) of the three-link robot's connection, with a gait".into(),
+            claim: "The x plot is non-negative everywhere and both plots are symmetric about the α1 = α2 diagonal; the θ plot is anti-symmetric about α1 = −α2; the body-y component is zero everywhere. Any closed loop therefore yields net displacement along ξx.".into(),
+            finding: format!(
+                "On a {n}×{n} grid over [{lo:.4}, {hi:.4}]² (R = {r}): min d(−A)_x = {mx:.6} at ({a:.3}, {b:.3}), i.e. ≥ R/4 = {q:.6}; in closed form d(−A)_x = R / (4 sin²((α1 − α2)/2)), so the bound holds on the whole torus. \
+                 Largest symmetry mismatch about α1 = α2: {sym:.1e}; largest anti-symmetry mismatch of θ about α1 = −α2: {anti:.1e}; max |d(−A)_y| = {my:.1e}. \
+                 The singular line α1 = α2 (dashed; {masked} grid points masked in gray) passes through the straight shape, where d(−A) grows like 1/(α1 − α2)². \
+                 The drawn gait (B1 = B2 = {b1}, φ = {ph:.4}, centred) crosses it removably at {nc} points; its exact displacement is (x, y, θ) = ({dx:.6}, {dy:.6}, {dt:.1e}), forward without net rotation. \
+                 Every loop around the origin encloses part of the singular line, so the plain area integral of d(−A) over its interior diverges: the \"non-negative everywhere ⇒ forward\" argument does not apply (its Hadamard finite part, the loop integral −∮A = ({lx:.6}, {ly:.1e}, {lt:.1e}), is what the loop actually integrates; a counter-clockwise centred circle moves the robot backwards).",
+                n = self.field.grid.n,
+                lo = self.field.grid.lo,
+                hi = self.field.grid.hi,
+                mx = c.min_x.0,
+                a = c.min_x.1[0],
+                b = c.min_x.1[1],
+                q = r / 4.0,
+                sym = c.symmetry_error,
+                anti = c.antisymmetry_error,
+                my = c.max_abs_y,
+                masked = c.masked,
+                b1 = g.amplitude[0],
+                ph = g.phase,
+                nc = self.outcome.crossings.len(),
+                dx = d.x,
+                dy = d.y,
+                dt = d.theta,
+                lx = l[0],
+                ly = l[1],
+                lt = l[2],
+            ),
+        }
+    }
+}
