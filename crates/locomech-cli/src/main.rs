@@ -5,6 +5,7 @@
 //! with a non-zero exit code.
 
 mod common;
+mod platform;
 mod plots;
 mod reproduce;
 mod snake;
@@ -25,6 +26,8 @@ struct Cli {
 enum Command {
     /// The three-link kinematic wheeled snake: connection, curvature, gaits.
     Snake(snake::SnakeArgs),
+    /// The three-link robot on a movable platform: mechanical connection, inputs, drives, harmonic balance.
+    Platform(platform::PlatformArgs),
     /// Reproduces the paper's figures (data, pictures, captions, index.html).
     Reproduce(reproduce::ReproduceArgs),
 }
@@ -33,6 +36,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Snake(a) => snake::run(a),
+        Command::Platform(a) => platform::run(a),
         Command::Reproduce(a) => reproduce::run(a),
     };
     match result {

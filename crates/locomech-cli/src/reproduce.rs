@@ -5,7 +5,7 @@ use crate::common::{self, create_dir, table_csv, write_atomic};
 use crate::plots;
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use locomech::figures::{Caption, Table};
+use locomech::figures::{Caption, Table, platform};
 use locomech_plot::Figure;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -33,10 +33,77 @@ struct FigureSpec {
     build: fn() -> Result<Rendered>,
 }
 
-const FIGURES: &[FigureSpec] = &[FigureSpec {
-    label: "TL-ED",
-    build: tl_ed,
-}];
+const FIGURES: &[FigureSpec] = &[
+    FigureSpec {
+        label: "TL-ED",
+        build: tl_ed,
+    },
+    FigureSpec {
+        label: "platform-curv",
+        build: platform_curv,
+    },
+    FigureSpec {
+        label: "bodyPlatformControl",
+        build: body_platform_control,
+    },
+    FigureSpec {
+        label: "UVPlatformFeedback",
+        build: uv_platform_feedback,
+    },
+    FigureSpec {
+        label: "rotationPlatformCurv",
+        build: rotation_platform_curv,
+    },
+    FigureSpec {
+        label: "averagePlatformCurv",
+        build: average_platform_curv,
+    },
+];
+
+fn platform_curv() -> Result<Rendered> {
+    let f = platform::platform_curv(&Default::default())?;
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::platform_curv(&f),
+    })
+}
+
+fn body_platform_control() -> Result<Rendered> {
+    let f = platform::body_platform_control(&Default::default())?;
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::body_platform_control(&f),
+    })
+}
+
+fn uv_platform_feedback() -> Result<Rendered> {
+    let f = platform::uv_platform_feedback(&Default::default())?;
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::uv_platform_feedback(&f),
+    })
+}
+
+fn rotation_platform_curv() -> Result<Rendered> {
+    let f = platform::rotation_platform_curv(&Default::default())?;
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::rotation_platform_curv(&f),
+    })
+}
+
+fn average_platform_curv() -> Result<Rendered> {
+    let f = platform::average_platform_curv(&Default::default())?;
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::average_platform_curv(&f),
+    })
+}
 
 fn tl_ed() -> Result<Rendered> {
     let f = locomech::figures::snake::tl_ed(&Default::default())?;

@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use locomech::connection::grid::ShapeGrid;
 use locomech::connection::{lie_bracket, report};
-use locomech::figures::snake::{curvature_field, curvature_table};
+use locomech::figures::{curvature_field, curvature_table};
 use locomech::gait::{EllipseGait, GaitError, reconstruct, stokes};
 use locomech::ode::OdeOptions;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
@@ -484,7 +484,7 @@ fn curvature(
     let grid = ShapeGrid::new(lo, hi, n)?;
     let field = curvature_field(&chain, &grid);
     common::create_dir(out)?;
-    let table = curvature_table("curvature", &field);
+    let table = curvature_table("curvature", &field, &["x", "y", "theta"]);
     common::write_atomic(&out.join("curvature.csv"), &common::table_csv(&table)?)?;
     let title = format!("links {:?}, frame {}", chain.lengths(), frame_name(chain.frame()));
     let fig = plots::curvature_figure(&field, &[], &title);

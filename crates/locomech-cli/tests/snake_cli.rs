@@ -5,12 +5,19 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn locomech(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locomech")).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_locomech"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 fn json(args: &[&str]) -> Value {
     let out = locomech(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("one JSON document")
 }
 
@@ -40,7 +47,16 @@ fn connection_reports_a_da_and_bracket() {
     assert!((f(&v["bracket"][1]) - 0.2777280857404015).abs() < 1e-11);
     // negative numbers are accepted as values; unequal links and the middle frame
     let m = json(&[
-        "snake", "connection", "--shape", "-0.9,-0.1", "--frame", "middle", "--param", "R1=1,R2=1.5,R3=0.8", "--format", "json",
+        "snake",
+        "connection",
+        "--shape",
+        "-0.9,-0.1",
+        "--frame",
+        "middle",
+        "--param",
+        "R1=1,R2=1.5,R3=0.8",
+        "--format",
+        "json",
     ]);
     assert_eq!(m["frame"], "middle");
     assert_eq!(m["lengths"], serde_json::json!([1.0, 1.5, 0.8]));
@@ -54,15 +70,38 @@ fn connection_reports_a_da_and_bracket() {
 
 #[test]
 fn gait_reports_displacement_loop_integral_and_stokes() {
-    let v = json(&["snake", "gait", "--amplitude", "1,1", "--phase", "-1.5707963267948966", "--format", "json"]);
+    let v = json(&[
+        "snake",
+        "gait",
+        "--amplitude",
+        "1,1",
+        "--phase",
+        "-1.5707963267948966",
+        "--format",
+        "json",
+    ]);
     for key in ["displacement", "loop_integral", "stokes", "stokes_note"] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
-    assert!(f(&v["displacement"][0]) > 1.0, "a clockwise centred circle moves forward");
+    assert!(
+        f(&v["displacement"][0]) > 1.0,
+        "a clockwise centred circle moves forward"
+    );
     assert!(f(&v["displacement"][2]).abs() < 1e-9);
     assert!(v["stokes"].is_null());
     assert!(v["stokes_note"].as_str().unwrap().contains("finite part"));
-    let off = json(&["snake", "gait", "--amplitude", "0.3,0.2", "--phase", "1", "--center", "0.6,-0.6", "--format", "json"]);
+    let off = json(&[
+        "snake",
+        "gait",
+        "--amplitude",
+        "0.3,0.2",
+        "--phase",
+        "1",
+        "--center",
+        "0.6,-0.6",
+        "--format",
+        "json",
+    ]);
     let s = off["stokes"].as_array().unwrap();
     assert!((f(&s[0]) - f(&off["loop_integral"][0])).abs() < 1e-8);
     assert!((f(&off["displacement"][0]) - 0.11212221047960981).abs() < 1e-9);
@@ -72,7 +111,11 @@ fn gait_reports_displacement_loop_integral_and_stokes() {
 fn batch_evaluates_rows_in_order() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("b.csv");
-    std::fs::write(&file, "B1,B2,phase,c1,c2\n1,1,-1.5707963267948966,0,0\n0.3,0.2,1,0.6,-0.6\n0.5,0.5,1,0,0\n").unwrap();
+    std::fs::write(
+        &file,
+        "B1,B2,phase,c1,c2\n1,1,-1.5707963267948966,0,0\n0.3,0.2,1,0.6,-0.6\n0.5,0.5,1,0,0\n",
+    )
+    .unwrap();
     let v = json(&["snake", "gait", "--batch", file.to_str().unwrap(), "--format", "json"]);
     let rows = v.as_array().unwrap();
     assert_eq!(rows.len(), 3);
@@ -81,7 +124,11 @@ fn batch_evaluates_rows_in_order() {
     }
     assert!((f(&rows[1]["displacement"][0]) - 0.11212221047960981).abs() < 1e-9);
     // a row that cannot be executed is reported in place, and the exit status says so
-    std::fs::write(&file, "B1,B2,phase,c1,c2\n1,0.9,1.5707963267948966,0,0\n0.3,0.2,1,0.6,-0.6\n").unwrap();
+    std::fs::write(
+        &file,
+        "B1,B2,phase,c1,c2\n1,0.9,1.5707963267948966,0,0\n0.3,0.2,1,0.6,-0.6\n",
+    )
+    .unwrap();
     let out = locomech(&["snake", "gait", "--batch", file.to_str().unwrap(), "--format", "json"]);
     assert!(!out.status.success());
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -94,7 +141,18 @@ fn batch_evaluates_rows_in_order() {
 fn curvature_writes_data_and_figure() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("curv");
-    let v = json(&["snake", "curvature", "--grid", "41", "--range", "-1.2,1.2", "--out", out.to_str().unwrap(), "--format", "json"]);
+    let v = json(&[
+        "snake",
+        "curvature",
+        "--grid",
+        "41",
+        "--range",
+        "-1.2,1.2",
+        "--out",
+        out.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
     assert_eq!(v["masked"], 41);
     assert!((f(&v["neg_dA_x"]["min"]) - 0.25).abs() < 0.05);
     for name in ["curvature.csv", "curvature.png", "curvature.svg"] {
@@ -137,17 +195,62 @@ fn bad_input_is_a_one_line_error_naming_the_input() {
         (&["snake", "connection", "--shape", "0.3;0.2"], "--shape"),
         (&["snake", "connection", "--shape", "0.3"], "--shape"),
         (&["snake", "connection", "--shape", "nan,0.1"], "--shape"),
-        (&["snake", "connection", "--shape", "0.1,0.2", "--param", "R=-1"], "R = -1"),
-        (&["snake", "connection", "--shape", "0.1,0.2", "--param", "R=inf"], "--param R"),
-        (&["snake", "connection", "--shape", "0.1,0.2", "--param", "Q=1"], "unknown parameter 'Q'"),
-        (&["snake", "connection", "--shape", "0.1,0.2", "--param", "R=1,R1=2"], "either R"),
-        (&["snake", "gait", "--amplitude", "1,0.9", "--phase", "1.5707963267948966"], "slant"),
+        (
+            &["snake", "connection", "--shape", "0.1,0.2", "--param", "R=-1"],
+            "R = -1",
+        ),
+        (
+            &["snake", "connection", "--shape", "0.1,0.2", "--param", "R=inf"],
+            "--param R",
+        ),
+        (
+            &["snake", "connection", "--shape", "0.1,0.2", "--param", "Q=1"],
+            "unknown parameter 'Q'",
+        ),
+        (
+            &["snake", "connection", "--shape", "0.1,0.2", "--param", "R=1,R1=2"],
+            "either R",
+        ),
+        (
+            &["snake", "gait", "--amplitude", "1,0.9", "--phase", "1.5707963267948966"],
+            "slant",
+        ),
         (&["snake", "gait", "--amplitude", "1,1", "--phase", "x"], "--phase"),
-        (&["snake", "gait", "--amplitude", "1,1", "--phase", "1", "--frequency", "0"], "frequency"),
-        (&["snake", "gait", "--batch", "/nonexistent/b.csv"], "/nonexistent/b.csv"),
-        (&["snake", "curvature", "--grid", "10", "--range", "1,-1", "--out", "/tmp/x"], "reversed"),
+        (
+            &[
+                "snake",
+                "gait",
+                "--amplitude",
+                "1,1",
+                "--phase",
+                "1",
+                "--frequency",
+                "0",
+            ],
+            "frequency",
+        ),
+        (
+            &["snake", "gait", "--batch", "/nonexistent/b.csv"],
+            "/nonexistent/b.csv",
+        ),
+        (
+            &[
+                "snake",
+                "curvature",
+                "--grid",
+                "10",
+                "--range",
+                "1,-1",
+                "--out",
+                "/tmp/x",
+            ],
+            "reversed",
+        ),
         (&["snake", "curvature", "--grid", "ten", "--out", "/tmp/x"], "--grid"),
-        (&["reproduce", "--only", "fig:nope", "--out", "/tmp/x"], "unknown figure label 'nope'"),
+        (
+            &["reproduce", "--only", "fig:nope", "--out", "/tmp/x"],
+            "unknown figure label 'nope'",
+        ),
     ];
     for (args, needle) in cases {
         let err = fails(args);

@@ -4,7 +4,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use locomech::connection::grid::ShapeGrid;
 use locomech::connection::{LocalConnection, exterior_derivative};
-use locomech::figures::snake::curvature_field;
+use locomech::figures::curvature_field;
 use locomech::gait::{EllipseGait, reconstruct};
 use locomech::ode::OdeOptions;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};

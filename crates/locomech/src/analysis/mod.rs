@@ -1,1 +1,6 @@
-//! placeholder
+//! Analyses built on the engines and robots: harmonic balance of the heading along a gait,
+//! driving a passive robot with platform inputs, and (for the beanie) stability and frequency
+//! responses.
+
+pub mod drive;
+pub mod harmonic;

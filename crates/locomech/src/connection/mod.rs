@@ -9,6 +9,7 @@
 
 pub mod grid;
 pub mod pfaffian;
+pub mod rotated;
 
 use crate::Scalar;
 use crate::lie;

@@ -1,10 +1,12 @@
 //! Every figure of the paper as a named, pure function from parameters to data, with the
 //! numbers that check the paper's claim about it. Plotting and files are layers on top.
 
+pub mod platform;
 pub mod snake;
 
-use crate::connection::ConnectionError;
-use crate::connection::grid::GridError;
+use crate::connection::grid::{GridError, GridField, ShapeGrid, evaluate};
+use crate::connection::{ConnectionError, LocalConnection};
+use crate::gait::Gait;
 use crate::gait::{GaitError, InvalidGait};
 use crate::param::InvalidParameter;
 use serde::{Deserialize, Serialize};
@@ -27,6 +29,12 @@ pub enum FigureError {
     /// A connection could not be evaluated.
     #[error(transparent)]
     Connection(#[from] ConnectionError),
+    /// A drive could not be run.
+    #[error("{0}")]
+    Drive(String),
+    /// A harmonic balance could not be made.
+    #[error("{0}")]
+    Harmonic(String),
 }
 
 /// A table of numbers (a figure's data), `None` for masked entries.
@@ -51,4 +59,56 @@ pub struct Caption {
     pub claim: String,
     /// What the computation shows, with numbers (and where it disagrees).
     pub finding: String,
+}
+
+/// `d(−A) = −dA` of a connection over a grid, singular points masked.
+pub fn curvature_field<const NG: usize, C: LocalConnection<NG, 2>>(conn: &C, grid: &ShapeGrid) -> GridField<NG> {
+    evaluate(grid, |b| {
+        conn.exterior_derivative(b).map(|d| std::array::from_fn(|i| -d[i]))
+    })
+}
+
+/// The CSV table of a curvature field: `alpha1, alpha2, neg_dA_<name>…` (empty where masked).
+pub fn curvature_table<const NG: usize>(name: &str, field: &GridField<NG>, components: &[&str; NG]) -> Table {
+    let n = field.grid.n;
+    let mut rows = Vec::with_capacity(n * n);
+    for i2 in 0..n {
+        for i1 in 0..n {
+            let b = field.grid.shape(i1, i2);
+            let v = field.get(i1, i2);
+            let mut row = vec![Some(b[0]), Some(b[1])];
+            row.extend((0..NG).map(|k| v.map(|v| v[k])));
+            rows.push(row);
+        }
+    }
+    let mut columns = vec!["alpha1".to_string(), "alpha2".to_string()];
+    columns.extend(components.iter().map(|c| format!("neg_dA_{c}")));
+    Table {
+        name: name.to_string(),
+        columns,
+        rows,
+    }
+}
+
+/// Points of a gait's closed curve in shape space.
+pub fn gait_path<G: Gait<2>>(gait: &G, points: usize) -> Vec<[f64; 2]> {
+    let t = gait.period();
+    (0..=points)
+        .map(|k| {
+            let b = gait.shape(t * k as f64 / points as f64);
+            [b[0], b[1]]
+        })
+        .collect()
+}
+
+/// A table from named columns of equal length.
+pub fn columns_table(name: &str, columns: &[(&str, Vec<f64>)]) -> Table {
+    let n = columns.first().map_or(0, |c| c.1.len());
+    Table {
+        name: name.to_string(),
+        columns: columns.iter().map(|c| c.0.to_string()).collect(),
+        rows: (0..n)
+            .map(|i| columns.iter().map(|c| c.1.get(i).copied()).collect())
+            .collect(),
+    }
 }

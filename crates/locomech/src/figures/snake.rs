@@ -1,54 +1,11 @@
 //! Figures of the three-link kinematic wheeled snake.
 
-use super::{Caption, FigureError, Table};
-use crate::connection::grid::{GridField, ShapeGrid, evaluate};
-use crate::connection::{LocalConnection, exterior_derivative};
-use crate::gait::{EllipseGait, Gait, GaitOutcome, StokesEstimate, reconstruct, stokes};
+use super::{Caption, FigureError, Table, curvature_field, curvature_table, gait_path};
+use crate::connection::grid::{GridField, ShapeGrid};
+use crate::gait::{EllipseGait, GaitOutcome, StokesEstimate, reconstruct, stokes};
 use crate::ode::OdeOptions;
 use crate::system::wheeled_chain::{BodyFrame, WheeledChain};
 use std::f64::consts::FRAC_PI_2;
-
-/// `d(−A) = −dA` of a connection over a grid, singular points masked.
-pub fn curvature_field<C: LocalConnection<3, 2>>(conn: &C, grid: &ShapeGrid) -> GridField<3> {
-    evaluate(grid, |b| exterior_derivative(conn, b).map(|d| [-d[0], -d[1], -d[2]]))
-}
-
-/// The CSV table of a curvature field: `alpha1, alpha2, neg_dA_x, neg_dA_y, neg_dA_theta`.
-pub fn curvature_table(name: &str, field: &GridField<3>) -> Table {
-    let n = field.grid.n;
-    let mut rows = Vec::with_capacity(n * n);
-    for i2 in 0..n {
-        for i1 in 0..n {
-            let b = field.grid.shape(i1, i2);
-            let v = field.get(i1, i2);
-            rows.push(vec![
-                Some(b[0]),
-                Some(b[1]),
-                v.map(|v| v[0]),
-                v.map(|v| v[1]),
-                v.map(|v| v[2]),
-            ]);
-        }
-    }
-    Table {
-        name: name.to_string(),
-        columns: ["alpha1", "alpha2", "neg_dA_x", "neg_dA_y", "neg_dA_theta"]
-            .map(String::from)
-            .to_vec(),
-        rows,
-    }
-}
-
-/// Points of a gait's closed curve in shape space.
-pub fn gait_path<G: Gait<2>>(gait: &G, points: usize) -> Vec<[f64; 2]> {
-    let t = gait.period();
-    (0..=points)
-        .map(|k| {
-            let b = gait.shape(t * k as f64 / points as f64);
-            [b[0], b[1]]
-        })
-        .collect()
-}
 
 /// Parameters of Fig. TL-ED.
 #[derive(Debug, Clone, PartialEq)]
@@ -170,7 +127,7 @@ impl TlEd {
             rows: self.path.iter().map(|b| vec![Some(b[0]), Some(b[1])]).collect(),
         };
         gait.rows.shrink_to_fit();
-        vec![curvature_table("TL-ED", &self.field), gait]
+        vec![curvature_table("TL-ED", &self.field, &["x", "y", "theta"]), gait]
     }
 
     /// What the paper claims and what the computation shows.

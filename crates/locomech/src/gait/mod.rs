@@ -9,6 +9,7 @@
 //! * [`reconstruct`]: `ġ = T_eL_g ξ` over one period from `g(0) = e`, and `−∮A`.
 //! * [`stokes`]: `∬(−dA)` and `∬(−dA + [A1, A2])` over the enclosed region.
 
+pub mod push;
 pub mod reconstruct;
 pub mod stokes;
 pub mod velocity;
@@ -17,7 +18,8 @@ use crate::Scalar;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
-pub use reconstruct::{GaitOutcome, reconstruct};
+pub use push::{Pushed, push};
+pub use reconstruct::{GaitOutcome, reconstruct, trajectory};
 pub use stokes::{StokesEstimate, stokes};
 pub use velocity::{Crossing, GaitError, GaitVelocity};
 

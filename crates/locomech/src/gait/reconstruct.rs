@@ -4,7 +4,7 @@ use super::Gait;
 use super::velocity::{Crossing, GaitError, GaitVelocity};
 use crate::connection::{ConnectionError, LocalConnection};
 use crate::lie::Pose;
-use crate::ode::{NoObserver, OdeOptions, OdeStats, OdeSystem, integrate};
+use crate::ode::{NoObserver, OdeOptions, OdeStats, OdeSystem, Sampler, integrate};
 use nalgebra::SVector;
 use std::cell::Cell;
 
@@ -93,4 +93,46 @@ where
         crossings: velocity.crossings,
         stats: sol.stats,
     })
+}
+
+/// `(t, b(t), g(t))`.
+pub type TrajectorySample<const NB: usize> = (f64, [f64; NB], Pose<f64>);
+
+/// The pose `g(t)` from `g(0) = e` over `cycles` periods, sampled `samples_per_cycle` times per
+/// period (both ends included): `(t, b(t), g(t))`.
+pub fn trajectory<C, G, const NB: usize>(
+    conn: &C,
+    gait: &G,
+    cycles: usize,
+    samples_per_cycle: usize,
+    opts: &OdeOptions,
+) -> Result<Vec<TrajectorySample<NB>>, GaitError>
+where
+    C: LocalConnection<3, NB>,
+    G: Gait<NB>,
+{
+    let velocity = GaitVelocity::new(conn, gait, gait.scan_samples())?;
+    let period = gait.period();
+    let cycles = cycles.max(1);
+    let n = cycles * samples_per_cycle.max(2);
+    let t_end = period * cycles as f64;
+    let times: Vec<f64> = (0..=n).map(|k| t_end * k as f64 / n as f64).collect();
+    let mut sampler = Sampler::<7>::new(times);
+    let mut o = *opts;
+    o.h_max = o.h_max.min(period / 8.0);
+    let sys = Reconstruction {
+        velocity: &velocity,
+        last: Cell::new((f64::NAN, SVector::zeros())),
+    };
+    integrate(&sys, 0.0, [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0], t_end, &o, &mut sampler)?;
+    Ok(sampler
+        .samples
+        .iter()
+        .map(|(t, y)| {
+            let b = gait.shape(*t);
+            let mut bb = [0.0; NB];
+            bb.copy_from_slice(b.as_slice());
+            (*t, bb, Pose::new(y[0], y[1], y[6]))
+        })
+        .collect())
 }

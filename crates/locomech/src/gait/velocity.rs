@@ -209,10 +209,15 @@ where
         self.period
     }
 
-    /// `−A(b(t)) ḃ(t)`.
+    /// `−A(b(t)) ḃ(t)` (any `t`: the gait is periodic).
     pub fn eval(&self, t: f64) -> Result<SVector<f64, NG>, ConnectionError> {
+        let tw = if (0.0..=self.period).contains(&t) {
+            t
+        } else {
+            t.rem_euclid(self.period)
+        };
         for p in &self.patches {
-            let mut tau = t - p.t_c;
+            let mut tau = tw - p.t_c;
             if tau > 0.5 * self.period {
                 tau -= self.period;
             } else if tau < -0.5 * self.period {

@@ -14,6 +14,7 @@
 use crate::Scalar;
 use crate::connection::PfaffianSystem;
 use crate::param::{InvalidParameter, positive};
+use crate::system::{Body, RigidBodies};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -26,21 +27,6 @@ pub enum BodyFrame {
     Link1,
     /// Centre of link 2, x-axis along link 2.
     Middle,
-}
-
-/// Position and heading of one link centre in the body frame, with their shape derivatives.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LinkKinematics<T> {
-    /// Link-centre position in the body frame.
-    pub position: SVector<T, 2>,
-    /// Link heading relative to the body frame.
-    pub heading: T,
-    /// `(cos, sin)` of the heading.
-    pub direction: SVector<T, 2>,
-    /// `∂position/∂α_j` as columns.
-    pub d_position: SMatrix<T, 2, 2>,
-    /// `∂heading/∂α_j`.
-    pub d_heading: [f64; 2],
 }
 
 /// The three-link wheeled chain.
@@ -88,7 +74,7 @@ impl WheeledChain {
     }
 
     /// Link-centre positions and headings in the body frame (with shape derivatives).
-    pub fn links<T: Scalar>(&self, b: &SVector<T, 2>) -> [LinkKinematics<T>; 3] {
+    pub fn links<T: Scalar>(&self, b: &SVector<T, 2>) -> [Body<T, 2>; 3] {
         let half = |r: f64| T::cst(0.5 * r);
         let [r1, r2, r3] = self.lengths;
         let (s1, c1) = b[0].sin_cos();
@@ -115,12 +101,12 @@ impl WheeledChain {
             ]),
         ];
         let positions = [p1, p2, p3];
-        let link1: [LinkKinematics<T>; 3] = std::array::from_fn(|i| LinkKinematics {
+        let link1: [Body<T, 2>; 3] = std::array::from_fn(|i| Body {
             position: positions[i],
             heading: heading[i],
             direction: u[i],
             d_position: dp[i],
-            d_heading: d_heading[i],
+            d_heading: d_heading[i].into(),
         });
         match self.frame {
             BodyFrame::Link1 => link1,
@@ -138,16 +124,23 @@ impl WheeledChain {
                         let mut col = dq.column_mut(j);
                         col -= corr;
                     }
-                    LinkKinematics {
+                    Body {
                         position: q,
                         heading: l.heading - frame.heading,
                         direction: rot_t * l.direction,
                         d_position: dq,
-                        d_heading: [l.d_heading[0] - frame.d_heading[0], l.d_heading[1] - frame.d_heading[1]],
+                        d_heading: l.d_heading - frame.d_heading,
                     }
                 })
             }
         }
+    }
+}
+
+impl RigidBodies<3, 2> for WheeledChain {
+    /// The links, with their masses at the link centres.
+    fn bodies<T: Scalar>(&self, b: &SVector<T, 2>) -> [Body<T, 2>; 3] {
+        self.links(b)
     }
 }
 

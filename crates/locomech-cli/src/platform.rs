@@ -1,0 +1,405 @@
+//! `locomech platform …`: the three-link robot on a movable platform.
+
+use crate::common::{self, Format, fmt, number, numbers, print_csv, print_json};
+use anyhow::{Result, bail};
+use clap::{Args, Subcommand};
+use locomech::analysis::drive::{DriveOptions, PlatformInputs, drive};
+use locomech::analysis::harmonic::harmonic_balance;
+use locomech::connection::LocalConnection;
+use locomech::connection::rotated::Rotated;
+use locomech::gait::{EllipseGait, push};
+use locomech::ode::OdeOptions;
+use locomech::system::platform::OnPlatform;
+use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
+use nalgebra::SMatrix;
+use serde_json::json;
+use std::process::ExitCode;
+
+/// Arguments of `locomech platform`.
+#[derive(Args)]
+pub struct PlatformArgs {
+    #[command(subcommand)]
+    command: PlatformCommand,
+}
+
+/// The robot and platform parameters.
+#[derive(Args, Debug, Clone)]
+pub struct SystemArgs {
+    /// Parameters R (link length, or R1,R2,R3), Ml (link mass), Mp (platform mass), J (link
+    /// inertia); defaults R = 1, Ml = 1, Mp = 1, J = 0.1.
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    params: Vec<String>,
+}
+
+impl SystemArgs {
+    fn system(&self) -> Result<OnPlatform<WheeledChain, 3>> {
+        let p = common::params(&self.params, &["R", "R1", "R2", "R3", "Ml", "Mp", "J"])?;
+        let individual = ["R1", "R2", "R3"].iter().any(|k| p.contains_key(*k));
+        if p.contains_key("R") && individual {
+            bail!("give either R (equal links) or R1,R2,R3, not both");
+        }
+        let chain = match p.get("R") {
+            Some(r) => WheeledChain::three_link(*r, BodyFrame::Link1)?,
+            None => {
+                let len = |k: &str| p.get(k).copied().unwrap_or(1.0);
+                WheeledChain::new([len("R1"), len("R2"), len("R3")], BodyFrame::Link1)?
+            }
+        };
+        let get = |k: &str, d: f64| p.get(k).copied().unwrap_or(d);
+        Ok(OnPlatform::wheeled_chain(
+            chain,
+            get("Ml", 1.0),
+            get("J", 0.1),
+            get("Mp", 1.0),
+        )?)
+    }
+}
+
+#[derive(Subcommand)]
+enum PlatformCommand {
+    /// The mechanical connection A_ext ((u̇_p, v̇_p) = −A_ext ḃ), its exterior derivative and determinant.
+    Connection {
+        /// The shape α1,α2.
+        #[arg(long, value_name = "A1,A2", allow_hyphen_values = true)]
+        shape: String,
+        /// A fixed robot heading θ (radians): report Rot(θ) A_ext and its exterior derivative.
+        #[arg(long, value_name = "THETA", allow_hyphen_values = true)]
+        heading: Option<String>,
+        #[command(flatten)]
+        system: SystemArgs,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// The body-frame platform velocities a gait requires (α1 = c1 + B1 cos t, α2 = c2 + B2 cos(t − φ)).
+    Inputs {
+        /// Amplitudes B1,B2.
+        #[arg(long, value_name = "B1,B2", allow_hyphen_values = true)]
+        amplitude: String,
+        /// Phase lag φ.
+        #[arg(long, value_name = "PHI", allow_hyphen_values = true)]
+        phase: String,
+        /// Centre c1,c2.
+        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0")]
+        center: String,
+        /// Samples over one period.
+        #[arg(long, value_name = "N", default_value = "100")]
+        samples: String,
+        #[command(flatten)]
+        system: SystemArgs,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// Drive a passive robot with u̇_p = E sin ωt, v̇_p = E sin(ωt − φ(t)), φ(t) = PHI + R t.
+    Drive {
+        /// Initial shape α1,α2 (at rest).
+        #[arg(long = "shape0", value_name = "A1,A2", allow_hyphen_values = true)]
+        shape0: String,
+        /// Input amplitude E.
+        #[arg(long, value_name = "E", allow_hyphen_values = true)]
+        amplitude: String,
+        /// Input angular frequency ω.
+        #[arg(long, value_name = "W", allow_hyphen_values = true)]
+        frequency: String,
+        /// Initial relative phase φ0.
+        #[arg(long, value_name = "PHI", allow_hyphen_values = true)]
+        phase: String,
+        /// Phase drift rate (radians per unit time).
+        #[arg(
+            long = "phase-rate",
+            value_name = "R",
+            allow_hyphen_values = true,
+            default_value = "0"
+        )]
+        phase_rate: String,
+        /// Final time.
+        #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
+        t_end: String,
+        /// Sampling interval of the output series.
+        #[arg(long, value_name = "DT", default_value = "0.05")]
+        dt: String,
+        #[command(flatten)]
+        system: SystemArgs,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// Harmonic balance of the heading along a gait: θ ≈ Θ cos(ωt − ψ) + C ≈ a1 α1 + a2 α2 + C.
+    HarmonicBalance {
+        /// Amplitudes B1,B2.
+        #[arg(long, value_name = "B1,B2", allow_hyphen_values = true)]
+        amplitude: String,
+        /// Phase lag φ.
+        #[arg(long, value_name = "PHI", allow_hyphen_values = true)]
+        phase: String,
+        /// Centre c1,c2.
+        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0")]
+        center: String,
+        #[command(flatten)]
+        system: SystemArgs,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+}
+
+fn rows(m: &SMatrix<f64, 2, 2>) -> [[f64; 2]; 2] {
+    [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]]
+}
+
+/// Runs `locomech platform …`.
+pub fn run(args: PlatformArgs) -> Result<ExitCode> {
+    match args.command {
+        PlatformCommand::Connection {
+            shape,
+            heading,
+            system,
+            format,
+        } => {
+            let sys = system.system()?;
+            let b = numbers::<2>(&shape, "--shape A1,A2")?;
+            let (a, da) = match &heading {
+                Some(h) => {
+                    let theta = number(h, "--heading")?;
+                    let r = Rotated { inner: &sys, theta };
+                    (r.connection_at(b)?, r.exterior_derivative(b)?)
+                }
+                None => (sys.connection_at(b)?, sys.exterior_derivative(b)?),
+            };
+            let det = a.determinant();
+            match format {
+                Format::Json => print_json(&json!({
+                    "shape": b,
+                    "heading": heading.as_ref().map(|h| number(h, "--heading")).transpose()?,
+                    "A_ext": rows(&a),
+                    "dA_ext": [da[0], da[1]],
+                    "det": det,
+                    "total_mass": sys.total_mass(),
+                }))?,
+                Format::Csv => print_csv(
+                    &[
+                        "alpha1", "alpha2", "A_u1", "A_u2", "A_v1", "A_v2", "dA_u", "dA_v", "det",
+                    ],
+                    &[[
+                        b[0],
+                        b[1],
+                        a[(0, 0)],
+                        a[(0, 1)],
+                        a[(1, 0)],
+                        a[(1, 1)],
+                        da[0],
+                        da[1],
+                        det,
+                    ]
+                    .iter()
+                    .map(|v| v.to_string())
+                    .collect()],
+                )?,
+                Format::Table => {
+                    let (r0, r1) = if heading.is_some() {
+                        ("x_p", "y_p")
+                    } else {
+                        ("u_p", "v_p")
+                    };
+                    println!("shape (α1, α2) = ({}, {}), M = {}", b[0], b[1], sys.total_mass());
+                    println!("A_ext:        column α1      column α2");
+                    println!("  {r0}  {:>14} {:>14}", fmt(a[(0, 0)]), fmt(a[(0, 1)]));
+                    println!("  {r1}  {:>14} {:>14}", fmt(a[(1, 0)]), fmt(a[(1, 1)]));
+                    println!("dA_ext   {r0} {}   {r1} {}", fmt(da[0]), fmt(da[1]));
+                    println!("det A_ext = {}", fmt(det));
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        PlatformCommand::Inputs {
+            amplitude,
+            phase,
+            center,
+            samples,
+            system,
+            format,
+        } => {
+            let sys = system.system()?;
+            let gait = EllipseGait::new(
+                numbers::<2>(&center, "--center C1,C2")?,
+                numbers::<2>(&amplitude, "--amplitude B1,B2")?,
+                number(&phase, "--phase")?,
+                1.0,
+            )?;
+            let n: usize = samples
+                .trim()
+                .parse()
+                .ok()
+                .filter(|n| (2..=1_000_000).contains(n))
+                .ok_or_else(|| {
+                    anyhow::anyhow!("invalid --samples '{samples}': expected a whole number from 2 to 1000000")
+                })?;
+            let out = push(&sys, &gait, n, &OdeOptions::with_tolerances(1e-11, 1e-13))?;
+            match format {
+                Format::Json => {
+                    let series: Vec<_> = out
+                        .series
+                        .iter()
+                        .map(|(t, b, v)| json!({"t": t, "shape": b, "velocity": v}))
+                        .collect();
+                    print_json(&json!({"mean_velocity": out.mean, "series": series}))?;
+                }
+                Format::Csv => print_csv(
+                    &["t", "alpha1", "alpha2", "u_p_dot", "v_p_dot"],
+                    &out.series
+                        .iter()
+                        .map(|(t, b, v)| [*t, b[0], b[1], v[0], v[1]].iter().map(|x| x.to_string()).collect())
+                        .collect::<Vec<_>>(),
+                )?,
+                Format::Table => {
+                    println!(
+                        "mean (u̇_p, v̇_p) over one period: ({}, {})",
+                        fmt(out.mean[0]),
+                        fmt(out.mean[1])
+                    );
+                    println!("{:>10} {:>12} {:>12} {:>12} {:>12}", "t", "α1", "α2", "u̇_p", "v̇_p");
+                    for (t, b, v) in &out.series {
+                        println!(
+                            "{:>10} {:>12} {:>12} {:>12} {:>12}",
+                            fmt(*t),
+                            fmt(b[0]),
+                            fmt(b[1]),
+                            fmt(v[0]),
+                            fmt(v[1])
+                        );
+                    }
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        PlatformCommand::Drive {
+            shape0,
+            amplitude,
+            frequency,
+            phase,
+            phase_rate,
+            t_end,
+            dt,
+            system,
+            format,
+        } => {
+            let sys = system.system()?;
+            let b0 = numbers::<2>(&shape0, "--shape0 A1,A2")?;
+            let inputs = PlatformInputs {
+                amplitude: number(&amplitude, "--amplitude")?,
+                omega: number(&frequency, "--frequency")?,
+                phase: number(&phase, "--phase")?,
+                phase_rate: number(&phase_rate, "--phase-rate")?,
+            };
+            if inputs.omega <= 0.0 {
+                bail!("invalid --frequency '{frequency}': must be positive");
+            }
+            let t_end = number(&t_end, "--t-end")?;
+            if !(t_end > 0.0 && t_end <= 1e6) {
+                bail!("invalid --t-end '{t_end}': must lie in (0, 1e6]");
+            }
+            let dt = number(&dt, "--dt")?;
+            if dt <= 0.0 || t_end / dt > 1e7 {
+                bail!("invalid --dt '{dt}': must be positive and give at most 1e7 samples");
+            }
+            let out = drive(
+                &sys,
+                inputs,
+                b0,
+                t_end,
+                &DriveOptions {
+                    sample_dt: dt,
+                    ..DriveOptions::default()
+                },
+            )?;
+            match format {
+                Format::Json => print_json(&json!({
+                    "final": {"t": out.last.t, "shape": out.last.shape, "pose": out.last.pose},
+                    "stopped": out.stopped.as_ref().map(|s| json!({"t": s.t, "shape": s.shape, "reason": s.reason})),
+                    "series": out.series,
+                }))?,
+                Format::Csv => print_csv(
+                    &["t", "alpha1", "alpha2", "x", "y", "theta", "u_p_dot", "v_p_dot"],
+                    &out.series
+                        .iter()
+                        .map(|s| {
+                            [
+                                s.t, s.shape[0], s.shape[1], s.pose[0], s.pose[1], s.pose[2], s.input[0], s.input[1],
+                            ]
+                            .iter()
+                            .map(|x| x.to_string())
+                            .collect()
+                        })
+                        .collect::<Vec<_>>(),
+                )?,
+                Format::Table => {
+                    let l = &out.last;
+                    println!(
+                        "final t = {}: shape ({}, {}), pose (x, y, θ) = ({}, {}, {})",
+                        fmt(l.t),
+                        fmt(l.shape[0]),
+                        fmt(l.shape[1]),
+                        fmt(l.pose[0]),
+                        fmt(l.pose[1]),
+                        fmt(l.pose[2])
+                    );
+                    match &out.stopped {
+                        Some(s) => println!("stopped at t = {}: {}", fmt(s.t), s.reason),
+                        None => println!("reached the final time"),
+                    }
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        PlatformCommand::HarmonicBalance {
+            amplitude,
+            phase,
+            center,
+            system,
+            format,
+        } => {
+            let sys = system.system()?;
+            let gait = EllipseGait::new(
+                numbers::<2>(&center, "--center C1,C2")?,
+                numbers::<2>(&amplitude, "--amplitude B1,B2")?,
+                number(&phase, "--phase")?,
+                1.0,
+            )?;
+            let hb = harmonic_balance(sys.robot(), &gait, &OdeOptions::with_tolerances(1e-11, 1e-13))?;
+            match format {
+                Format::Json => print_json(&hb)?,
+                Format::Csv => print_csv(
+                    &["Theta", "psi", "C", "a1", "a2", "residual_rms", "net_rotation"],
+                    &[[
+                        hb.theta_amplitude,
+                        hb.psi,
+                        hb.c,
+                        hb.a1,
+                        hb.a2,
+                        hb.residual_rms,
+                        hb.net_rotation,
+                    ]
+                    .iter()
+                    .map(|v| v.to_string())
+                    .collect()],
+                )?,
+                Format::Table => {
+                    println!(
+                        "θ(t) ≈ Θ cos(t − ψ) + C with Θ = {}, ψ = {}, C = {}",
+                        fmt(hb.theta_amplitude),
+                        fmt(hb.psi),
+                        fmt(hb.c)
+                    );
+                    println!("θ ≈ a1 α1 + a2 α2 + C with a1 = {}, a2 = {}", fmt(hb.a1), fmt(hb.a2));
+                    println!(
+                        "residual (rms) {}, net rotation {}",
+                        fmt(hb.residual_rms),
+                        fmt(hb.net_rotation)
+                    );
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,292 @@
+//! Driving a passive robot with platform inputs.
+//!
+//! Prescribed body-frame platform velocities `w(t) = (u̇_p, v̇_p)` move a passive robot's
+//! joints by `ḃ = −A_ext(b)⁻¹ w` (the mechanical connection inverted), and its pose relative to
+//! the platform by `ξ = −A_int(b) ḃ`. Both connections have singular sets — `A_int` on
+//! `α1 = α2` (and `α = ±π`), `A_ext⁻¹` where `det A_ext = 0` (`α1 = −α2` for equal links) — at
+//! which the joint velocity blows up. The integration stops cleanly before either (when a
+//! normalised singularity measure falls to `margin`), and says where and why.
+
+use crate::connection::{ConnectionError, LocalConnection};
+use crate::ode::{Control, Observer, OdeError, OdeOptions, OdeStats, OdeSystem, StepView, integrate};
+use crate::system::RigidBodies;
+use crate::system::platform::OnPlatform;
+use nalgebra::SVector;
+use serde::Serialize;
+
+/// Platform inputs `u̇_p = E sin ωt`, `v̇_p = E sin(ωt − φ(t))`, `φ(t) = φ0 + φ' t`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlatformInputs {
+    /// Amplitude `E`.
+    pub amplitude: f64,
+    /// Angular frequency `ω`.
+    pub omega: f64,
+    /// Initial relative phase `φ0`.
+    pub phase: f64,
+    /// Phase drift rate `φ'`.
+    pub phase_rate: f64,
+}
+
+impl PlatformInputs {
+    /// `(u̇_p, v̇_p)` at time `t`.
+    pub fn at(&self, t: f64) -> [f64; 2] {
+        let wt = self.omega * t;
+        [
+            self.amplitude * wt.sin(),
+            self.amplitude * (wt - self.phase - self.phase_rate * t).sin(),
+        ]
+    }
+}
+
+/// One sample of a drive.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DriveSample {
+    /// Time.
+    pub t: f64,
+    /// Joint angles.
+    pub shape: [f64; 2],
+    /// Pose of the robot's body frame relative to the platform (starts at the origin).
+    pub pose: [f64; 3],
+    /// The platform inputs `(u̇_p, v̇_p)`.
+    pub input: [f64; 2],
+}
+
+/// Why a drive stopped before its final time.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DriveStop {
+    /// When.
+    pub t: f64,
+    /// The shape there.
+    pub shape: [f64; 2],
+    /// Why.
+    pub reason: String,
+}
+
+/// The result of a drive.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DriveOutcome {
+    /// Samples every `sample_dt` (and the final point).
+    pub series: Vec<DriveSample>,
+    /// The last state reached.
+    #[serde(rename = "final")]
+    pub last: DriveSample,
+    /// `None` when the drive reached its final time.
+    pub stopped: Option<DriveStop>,
+    /// Integrator counters.
+    #[serde(skip)]
+    pub stats: OdeStats,
+}
+
+/// Options of a drive.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveOptions {
+    /// Integrator settings.
+    pub ode: OdeOptions,
+    /// Sampling interval of the output series.
+    pub sample_dt: f64,
+    /// Stop when a normalised singularity measure of `A_int` or `A_ext` falls below this.
+    pub margin: f64,
+}
+
+impl Default for DriveOptions {
+    fn default() -> Self {
+        Self {
+            ode: OdeOptions::with_tolerances(1e-10, 1e-12),
+            sample_dt: 0.05,
+            margin: 1e-4,
+        }
+    }
+}
+
+/// Why a drive could not start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DriveError {
+    /// A value is out of range.
+    #[error("invalid drive: {reason}")]
+    Invalid {
+        /// What is wrong.
+        reason: String,
+    },
+    /// The initial shape is singular or too close to a singular set.
+    #[error(transparent)]
+    Connection(#[from] ConnectionError),
+}
+
+struct Drive<'a, S> {
+    platform: &'a OnPlatform<S, 3>,
+    inputs: PlatformInputs,
+}
+
+impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> OdeSystem<5> for Drive<'_, S> {
+    type Error = ConnectionError;
+    /// State `[α1, α2, x, y, θ]`.
+    fn rhs(&self, t: f64, y: &[f64; 5], dy: &mut [f64; 5]) -> Result<(), ConnectionError> {
+        let b = [y[0], y[1]];
+        let bd = self.platform.shape_velocity(b, self.inputs.at(t))?;
+        let a = self.platform.robot().connection_at(b)?;
+        let xi = -(a * SVector::<f64, 2>::from(bd));
+        let (s, c) = y[4].sin_cos();
+        dy[0] = bd[0];
+        dy[1] = bd[1];
+        dy[2] = c * xi[0] - s * xi[1];
+        dy[3] = s * xi[0] + c * xi[1];
+        dy[4] = xi[2];
+        Ok(())
+    }
+}
+
+/// The two singularity measures (internal, external) at a state.
+fn measures<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(p: &OnPlatform<S, 3>, y: &[f64; 5]) -> (f64, f64) {
+    let b = SVector::<f64, 2>::new(y[0], y[1]);
+    let s_int = p.robot().singularity_measure(&b).abs();
+    let s_ext = p.invertibility([y[0], y[1]]).map(f64::abs).unwrap_or(0.0);
+    (s_int, s_ext)
+}
+
+struct Watch<'a, S> {
+    platform: &'a OnPlatform<S, 3>,
+    inputs: PlatformInputs,
+    margin: f64,
+    dt: f64,
+    next: f64,
+    series: Vec<DriveSample>,
+    stop: Option<DriveStop>,
+}
+
+fn sample(inputs: &PlatformInputs, t: f64, y: &[f64; 5]) -> DriveSample {
+    DriveSample {
+        t,
+        shape: [y[0], y[1]],
+        pose: [y[2], y[3], y[4]],
+        input: inputs.at(t),
+    }
+}
+
+impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> Observer<5> for Watch<'_, S> {
+    fn observe(&mut self, step: &mut StepView<'_, 5>) -> Control<5> {
+        let (mut t_stop, mut reason) = (f64::INFINITY, String::new());
+        if step.t > step.t_prev {
+            let (si, se) = measures(self.platform, &step.y);
+            let m = self.margin;
+            if si < m
+                && let Some((t, _)) = step.locate(|_, y| measures(self.platform, y).0 - m)
+                && t < t_stop
+            {
+                t_stop = t;
+                reason = format!(
+                    "approaching a singular shape of A_int (the wheel axles meet in a point: α1 = α2 for equal links, or α = ±π); its normalised measure fell to {m:e}"
+                );
+            }
+            if se < m
+                && let Some((t, _)) = step.locate(|_, y| measures(self.platform, y).1 - m)
+                && t < t_stop
+            {
+                t_stop = t;
+                reason = format!(
+                    "approaching a shape where A_ext is not invertible: its normalised determinant fell to {m:e} (it vanishes on α1 = −α2 for equal links, where the platform cannot drive the joints in every direction, and tends to zero at α1 = α2, where A_ext has a pole of rank one)"
+                );
+            }
+        }
+        let end = step.t.min(t_stop);
+        while self.next <= end + 1e-12 * end.abs().max(1.0) {
+            let y = step.at(self.next);
+            self.series.push(sample(&self.inputs, self.next, &y));
+            self.next += self.dt;
+        }
+        if t_stop.is_finite() {
+            let y = step.at(t_stop);
+            self.stop = Some(DriveStop {
+                t: t_stop,
+                shape: [y[0], y[1]],
+                reason,
+            });
+            return Control::StopAt(t_stop, y);
+        }
+        Control::Continue
+    }
+}
+
+/// Drives the passive robot from shape `b0` (pose at the origin, at rest) with `inputs` until
+/// `t_end`, or until it comes within `margin` of a singular set.
+pub fn drive<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(
+    platform: &OnPlatform<S, 3>,
+    inputs: PlatformInputs,
+    b0: [f64; 2],
+    t_end: f64,
+    opts: &DriveOptions,
+) -> Result<DriveOutcome, DriveError> {
+    let invalid = |reason: String| Err(DriveError::Invalid { reason });
+    for (name, v) in [
+        ("amplitude", inputs.amplitude),
+        ("frequency", inputs.omega),
+        ("phase", inputs.phase),
+        ("phase rate", inputs.phase_rate),
+    ] {
+        if !v.is_finite() {
+            return invalid(format!("the {name} must be finite, got {v}"));
+        }
+    }
+    if !(t_end > 0.0 && t_end <= 1e6) {
+        return invalid(format!("the final time must lie in (0, 1e6], got {t_end}"));
+    }
+    if !(opts.sample_dt > 0.0 && opts.sample_dt.is_finite()) || t_end / opts.sample_dt > 1e7 {
+        return invalid(format!(
+            "the sampling interval {} is not usable for t-end {t_end}",
+            opts.sample_dt
+        ));
+    }
+    let y0 = [b0[0], b0[1], 0.0, 0.0, 0.0];
+    platform.robot().connection_at(b0)?;
+    let (si, se) = measures(platform, &y0);
+    if si < opts.margin || se < opts.margin {
+        return Err(ConnectionError::SingularShape {
+            shape: b0.to_vec(),
+            reason: format!(
+                "the initial shape is within the stopping margin of a singular set (A_int measure {si:.1e}, A_ext invertibility {se:.1e})"
+            ),
+        }
+        .into());
+    }
+    let sys = Drive { platform, inputs };
+    let mut watch = Watch {
+        platform,
+        inputs,
+        margin: opts.margin,
+        dt: opts.sample_dt,
+        next: 0.0,
+        series: Vec::new(),
+        stop: None,
+    };
+    let result = integrate(&sys, 0.0, y0, t_end, &opts.ode, &mut watch);
+    let (t, y, stats) = match result {
+        Ok(sol) => (sol.t, sol.y, sol.stats),
+        Err(e) => {
+            // The joint velocity blew up between two checks: stop at the last sample.
+            let (t, why) = match &e {
+                OdeError::System { t, source } => (*t, source.to_string()),
+                OdeError::StepSizeTooSmall { t } | OdeError::NonFinite { t } | OdeError::MaxSteps { t, .. } => {
+                    (*t, format!("the integration failed ({e})"))
+                }
+                OdeError::InvalidRequest { .. } => return invalid(e.to_string()),
+            };
+            let last = watch.series.last().copied().unwrap_or(sample(&inputs, 0.0, &y0));
+            let y = [last.shape[0], last.shape[1], last.pose[0], last.pose[1], last.pose[2]];
+            watch.stop = Some(DriveStop {
+                t,
+                shape: last.shape,
+                reason: format!("the joint velocity blew up near a singular shape: {why}"),
+            });
+            (last.t, y, OdeStats::default())
+        }
+    };
+    let last = sample(&inputs, t, &y);
+    if watch.series.last().is_none_or(|s| s.t < t) {
+        watch.series.push(last);
+    }
+    Ok(DriveOutcome {
+        series: watch.series,
+        last,
+        stopped: watch.stop,
+        stats,
+    })
+}
