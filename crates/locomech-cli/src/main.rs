@@ -4,6 +4,7 @@
 //! default or one JSON document with `--format json`, and reports errors as one line on stderr
 //! with a non-zero exit code.
 
+mod beanie;
 mod common;
 mod platform;
 mod plots;
@@ -28,6 +29,8 @@ enum Command {
     Snake(snake::SnakeArgs),
     /// The three-link robot on a movable platform: mechanical connection, inputs, drives, harmonic balance.
     Platform(platform::PlatformArgs),
+    /// The Chaplygin beanie on a platform: simulation, frequency sweeps, stability.
+    Beanie(beanie::BeanieArgs),
     /// Reproduces the paper's figures (data, pictures, captions, index.html).
     Reproduce(reproduce::ReproduceArgs),
 }
@@ -37,6 +40,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Snake(a) => snake::run(a),
         Command::Platform(a) => platform::run(a),
+        Command::Beanie(a) => beanie::run(a),
         Command::Reproduce(a) => reproduce::run(a),
     };
     match result {

@@ -1,10 +1,13 @@
 //! Figure layouts: library data turned into `locomech-plot` figures.
 
 use locomech::connection::grid::GridField;
+use locomech::figures::beanie::{
+    AboveModal, FrequencyResponses, HeadingAnalysis, PassiveRun, Trajectories, TwoBeanies,
+};
 use locomech::figures::platform::{
     AveragePlatformCurv, BodyPlatformControl, PlatformCurv, RotationPlatformCurv, UvPlatformFeedback,
 };
-use locomech_plot::{Chart, Color, ColorScale, Curve, Figure, Heatmap, Panel, Transform};
+use locomech_plot::{Band, Chart, Color, ColorScale, Curve, Figure, Heatmap, Panel, Transform};
 
 /// The singular line `α1 = α2` across a square range.
 pub fn diagonal(lo: f64, hi: f64) -> Curve {
@@ -249,4 +252,134 @@ pub fn average_platform_curv(f: &AveragePlatformCurv) -> Figure {
     let mut fig = Figure::grid(panels, 3);
     fig.panel_size = (620, 500);
     fig
+}
+
+/// Fig. beanieplattraj.
+pub fn beanie_trajectory(f: &PassiveRun) -> Figure {
+    let beanie: Vec<(f64, f64)> = f
+        .samples
+        .iter()
+        .map(|s| (s.state[0] + s.state[4], s.state[1] + s.state[5]))
+        .collect();
+    let platform: Vec<(f64, f64)> = f.samples.iter().map(|s| (s.state[4], s.state[5])).collect();
+    let chart = Chart::new("passive beanie on a free platform (inertial frame)", "x", "y")
+        .with_curve(Curve::new(beanie).color(Color::Blue).label("beanie centre of mass"))
+        .with_curve(Curve::new(platform).color(Color::Red).label("platform"))
+        .equal_aspect();
+    Figure::single(Panel::Chart(chart))
+}
+
+/// Fig. momentumplot.
+pub fn momentum_plot(f: &PassiveRun) -> Figure {
+    let series = |g: &dyn Fn(&locomech::system::beanie::Sample) -> f64| {
+        f.samples.iter().map(|s| (s.t, g(s))).collect::<Vec<_>>()
+    };
+    let t_end = f.samples.last().map_or(1.0, |s| s.t);
+    let chart = Chart::new("momenta and rotor angle of the passive beanie", "t", "")
+        .with_curve(
+            Curve::new(series(&|s| s.momenta[0].j_rw))
+                .color(Color::Blue)
+                .label("J_RW"),
+        )
+        .with_curve(
+            Curve::new(series(&|s| s.momenta[0].j_lt))
+                .color(Color::Red)
+                .label("J_LT"),
+        )
+        .with_curve(Curve::new(series(&|s| s.state[3])).color(Color::Green).label("φ"))
+        .with_curve(
+            Curve::new(vec![(0.0, f.stability.j_lt_inf), (t_end, f.stability.j_lt_inf)])
+                .color(Color::Red)
+                .dashed()
+                .width(1)
+                .label("|φ0| √(kmM/(m+M))"),
+        );
+    Figure::single(Panel::Chart(chart))
+}
+
+/// Figs. frequencyresponse and frequencyresponse2, with the [ω_nat, ω_mod] bands.
+pub fn frequency_responses(f: &FrequencyResponses) -> Figure {
+    let mut chart = Chart::new(
+        "mean forward momentum over the final three periods",
+        "platform frequency ω",
+        "mean J_LT",
+    );
+    for (k, r) in f.responses.iter().enumerate() {
+        let c = Color::cycle(k);
+        chart.curves.push(
+            Curve::new(r.points.iter().map(|p| (p.omega, p.mean_j_lt)).collect())
+                .color(c)
+                .label(r.label.clone()),
+        );
+        chart.bands.push(Band {
+            x0: r.omega_nat,
+            x1: r.omega_mod,
+            label: format!("[ω_nat, ω_mod] ({})", r.label),
+            color: c,
+        });
+    }
+    Figure::single(Panel::Chart(chart))
+}
+
+/// Fig. headinganalysis.
+pub fn heading_analysis(f: &HeadingAnalysis) -> Figure {
+    let mut chart = Chart::new("heading θ(t) inside and outside [ω_nat, ω_mod]", "t", "θ");
+    for (k, r) in f.inside.iter().enumerate() {
+        let mut c = Curve::new(r.heading.clone()).color(Color::Blue).width(1);
+        if k == 0 {
+            c = c.label("ω_nat ≤ ω ≤ ω_mod");
+        }
+        chart.curves.push(c);
+    }
+    chart.curves.push(
+        Curve::new(f.below.heading.clone())
+            .color(Color::Red)
+            .width(1)
+            .label(format!("ω = {} < ω_nat", f.below.omega)),
+    );
+    chart.curves.push(
+        Curve::new(f.above.heading.clone())
+            .color(Color::Green)
+            .width(1)
+            .label(format!("ω = {} > ω_mod", f.above.omega)),
+    );
+    Figure::single(Panel::Chart(chart))
+}
+
+fn path(r: &locomech::figures::beanie::HeadingRun) -> Vec<(f64, f64)> {
+    r.path.iter().map(|p| (p.1, p.2)).collect()
+}
+
+/// Fig. trajectories.
+pub fn trajectories(f: &Trajectories) -> Figure {
+    let inside = Chart::new(format!("inside the band (ω = {})", f.inside.omega), "x", "y")
+        .with_curve(Curve::new(path(&f.inside)).color(Color::Blue).width(1))
+        .equal_aspect();
+    let outside = Chart::new(format!("outside the band (ω = {})", f.outside.omega), "x", "y")
+        .with_curve(Curve::new(path(&f.outside)).color(Color::Red).width(1))
+        .equal_aspect();
+    Figure::grid(vec![Panel::Chart(inside), Panel::Chart(outside)], 2)
+}
+
+/// Fig. twoBeaniesOnAPlatform.
+pub fn two_beanies(f: &TwoBeanies) -> Figure {
+    let chart = Chart::new(
+        format!("two beanies, platform following beanie 1 at ω = {}", f.omega),
+        "x",
+        "y",
+    )
+    .with_curve(Curve::new(path(&f.first)).color(Color::Blue).width(1).label("beanie 1"))
+    .with_curve(Curve::new(path(&f.second)).color(Color::Red).width(1).label("beanie 2"))
+    .equal_aspect();
+    Figure::single(Panel::Chart(chart))
+}
+
+/// Fig. trajectoryabovemodal.
+pub fn above_modal(f: &AboveModal) -> Figure {
+    let traj = Chart::new(format!("C = 0.5, ω = {}, 500 s", f.run.omega), "x", "y")
+        .with_curve(Curve::new(path(&f.run)).color(Color::Blue).width(1))
+        .equal_aspect();
+    let means = Chart::new("mean J_LT per forcing period", "t", "mean J_LT")
+        .with_curve(Curve::new(f.run.period_means.clone()).color(Color::Blue));
+    Figure::grid(vec![Panel::Chart(traj), Panel::Chart(means)], 2)
 }

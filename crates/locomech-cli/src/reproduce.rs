@@ -5,7 +5,7 @@ use crate::common::{self, create_dir, table_csv, write_atomic};
 use crate::plots;
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use locomech::figures::{Caption, Table, platform};
+use locomech::figures::{Caption, Table, beanie, platform};
 use locomech_plot::Figure;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -58,7 +58,111 @@ const FIGURES: &[FigureSpec] = &[
         label: "averagePlatformCurv",
         build: average_platform_curv,
     },
+    FigureSpec {
+        label: "beanieplattraj",
+        build: beanieplattraj,
+    },
+    FigureSpec {
+        label: "momentumplot",
+        build: momentumplot,
+    },
+    FigureSpec {
+        label: "frequencyresponse",
+        build: frequencyresponse,
+    },
+    FigureSpec {
+        label: "frequencyresponse2",
+        build: frequencyresponse2,
+    },
+    FigureSpec {
+        label: "headinganalysis",
+        build: headinganalysis,
+    },
+    FigureSpec {
+        label: "trajectories",
+        build: trajectories,
+    },
+    FigureSpec {
+        label: "twoBeaniesOnAPlatform",
+        build: two_beanies_on_a_platform,
+    },
+    FigureSpec {
+        label: "trajectoryabovemodal",
+        build: trajectoryabovemodal,
+    },
 ];
+
+fn beanieplattraj() -> Result<Rendered> {
+    let f = beanie::passive_run()?;
+    Ok(Rendered {
+        caption: f.trajectory_caption(),
+        tables: f.tables("beanieplattraj"),
+        figure: plots::beanie_trajectory(&f),
+    })
+}
+
+fn momentumplot() -> Result<Rendered> {
+    let f = beanie::passive_run()?;
+    Ok(Rendered {
+        caption: f.momentum_caption(),
+        tables: f.tables("momentumplot"),
+        figure: plots::momentum_plot(&f),
+    })
+}
+
+fn frequencyresponse() -> Result<Rendered> {
+    let f = beanie::frequency_response()?;
+    Ok(Rendered {
+        caption: f.caption("frequencyresponse"),
+        tables: f.tables("frequencyresponse"),
+        figure: plots::frequency_responses(&f),
+    })
+}
+
+fn frequencyresponse2() -> Result<Rendered> {
+    let f = beanie::frequency_response2()?;
+    Ok(Rendered {
+        caption: f.caption("frequencyresponse2"),
+        tables: f.tables("frequencyresponse2"),
+        figure: plots::frequency_responses(&f),
+    })
+}
+
+fn headinganalysis() -> Result<Rendered> {
+    let f = beanie::heading_analysis()?;
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::heading_analysis(&f),
+    })
+}
+
+fn trajectories() -> Result<Rendered> {
+    let f = beanie::trajectories()?;
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::trajectories(&f),
+    })
+}
+
+fn two_beanies_on_a_platform() -> Result<Rendered> {
+    let f = beanie::two_beanies()?;
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::two_beanies(&f),
+    })
+}
+
+fn trajectoryabovemodal() -> Result<Rendered> {
+    let f = beanie::above_modal()?;
+    Ok(Rendered {
+        caption: f.caption(),
+        tables: f.tables(),
+        figure: plots::above_modal(&f),
+    })
+}
 
 fn platform_curv() -> Result<Rendered> {
     let f = platform::platform_curv(&Default::default())?;

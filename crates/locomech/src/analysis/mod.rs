@@ -3,4 +3,6 @@
 //! responses.
 
 pub mod drive;
+pub mod frequency;
 pub mod harmonic;
+pub mod stability;

@@ -1,6 +1,7 @@
 //! Every figure of the paper as a named, pure function from parameters to data, with the
 //! numbers that check the paper's claim about it. Plotting and files are layers on top.
 
+pub mod beanie;
 pub mod platform;
 pub mod snake;
 

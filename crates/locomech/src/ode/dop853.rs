@@ -471,6 +471,23 @@ impl<const N: usize> Dop853<N> {
         Attempt::Accepted
     }
 
+    /// Replaces the current state (after a projection) and re-evaluates its derivative.
+    pub fn restart<S: OdeSystem<N>>(&mut self, sys: &S, y: [f64; N]) -> Result<(), StepFailure<S::Error>> {
+        let mut f = [0.0; N];
+        sys.rhs(self.t, &y, &mut f)
+            .map_err(|e| StepFailure::System(self.t, e))?;
+        self.evals += 1;
+        if f.iter().any(|v| !v.is_finite()) {
+            return Err(StepFailure::NonFinite(self.t));
+        }
+        // The finished step's dense output was consumed before the projection; the next step
+        // starts from the projected state.
+        self.y = y;
+        self.cont = None;
+        self.f = f;
+        Ok(())
+    }
+
     /// The 7th-order interpolant of the last accepted step at `t_old ≤ s ≤ t`.
     pub fn dense<S: OdeSystem<N>>(&mut self, sys: &S, s: f64) -> Result<[f64; N], StepFailure<S::Error>> {
         if self.cont.is_none() {

@@ -16,6 +16,12 @@ pub trait OdeSystem<const N: usize> {
     type Error;
     /// Writes `f(t, y)` into `dy`.
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) -> Result<(), Self::Error>;
+
+    /// Projects an accepted state back onto an invariant manifold (e.g. velocity constraints).
+    /// Returns `true` when `y` was changed. The default does nothing.
+    fn project(&self, _t: f64, _y: &mut [f64; N]) -> Result<bool, Self::Error> {
+        Ok(false)
+    }
 }
 
 /// Accuracy and budget of an integration.
@@ -380,6 +386,13 @@ pub fn integrate<const N: usize, S: OdeSystem<N>, O: Observer<N>>(
                 stopped: true,
                 stats,
             });
+        }
+        let mut y = stepper.y;
+        let projected = sys
+            .project(stepper.t, &mut y)
+            .map_err(|source| OdeError::System { t: stepper.t, source })?;
+        if projected {
+            stepper.restart(sys, y).map_err(failure)?;
         }
     }
     stats.rhs_evals = stepper.evals;

@@ -1,6 +1,7 @@
 //! The robots, as parameterised data. Each uses the generic engines of
 //! [`connection`](crate::connection) and [`dynamics`](crate::dynamics).
 
+pub mod beanie;
 pub mod platform;
 pub mod wheeled_chain;
 

@@ -1,0 +1,409 @@
+//! `locomech beanie …`: the Chaplygin beanie on a platform.
+
+use crate::common::{self, Format, fmt, number, print_csv, print_json};
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use locomech::analysis::frequency::{Sweep, frequencies, sweep};
+use locomech::analysis::stability::stability;
+use locomech::ode::OdeOptions;
+use locomech::system::beanie::{BeanieParams, Beanies, MAX_T_END, PlatformDrive, PlatformLaw, Request, simulate_one};
+use nalgebra::SVector;
+use serde_json::json;
+use std::process::ExitCode;
+
+/// Arguments of `locomech beanie`.
+#[derive(Args)]
+pub struct BeanieArgs {
+    #[command(subcommand)]
+    command: BeanieCommand,
+}
+
+/// The beanie and platform parameters.
+#[derive(Args, Debug, Clone)]
+pub struct ParamArgs {
+    /// Parameters m, B, C, k, a (beanie) and M (platform mass); default 1.
+    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    params: Vec<String>,
+}
+
+impl ParamArgs {
+    fn parse(&self) -> Result<(BeanieParams, f64)> {
+        let p = common::params(&self.params, &["m", "B", "C", "k", "a", "M"])?;
+        let g = |k: &str| p.get(k).copied().unwrap_or(1.0);
+        let beanie = BeanieParams::new(g("m"), g("B"), g("C"), g("k"), g("a"))?;
+        let mm = g("M");
+        locomech::param::positive("M", mm)?;
+        Ok((beanie, mm))
+    }
+}
+
+/// How the platform moves, as a flag value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum Platform {
+    /// A free platform.
+    #[default]
+    Passive,
+    /// (x_p, y_p) = Rot(θ)(0, A sin ωt), the paper's Eq. controlrotated as a position law.
+    RotatedSine,
+    /// (ẋ_p, ẏ_p) = Rot(θ)(0, Aω cos ωt), the velocity reading.
+    RotatedSineVelocity,
+    /// (x_p, y_p) = (0, A sin ωt), fixed-axis actuation.
+    FixedSine,
+}
+
+const STATE_NAMES: [&str; 12] = [
+    "x", "y", "theta", "phi", "xp", "yp", "xd", "yd", "thetad", "phid", "xpd", "ypd",
+];
+
+/// Parses `--initial NAME=VALUE,…` into `[q, q̇]` (missing entries zero).
+fn initial_state(raw: &[String]) -> Result<[f64; 12]> {
+    let p = common::params(raw, &STATE_NAMES)
+        .map_err(|e| anyhow::anyhow!("{}", e.to_string().replace("--param", "--initial")))?;
+    let mut y = [0.0; 12];
+    for (i, n) in STATE_NAMES.iter().enumerate() {
+        if let Some(v) = p.get(*n) {
+            y[i] = *v;
+        }
+    }
+    Ok(y)
+}
+
+#[derive(Subcommand)]
+enum BeanieCommand {
+    /// Simulates a beanie on a free or actuated platform.
+    Simulate {
+        #[command(flatten)]
+        params: ParamArgs,
+        /// How the platform moves.
+        #[arg(long, value_enum, default_value_t)]
+        platform: Platform,
+        /// Platform amplitude A (driven platforms).
+        #[arg(long, value_name = "A", allow_hyphen_values = true)]
+        amplitude: Option<String>,
+        /// Platform angular frequency ω (driven platforms).
+        #[arg(long, value_name = "W", allow_hyphen_values = true)]
+        frequency: Option<String>,
+        /// Initial state entries x,y,theta,phi,xp,yp,xd,yd,thetad,phid,xpd,ypd (others zero).
+        #[arg(long, value_name = "NAME=VALUE,…", allow_hyphen_values = true)]
+        initial: Vec<String>,
+        /// Final time.
+        #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
+        t_end: String,
+        /// Output times (default: 101 evenly spaced from 0 to T).
+        #[arg(long, value_name = "t1,t2,…", allow_hyphen_values = true)]
+        times: Option<String>,
+        /// Relative tolerance.
+        #[arg(long, default_value = "1e-10")]
+        rtol: String,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// Sweeps the platform frequency: mean J_LT over the final three periods before T.
+    Sweep {
+        /// Frequencies LO:HI:N (N points, endpoints included).
+        #[arg(long, value_name = "LO:HI:N")]
+        frequencies: String,
+        /// Final time T.
+        #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
+        t_end: String,
+        /// Platform amplitude A.
+        #[arg(long, value_name = "A", default_value = "1", allow_hyphen_values = true)]
+        amplitude: String,
+        #[command(flatten)]
+        params: ParamArgs,
+        /// Initial heading and rotor angle (theta=…,phi=…); the beanie starts at rest relative to the platform.
+        #[arg(long, value_name = "theta=…,phi=…", allow_hyphen_values = true)]
+        initial: Vec<String>,
+        /// Use the velocity reading of the platform law.
+        #[arg(long)]
+        velocity_law: bool,
+        /// Relative tolerance (absolute tolerance is 1e-2 of it).
+        #[arg(long, default_value = "1e-8")]
+        rtol: String,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// The passive stability result: asymptotic J_LT, linearisation, Routh–Hurwitz.
+    Stability {
+        #[command(flatten)]
+        params: ParamArgs,
+        /// Initial rotor angle φ0 (the beanie starts at rest).
+        #[arg(
+            long,
+            value_name = "PHI",
+            allow_hyphen_values = true,
+            default_value = "3.141592653589793"
+        )]
+        phi0: String,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+}
+
+fn rtol(s: &str) -> Result<f64> {
+    let r = number(s, "--rtol")?;
+    if !(1e-14..=1e-3).contains(&r) {
+        bail!("invalid --rtol '{s}': must lie in [1e-14, 1e-3]");
+    }
+    Ok(r)
+}
+
+fn t_end(s: &str) -> Result<f64> {
+    let t = number(s, "--t-end")?;
+    if !(t > 0.0 && t <= MAX_T_END) {
+        bail!("invalid --t-end '{s}': must lie in (0, {MAX_T_END:e}]");
+    }
+    Ok(t)
+}
+
+/// Runs `locomech beanie …`.
+pub fn run(args: BeanieArgs) -> Result<ExitCode> {
+    match args.command {
+        BeanieCommand::Simulate {
+            params,
+            platform,
+            amplitude,
+            frequency,
+            initial,
+            t_end: t_end_s,
+            times,
+            rtol: rtol_s,
+            format,
+        } => {
+            let (beanie, mm) = params.parse()?;
+            let t_end = t_end(&t_end_s)?;
+            let rtol = rtol(&rtol_s)?;
+            let law = match platform {
+                Platform::Passive => {
+                    if amplitude.is_some() || frequency.is_some() {
+                        bail!("--amplitude and --frequency apply to driven platforms; --platform passive has neither");
+                    }
+                    PlatformLaw::Passive
+                }
+                driven => {
+                    let amplitude = number(amplitude.as_deref().unwrap_or("1"), "--amplitude")?;
+                    let omega = number(
+                        frequency.as_deref().context("a driven platform needs --frequency W")?,
+                        "--frequency",
+                    )?;
+                    if omega <= 0.0 {
+                        bail!("invalid --frequency '{omega}': must be positive");
+                    }
+                    PlatformLaw::Driven(match driven {
+                        Platform::RotatedSine => PlatformDrive::RotatedSine {
+                            amplitude,
+                            omega,
+                            leader: 0,
+                        },
+                        Platform::RotatedSineVelocity => PlatformDrive::RotatedSineVelocity {
+                            amplitude,
+                            omega,
+                            leader: 0,
+                        },
+                        _ => PlatformDrive::FixedSine { amplitude, omega },
+                    })
+                }
+            };
+            let y0 = initial_state(&initial)?;
+            let times = match times {
+                Some(t) => {
+                    let v = t
+                        .split(',')
+                        .map(|x| number(x, "--times"))
+                        .collect::<Result<Vec<f64>>>()?;
+                    if v.iter().any(|x| *x < 0.0 || *x > t_end) || v.windows(2).any(|w| w[1] < w[0]) {
+                        bail!("invalid --times '{t}': times must be increasing and lie in [0, {t_end}]");
+                    }
+                    v
+                }
+                None => (0..=100).map(|k| t_end * k as f64 / 100.0).collect(),
+            };
+            let sys = Beanies::new([beanie], mm)?;
+            let req = Request {
+                q0: SVector::from_fn(|i, _| y0[i]),
+                q_dot0: SVector::from_fn(|i, _| y0[6 + i]),
+                t_end,
+                times,
+                ode: OdeOptions::with_tolerances(rtol, rtol * 1e-2),
+            };
+            let sim = simulate_one(&sys, &law, &req)?;
+            match format {
+                Format::Json => {
+                    let samples: Vec<_> = sim
+                        .samples
+                        .iter()
+                        .map(|s| json!({"t": s.t, "state": s.state, "momenta": s.momenta[0], "energy": s.energy}))
+                        .collect();
+                    print_json(&json!({
+                        "samples": samples,
+                        "params": beanie,
+                        "M": mm,
+                        "platform": law,
+                        "omega_nat": beanie.omega_nat(),
+                        "omega_mod": beanie.omega_mod(),
+                        "rhs_evals": sim.stats.rhs_evals,
+                    }))?
+                }
+                Format::Csv => {
+                    let mut header: Vec<&str> = vec!["t"];
+                    header.extend(STATE_NAMES);
+                    header.extend(["J_LT", "J_RW", "J_X", "J_Y", "energy"]);
+                    let rows: Vec<Vec<String>> = sim
+                        .samples
+                        .iter()
+                        .map(|s| {
+                            let m = s.momenta[0];
+                            std::iter::once(s.t)
+                                .chain(s.state.iter().copied())
+                                .chain([m.j_lt, m.j_rw, m.j_x, m.j_y, s.energy])
+                                .map(|v| v.to_string())
+                                .collect()
+                        })
+                        .collect();
+                    print_csv(&header, &rows)?;
+                }
+                Format::Table => {
+                    println!(
+                        "{:>10} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}",
+                        "t", "x", "y", "θ", "φ", "J_LT", "energy"
+                    );
+                    for s in &sim.samples {
+                        println!(
+                            "{:>10} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}",
+                            fmt(s.t),
+                            fmt(s.state[0]),
+                            fmt(s.state[1]),
+                            fmt(s.state[2]),
+                            fmt(s.state[3]),
+                            fmt(s.momenta[0].j_lt),
+                            fmt(s.energy)
+                        );
+                    }
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        BeanieCommand::Sweep {
+            frequencies: spec,
+            t_end: t_end_s,
+            amplitude,
+            params,
+            initial,
+            velocity_law,
+            rtol: rtol_s,
+            format,
+        } => {
+            let (beanie, mm) = params.parse()?;
+            let t_end = t_end(&t_end_s)?;
+            let rtol = rtol(&rtol_s)?;
+            let amplitude = number(&amplitude, "--amplitude")?;
+            let parts: Vec<&str> = spec.split(':').collect();
+            if parts.len() != 3 {
+                bail!("invalid --frequencies '{spec}': expected LO:HI:N");
+            }
+            let lo = number(parts[0], "--frequencies LO")?;
+            let hi = number(parts[1], "--frequencies HI")?;
+            let n: usize = parts[2]
+                .trim()
+                .parse()
+                .map_err(|_| anyhow::anyhow!("invalid --frequencies '{spec}': N must be a whole number"))?;
+            let omegas = frequencies(lo, hi, n).map_err(|e| anyhow::anyhow!("invalid --frequencies '{spec}': {e}"))?;
+            let init = common::params(&initial, &["theta", "phi"])
+                .map_err(|e| anyhow::anyhow!("{}", e.to_string().replace("--param", "--initial")))?;
+            let s = Sweep {
+                beanie,
+                platform_mass: mm,
+                amplitude,
+                t_end,
+                initial: (
+                    init.get("theta").copied().unwrap_or(0.0),
+                    init.get("phi").copied().unwrap_or(0.0),
+                ),
+                ode: OdeOptions::with_tolerances(rtol, rtol * 1e-2),
+                velocity_law,
+            };
+            // every frequency must fit three periods before T
+            if let Some(w) = omegas.iter().find(|w| 3.0 * std::f64::consts::TAU / **w > t_end) {
+                bail!("invalid --t-end {t_end}: shorter than three forcing periods at ω = {w}");
+            }
+            let bar = ProgressBar::new(omegas.len() as u64);
+            bar.set_style(
+                ProgressStyle::with_template("{bar:40} {pos}/{len} frequencies ({elapsed}, ~{eta} left)")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            let results = sweep(&s, &omegas, &|| bar.inc(1));
+            bar.finish_and_clear();
+            let points = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+            match format {
+                Format::Json => print_json(&json!({
+                    "omega_nat": beanie.omega_nat(),
+                    "omega_mod": beanie.omega_mod(),
+                    "t_end": t_end,
+                    "amplitude": amplitude,
+                    "points": points.iter().map(|p| json!({"omega": p.omega, "mean_J_LT": p.mean_j_lt, "rhs_evals": p.rhs_evals})).collect::<Vec<_>>(),
+                    "rhs_evals": points.iter().map(|p| p.rhs_evals).sum::<usize>(),
+                }))?,
+                Format::Csv => print_csv(
+                    &["omega", "mean_J_LT", "rhs_evals"],
+                    &points
+                        .iter()
+                        .map(|p| vec![p.omega.to_string(), p.mean_j_lt.to_string(), p.rhs_evals.to_string()])
+                        .collect::<Vec<_>>(),
+                )?,
+                Format::Table => {
+                    println!(
+                        "ω_nat = {}, ω_mod = {}, T = {t_end}",
+                        fmt(beanie.omega_nat()),
+                        fmt(beanie.omega_mod())
+                    );
+                    println!("{:>12} {:>14}", "ω", "mean J_LT");
+                    for p in &points {
+                        println!("{:>12} {:>14}", fmt(p.omega), fmt(p.mean_j_lt));
+                    }
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        BeanieCommand::Stability { params, phi0, format } => {
+            let (beanie, mm) = params.parse()?;
+            let phi0 = number(&phi0, "--phi0")?;
+            let st = stability(&beanie, mm, phi0)?;
+            match format {
+                Format::Json => print_json(&st)?,
+                Format::Csv => print_csv(
+                    &["J_LT_inf", "r_c", "c2", "c1", "c0", "routh_hurwitz"],
+                    &[vec![
+                        st.j_lt_inf.to_string(),
+                        st.r_c.to_string(),
+                        st.char_poly[1].to_string(),
+                        st.char_poly[2].to_string(),
+                        st.char_poly[3].to_string(),
+                        st.routh_hurwitz.to_string(),
+                    ]],
+                )?,
+                Format::Table => {
+                    println!("J_LT → {} (r_c = {})", fmt(st.j_lt_inf), fmt(st.r_c));
+                    println!(
+                        "characteristic polynomial p³ + {} p² + {} p + {}",
+                        fmt(st.char_poly[1]),
+                        fmt(st.char_poly[2]),
+                        fmt(st.char_poly[3])
+                    );
+                    for e in &st.eigenvalues {
+                        println!("eigenvalue {} {:+}i", fmt(e[0]), fmt(e[1]));
+                    }
+                    println!(
+                        "Routh–Hurwitz: {} (c2 c1 − c0 = {})",
+                        if st.routh_hurwitz { "stable" } else { "not stable" },
+                        fmt(st.hurwitz_determinant)
+                    );
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,613 @@
+//! Chaplygin beanies on a movable platform.
+//!
+//! Each beanie `i` has coordinates `(x_i, y_i, θ_i, φ_i)`: its centre of mass relative to the
+//! platform, its heading and its rotor angle relative to the body; the platform's inertial
+//! position `(x_p, y_p)` comes last. With `m` the beanie's mass, `C` its body inertia, `B` the
+//! rotor inertia, `k` the torsional spring between rotor and body, `a` the distance from the
+//! centre of mass back to the wheel and `M` the platform mass,
+//!
+//! ```text
+//! L = Σ_i [½ m_i |(ẋ_i, ẏ_i) + (ẋ_p, ẏ_p)|² + ½ C_i θ̇_i² + ½ B_i (θ̇_i + φ̇_i)² − ½ k_i φ_i²] + ½ M |(ẋ_p, ẏ_p)|²
+//! −ẋ_i sin θ_i + ẏ_i cos θ_i − a_i θ̇_i = 0          (the wheel rolls on the platform)
+//! ```
+//!
+//! The mass matrix is constant, so the velocity terms vanish. [`Beanies`] is one type for any
+//! number of beanies (the engine's sizes are fixed per count: one to four beanies).
+
+use crate::Scalar;
+use crate::dynamics::{ConstrainedLagrangian, ServoLaw};
+use crate::ode::OdeSystem;
+use crate::param::{InvalidParameter, finite, positive};
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+/// The parameters of one beanie (paper symbols).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BeanieParams {
+    /// Mass `m`.
+    pub m: f64,
+    /// Rotor inertia `B`.
+    #[serde(rename = "B")]
+    pub b: f64,
+    /// Body (cart) inertia `C`.
+    #[serde(rename = "C")]
+    pub c: f64,
+    /// Spring stiffness `k`.
+    pub k: f64,
+    /// Distance from the centre of mass to the wheel `a`.
+    pub a: f64,
+}
+
+impl Default for BeanieParams {
+    /// The paper's unit parameters.
+    fn default() -> Self {
+        Self {
+            m: 1.0,
+            b: 1.0,
+            c: 1.0,
+            k: 1.0,
+            a: 1.0,
+        }
+    }
+}
+
+impl BeanieParams {
+    /// Validated parameters: all positive and finite.
+    pub fn new(m: f64, b: f64, c: f64, k: f64, a: f64) -> Result<Self, InvalidParameter> {
+        Ok(Self {
+            m: positive("m", m)?,
+            b: positive("B", b)?,
+            c: positive("C", c)?,
+            k: positive("k", k)?,
+            a: positive("a", finite("a", a)?)?,
+        })
+    }
+
+    /// The rotor's natural frequency `ω_nat = √(k/B)`.
+    pub fn omega_nat(&self) -> f64 {
+        (self.k / self.b).sqrt()
+    }
+
+    /// The modal frequency of the body–rotor couple in free space, `ω_mod = √(k(B+C)/(BC))`.
+    pub fn omega_mod(&self) -> f64 {
+        (self.k * (self.b + self.c) / (self.b * self.c)).sqrt()
+    }
+}
+
+/// The nonholonomic momenta of one beanie on the platform.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Momenta {
+    /// Forward translational momentum of the beanie.
+    #[serde(rename = "J_LT")]
+    pub j_lt: f64,
+    /// Angular momentum about the wheel's contact point.
+    #[serde(rename = "J_RW")]
+    pub j_rw: f64,
+    /// Forward momentum of beanie and platform.
+    #[serde(rename = "J_X")]
+    pub j_x: f64,
+    /// Lateral momentum of beanie and platform.
+    #[serde(rename = "J_Y")]
+    pub j_y: f64,
+}
+
+/// `K` beanies on one platform of mass `M`; coordinates `4K + 2`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Beanies<const K: usize> {
+    beanies: [BeanieParams; K],
+    platform_mass: f64,
+}
+
+impl<const K: usize> Beanies<K> {
+    /// Beanies on a platform of mass `M > 0`.
+    pub fn new(beanies: [BeanieParams; K], platform_mass: f64) -> Result<Self, InvalidParameter> {
+        for b in &beanies {
+            BeanieParams::new(b.m, b.b, b.c, b.k, b.a)?;
+        }
+        positive("M", platform_mass)?;
+        Ok(Self { beanies, platform_mass })
+    }
+
+    /// The beanies' parameters.
+    pub fn beanies(&self) -> &[BeanieParams; K] {
+        &self.beanies
+    }
+
+    /// The platform mass `M`.
+    pub fn platform_mass(&self) -> f64 {
+        self.platform_mass
+    }
+
+    /// Index of the platform's `x_p` coordinate.
+    pub const PLATFORM: usize = 4 * K;
+
+    /// The momenta of beanie `i` (with the platform mass `M`, as in the paper for one beanie).
+    pub fn momenta<const N: usize>(&self, i: usize, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> Momenta {
+        let p = &self.beanies[i];
+        let o = 4 * i;
+        let (s, c) = q[o + 2].sin_cos();
+        let (xd, yd) = (
+            q_dot[o] + q_dot[Self::PLATFORM],
+            q_dot[o + 1] + q_dot[Self::PLATFORM + 1],
+        );
+        let (xpd, ypd) = (q_dot[Self::PLATFORM], q_dot[Self::PLATFORM + 1]);
+        let mm = self.platform_mass;
+        Momenta {
+            j_lt: p.m * (xd * c + yd * s),
+            j_rw: p.m * p.a * (-xd * s + yd * c) + (p.b + p.c) * q_dot[o + 2] + p.b * q_dot[o + 3],
+            j_x: p.m * (xd * c + yd * s) + mm * (xpd * c + ypd * s),
+            j_y: p.m * (-xd * s + yd * c) + mm * (-xpd * s + ypd * c),
+        }
+    }
+
+    /// Total linear momentum of beanies and platform (inertial frame).
+    pub fn linear_momentum<const N: usize>(&self, q_dot: &SVector<f64, N>) -> [f64; 2] {
+        let (xpd, ypd) = (q_dot[Self::PLATFORM], q_dot[Self::PLATFORM + 1]);
+        let mut p = [self.platform_mass * xpd, self.platform_mass * ypd];
+        for (i, b) in self.beanies.iter().enumerate() {
+            p[0] += b.m * (q_dot[4 * i] + xpd);
+            p[1] += b.m * (q_dot[4 * i + 1] + ypd);
+        }
+        p
+    }
+}
+
+macro_rules! beanies_lagrangian {
+    ($($k:literal => $n:literal),*) => {$(
+        impl ConstrainedLagrangian<$n, $k> for Beanies<$k> {
+            fn mass_matrix<T: Scalar>(&self, _q: &SVector<T, $n>) -> SMatrix<T, $n, $n> {
+                let mut m = SMatrix::<T, $n, $n>::zeros();
+                let p = Self::PLATFORM;
+                let mut total = self.platform_mass;
+                for (i, b) in self.beanies.iter().enumerate() {
+                    let o = 4 * i;
+                    m[(o, o)] = T::cst(b.m);
+                    m[(o + 1, o + 1)] = T::cst(b.m);
+                    m[(o + 2, o + 2)] = T::cst(b.b + b.c);
+                    m[(o + 2, o + 3)] = T::cst(b.b);
+                    m[(o + 3, o + 2)] = T::cst(b.b);
+                    m[(o + 3, o + 3)] = T::cst(b.b);
+                    m[(o, p)] = T::cst(b.m);
+                    m[(p, o)] = T::cst(b.m);
+                    m[(o + 1, p + 1)] = T::cst(b.m);
+                    m[(p + 1, o + 1)] = T::cst(b.m);
+                    total += b.m;
+                }
+                m[(p, p)] = T::cst(total);
+                m[(p + 1, p + 1)] = T::cst(total);
+                m
+            }
+
+            fn potential<T: Scalar>(&self, q: &SVector<T, $n>) -> T {
+                self.beanies.iter().enumerate().fold(T::zero(), |acc, (i, b)| {
+                    let phi = q[4 * i + 3];
+                    acc + T::cst(0.5 * b.k) * phi * phi
+                })
+            }
+
+            fn constraints<T: Scalar>(&self, q: &SVector<T, $n>) -> SMatrix<T, $k, $n> {
+                let mut w = SMatrix::<T, $k, $n>::zeros();
+                for (i, b) in self.beanies.iter().enumerate() {
+                    let (s, c) = q[4 * i + 2].sin_cos();
+                    w[(i, 4 * i)] = -s;
+                    w[(i, 4 * i + 1)] = c;
+                    w[(i, 4 * i + 2)] = T::cst(-b.a);
+                }
+                w
+            }
+
+            fn potential_gradient(&self, q: &SVector<f64, $n>) -> SVector<f64, $n> {
+                let mut g = SVector::<f64, $n>::zeros();
+                for (i, b) in self.beanies.iter().enumerate() {
+                    g[4 * i + 3] = b.k * q[4 * i + 3];
+                }
+                g
+            }
+
+            /// The mass matrix is constant.
+            fn velocity_terms(&self, _q: &SVector<f64, $n>, _q_dot: &SVector<f64, $n>) -> SVector<f64, $n> {
+                SVector::zeros()
+            }
+
+            fn constraints_and_drift(&self, q: &SVector<f64, $n>, q_dot: &SVector<f64, $n>) -> (SMatrix<f64, $k, $n>, SVector<f64, $k>) {
+                let mut w = SMatrix::<f64, $k, $n>::zeros();
+                let mut d = SVector::<f64, $k>::zeros();
+                for (i, b) in self.beanies.iter().enumerate() {
+                    let (s, c) = q[4 * i + 2].sin_cos();
+                    w[(i, 4 * i)] = -s;
+                    w[(i, 4 * i + 1)] = c;
+                    w[(i, 4 * i + 2)] = -b.a;
+                    d[i] = -q_dot[4 * i + 2] * (q_dot[4 * i] * c + q_dot[4 * i + 1] * s);
+                }
+                (w, d)
+            }
+
+            /// `Ẇ q̇ = −θ̇ (ẋ cos θ + ẏ sin θ)` per beanie.
+            fn constraint_drift(&self, q: &SVector<f64, $n>, q_dot: &SVector<f64, $n>) -> SVector<f64, $k> {
+                SVector::<f64, $k>::from_fn(|i, _| {
+                    let (s, c) = q[4 * i + 2].sin_cos();
+                    -q_dot[4 * i + 2] * (q_dot[4 * i] * c + q_dot[4 * i + 1] * s)
+                })
+            }
+        }
+    )*};
+}
+
+beanies_lagrangian!(1 => 6, 2 => 10, 3 => 14, 4 => 18);
+
+/// How the platform moves.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlatformLaw {
+    /// A free platform of mass `M`.
+    Passive,
+    /// A prescribed (servo) platform.
+    Driven(PlatformDrive),
+}
+
+/// A prescribed platform motion (a servo: its force acts on the platform only).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "law", rename_all = "kebab-case")]
+pub enum PlatformDrive {
+    /// The paper's Eq. controlrotated read as a position law:
+    /// `(x_p, y_p) = Rot(θ_leader)(0, A sin ωt)`; its acceleration contains `θ̈_leader`.
+    RotatedSine {
+        /// Amplitude `A`.
+        amplitude: f64,
+        /// Angular frequency `ω`.
+        omega: f64,
+        /// The beanie whose heading the platform follows.
+        leader: usize,
+    },
+    /// The velocity reading: `(ẋ_p, ẏ_p) = Rot(θ_leader)(0, A ω cos ωt)`.
+    RotatedSineVelocity {
+        /// Amplitude `A`.
+        amplitude: f64,
+        /// Angular frequency `ω`.
+        omega: f64,
+        /// The beanie whose heading the platform follows.
+        leader: usize,
+    },
+    /// Fixed-axis actuation `(x_p, y_p) = (0, A sin ωt)`.
+    FixedSine {
+        /// Amplitude `A`.
+        amplitude: f64,
+        /// Angular frequency `ω`.
+        omega: f64,
+    },
+}
+
+impl PlatformDrive {
+    /// Checks amplitude, frequency and leader index.
+    pub fn validate(&self, beanies: usize) -> Result<(), InvalidParameter> {
+        let (a, w, leader) = match *self {
+            PlatformDrive::RotatedSine {
+                amplitude,
+                omega,
+                leader,
+            }
+            | PlatformDrive::RotatedSineVelocity {
+                amplitude,
+                omega,
+                leader,
+            } => (amplitude, omega, leader),
+            PlatformDrive::FixedSine { amplitude, omega } => (amplitude, omega, 0),
+        };
+        finite("A", a)?;
+        positive("omega", w)?;
+        if leader >= beanies {
+            return Err(InvalidParameter::new("leader", leader as f64, "no such beanie"));
+        }
+        Ok(())
+    }
+
+    /// The forcing frequency `ω`.
+    pub fn omega(&self) -> f64 {
+        match *self {
+            PlatformDrive::RotatedSine { omega, .. }
+            | PlatformDrive::RotatedSineVelocity { omega, .. }
+            | PlatformDrive::FixedSine { omega, .. } => omega,
+        }
+    }
+}
+
+impl PlatformDrive {
+    /// Velocities `q̇_s` and `(J, γ)` with `q̈_s = J q̈ + γ`, sharing the trigonometry.
+    fn kinematics<const N: usize>(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        q_dot: &SVector<f64, N>,
+    ) -> (SVector<f64, 2>, SMatrix<f64, 2, N>, SVector<f64, 2>) {
+        let mut j = SMatrix::<f64, 2, N>::zeros();
+        match *self {
+            PlatformDrive::RotatedSine {
+                amplitude: a,
+                omega: w,
+                leader,
+            } => {
+                // h = A sin ωt (−sin θ, cos θ):
+                // q̇_s = h_t + h_θ θ̇,  q̈_s = h_θ θ̈ + h_tt + 2 h_tθ θ̇ + h_θθ θ̇²
+                let i = 4 * leader + 2;
+                let (s, c) = q[i].sin_cos();
+                let th_d = q_dot[i];
+                let (sw, cw) = (w * t).sin_cos();
+                let v = SVector::<f64, 2>::new(-a * w * cw * s - th_d * a * sw * c, a * w * cw * c - th_d * a * sw * s);
+                j[(0, i)] = -a * sw * c;
+                j[(1, i)] = -a * sw * s;
+                let h_tt = [a * w * w * sw * s, -a * w * w * sw * c];
+                let h_tth = [-a * w * cw * c, -a * w * cw * s];
+                let h_thth = [a * sw * s, -a * sw * c];
+                let g = SVector::<f64, 2>::from_fn(|r, _| h_tt[r] + 2.0 * h_tth[r] * th_d + h_thth[r] * th_d * th_d);
+                (v, j, g)
+            }
+            PlatformDrive::RotatedSineVelocity {
+                amplitude: a,
+                omega: w,
+                leader,
+            } => {
+                // q̇_s = Rot(θ)(0, Aω cos ωt),  q̈_s = its time derivative (no θ̈ term)
+                let i = 4 * leader + 2;
+                let (s, c) = q[i].sin_cos();
+                let th_d = q_dot[i];
+                let (sw, cw) = (w * t).sin_cos();
+                let v = SVector::<f64, 2>::new(-a * w * cw * s, a * w * cw * c);
+                let g = SVector::<f64, 2>::new(
+                    a * w * w * sw * s - a * w * cw * c * th_d,
+                    -a * w * w * sw * c - a * w * cw * s * th_d,
+                );
+                (v, j, g)
+            }
+            PlatformDrive::FixedSine { amplitude: a, omega: w } => {
+                let (sw, cw) = (w * t).sin_cos();
+                (
+                    SVector::<f64, 2>::new(0.0, a * w * cw),
+                    j,
+                    SVector::<f64, 2>::new(0.0, -a * w * w * sw),
+                )
+            }
+        }
+    }
+}
+
+impl<const N: usize> ServoLaw<N, 2> for PlatformDrive {
+    fn velocities(&self, t: f64, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> SVector<f64, 2> {
+        self.kinematics(t, q, q_dot).0
+    }
+
+    fn accelerations(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        q_dot: &SVector<f64, N>,
+    ) -> (SMatrix<f64, 2, N>, SVector<f64, 2>) {
+        let (_, j, g) = self.kinematics(t, q, q_dot);
+        (j, g)
+    }
+
+    fn motion(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        q_dot: &SVector<f64, N>,
+    ) -> (SVector<f64, 2>, SMatrix<f64, 2, N>, SVector<f64, 2>) {
+        self.kinematics(t, q, q_dot)
+    }
+
+    fn positions(&self, t: f64, q: &SVector<f64, N>) -> Option<SVector<f64, 2>> {
+        match *self {
+            PlatformDrive::RotatedSine {
+                amplitude: a,
+                omega: w,
+                leader,
+            } => {
+                let (s, c) = q[4 * leader + 2].sin_cos();
+                let sw = (w * t).sin();
+                Some(SVector::<f64, 2>::new(-a * sw * s, a * sw * c))
+            }
+            PlatformDrive::FixedSine { amplitude: a, omega: w } => Some(SVector::<f64, 2>::new(0.0, a * (w * t).sin())),
+            PlatformDrive::RotatedSineVelocity { .. } => None,
+        }
+    }
+}
+
+/// One sample of a beanie simulation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time.
+    pub t: f64,
+    /// `[q, q̇]`: per beanie `(x, y, θ, φ)`, then `(x_p, y_p)`; then the velocities.
+    pub state: Vec<f64>,
+    /// The nonholonomic momenta of each beanie.
+    pub momenta: Vec<Momenta>,
+    /// Total energy (kinetic of beanies and platform, plus springs).
+    pub energy: f64,
+}
+
+/// Why a simulation could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    /// A parameter is out of range.
+    #[error(transparent)]
+    Parameter(#[from] InvalidParameter),
+    /// The initial velocity violates a wheel constraint.
+    #[error(
+        "the initial velocity violates the wheel constraint of beanie {beanie}: −ẋ sin θ + ẏ cos θ − a θ̇ = {residual:e} (must be 0)"
+    )]
+    ConstraintViolation {
+        /// Which beanie (1-based).
+        beanie: usize,
+        /// The residual.
+        residual: f64,
+    },
+    /// The initial platform position disagrees with a position-level law.
+    #[error("the platform law prescribes the initial platform position ({expected:?}); got ({given:?})")]
+    PlatformPosition {
+        /// What the law prescribes.
+        expected: [f64; 2],
+        /// What was given.
+        given: [f64; 2],
+    },
+    /// The times are unusable.
+    #[error("invalid times: {reason}")]
+    Times {
+        /// What is wrong.
+        reason: String,
+    },
+    /// The integration failed.
+    #[error("the simulation failed: {0}")]
+    Integration(#[from] crate::ode::OdeError<crate::dynamics::DynamicsError>),
+}
+
+/// The longest simulated time accepted.
+pub const MAX_T_END: f64 = 1e6;
+
+/// A validated simulation request for `K` beanies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request<const N: usize> {
+    /// Initial configuration.
+    pub q0: SVector<f64, N>,
+    /// Initial velocities (platform velocity entries are ignored for a driven platform).
+    pub q_dot0: SVector<f64, N>,
+    /// Final time.
+    pub t_end: f64,
+    /// Output times, increasing, in `[0, t_end]`.
+    pub times: Vec<f64>,
+    /// Integrator settings.
+    pub ode: crate::ode::OdeOptions,
+}
+
+/// Simulates beanies on a platform.
+///
+/// ```
+/// use locomech::system::beanie::{BeanieParams, Beanies, PlatformLaw, Request, simulate_one};
+/// use nalgebra::SVector;
+/// let sys = Beanies::new([BeanieParams::default()], 1.0).unwrap();
+/// let mut q0 = SVector::<f64, 6>::zeros();
+/// q0[3] = 1.0; // rotor wound up, at rest
+/// let req = Request { q0, q_dot0: SVector::zeros(), t_end: 5.0, times: vec![0.0, 5.0], ode: Default::default() };
+/// let out = simulate_one(&sys, &PlatformLaw::Passive, &req).unwrap();
+/// // energy is conserved by the passive system
+/// assert!((out.samples[1].energy - out.samples[0].energy).abs() < 1e-8);
+/// ```
+///
+/// The sizes are fixed per beanie count: `N = 4K + 2` coordinates, `DF = N + K` and
+/// `DD = N − 2 + K` (free and driven KKT systems), `S = 2N` (state); see [`simulate_one`] and
+/// [`simulate_two`].
+pub fn simulate<const K: usize, const N: usize, const DF: usize, const DD: usize, const S: usize>(
+    sys: &Beanies<K>,
+    law: &PlatformLaw,
+    req: &Request<N>,
+) -> Result<Simulation, SimulationError>
+where
+    Beanies<K>: ConstrainedLagrangian<N, K>,
+{
+    use crate::dynamics::{Dynamics, Free};
+    if !(req.t_end > 0.0 && req.t_end <= MAX_T_END) {
+        return Err(SimulationError::Times {
+            reason: format!("the final time must lie in (0, {MAX_T_END:e}], got {}", req.t_end),
+        });
+    }
+    if req.times.iter().any(|t| !(*t >= 0.0 && *t <= req.t_end)) || req.times.windows(2).any(|w| w[1] < w[0]) {
+        return Err(SimulationError::Times {
+            reason: format!("output times must be increasing and lie in [0, {}]", req.t_end),
+        });
+    }
+    if req.q0.iter().chain(req.q_dot0.iter()).any(|v| !v.is_finite()) {
+        return Err(SimulationError::Times {
+            reason: "the initial state must be finite".into(),
+        });
+    }
+    let mut q0 = req.q0;
+    let mut qd0 = req.q_dot0;
+    if let PlatformLaw::Driven(d) = law {
+        d.validate(K)?;
+        let v = ServoLaw::<N, 2>::velocities(d, 0.0, &q0, &qd0);
+        qd0[N - 2] = v[0];
+        qd0[N - 1] = v[1];
+        if let Some(p) = ServoLaw::<N, 2>::positions(d, 0.0, &q0) {
+            let given = [q0[N - 2], q0[N - 1]];
+            if (given[0] - p[0]).abs() > 1e-12 || (given[1] - p[1]).abs() > 1e-12 {
+                return Err(SimulationError::PlatformPosition {
+                    expected: [p[0], p[1]],
+                    given,
+                });
+            }
+            q0[N - 2] = p[0];
+            q0[N - 1] = p[1];
+        }
+    }
+    let w = sys.constraints(&q0);
+    let residual = w * qd0;
+    let scale = 1.0 + qd0.amax();
+    for i in 0..K {
+        if residual[i].abs() > 1e-10 * scale {
+            return Err(SimulationError::ConstraintViolation {
+                beanie: i + 1,
+                residual: residual[i],
+            });
+        }
+    }
+    let mut y0 = [0.0; S];
+    for i in 0..N {
+        y0[i] = q0[i];
+        y0[N + i] = qd0[i];
+    }
+    let mut sampler = crate::ode::Sampler::<S>::new(req.times.clone());
+    let stats = match law {
+        PlatformLaw::Passive => {
+            let dyn_sys: Dynamics<'_, Beanies<K>, Free, N, K, 0, DF> = Dynamics::new(sys, &Free);
+            let mut y = y0;
+            dyn_sys
+                .project(0.0, &mut y)
+                .map_err(|e| crate::ode::OdeError::System { t: 0.0, source: e })?;
+            crate::ode::integrate(&dyn_sys, 0.0, y, req.t_end, &req.ode, &mut sampler)?.stats
+        }
+        PlatformLaw::Driven(d) => {
+            let dyn_sys: Dynamics<'_, Beanies<K>, PlatformDrive, N, K, 2, DD> = Dynamics::new(sys, d);
+            crate::ode::integrate(&dyn_sys, 0.0, y0, req.t_end, &req.ode, &mut sampler)?.stats
+        }
+    };
+    let samples = sampler
+        .samples
+        .iter()
+        .map(|(t, y)| {
+            let (mut q, mut qd) = crate::dynamics::split::<N, S>(y);
+            if let PlatformLaw::Driven(d) = law {
+                let v = ServoLaw::<N, 2>::velocities(d, *t, &q, &qd);
+                qd[N - 2] = v[0];
+                qd[N - 1] = v[1];
+                if let Some(p) = ServoLaw::<N, 2>::positions(d, *t, &q) {
+                    q[N - 2] = p[0];
+                    q[N - 1] = p[1];
+                }
+            }
+            Sample {
+                t: *t,
+                state: q.iter().chain(qd.iter()).copied().collect(),
+                momenta: (0..K).map(|i| sys.momenta(i, &q, &qd)).collect(),
+                energy: sys.energy(&q, &qd),
+            }
+        })
+        .collect();
+    Ok(Simulation { samples, stats })
+}
+
+/// The samples of a simulation and its integrator counters.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Simulation {
+    /// The samples, at the requested times.
+    pub samples: Vec<Sample>,
+    /// Integrator counters.
+    pub stats: crate::ode::OdeStats,
+}
+
+/// [`simulate`] for one beanie.
+pub fn simulate_one(sys: &Beanies<1>, law: &PlatformLaw, req: &Request<6>) -> Result<Simulation, SimulationError> {
+    simulate::<1, 6, 7, 5, 12>(sys, law, req)
+}
+
+/// [`simulate`] for two beanies on one platform.
+pub fn simulate_two(sys: &Beanies<2>, law: &PlatformLaw, req: &Request<10>) -> Result<Simulation, SimulationError> {
+    simulate::<2, 10, 12, 10, 20>(sys, law, req)
+}
