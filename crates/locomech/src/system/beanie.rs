@@ -554,43 +554,62 @@ where
         y0[N + i] = qd0[i];
     }
     let mut sampler = crate::ode::Sampler::<S>::new(req.times.clone());
-    let stats = match law {
+    // Samples come from the dense output between projected steps: project their velocities
+    // too, so every reported state satisfies the wheel constraints to round-off.
+    let (stats, states) = match law {
         PlatformLaw::Passive => {
             let dyn_sys: Dynamics<'_, Beanies<K>, Free, N, K, 0, DF> = Dynamics::new(sys, &Free);
             let mut y = y0;
             dyn_sys
                 .project(0.0, &mut y)
                 .map_err(|e| crate::ode::OdeError::System { t: 0.0, source: e })?;
-            crate::ode::integrate(&dyn_sys, 0.0, y, req.t_end, &req.ode, &mut sampler)?.stats
+            let stats = crate::ode::integrate(&dyn_sys, 0.0, y, req.t_end, &req.ode, &mut sampler)?.stats;
+            (stats, report(&dyn_sys, &sampler.samples)?)
         }
         PlatformLaw::Driven(d) => {
             let dyn_sys: Dynamics<'_, Beanies<K>, PlatformDrive, N, K, 2, DD> = Dynamics::new(sys, d);
-            crate::ode::integrate(&dyn_sys, 0.0, y0, req.t_end, &req.ode, &mut sampler)?.stats
+            let stats = crate::ode::integrate(&dyn_sys, 0.0, y0, req.t_end, &req.ode, &mut sampler)?.stats;
+            (stats, report(&dyn_sys, &sampler.samples)?)
         }
     };
-    let samples = sampler
-        .samples
-        .iter()
-        .map(|(t, y)| {
-            let (mut q, mut qd) = crate::dynamics::split::<N, S>(y);
-            if let PlatformLaw::Driven(d) = law {
-                let v = ServoLaw::<N, 2>::velocities(d, *t, &q, &qd);
-                qd[N - 2] = v[0];
-                qd[N - 1] = v[1];
-                if let Some(p) = ServoLaw::<N, 2>::positions(d, *t, &q) {
-                    q[N - 2] = p[0];
-                    q[N - 1] = p[1];
-                }
-            }
-            Sample {
-                t: *t,
-                state: q.iter().chain(qd.iter()).copied().collect(),
-                momenta: (0..K).map(|i| sys.momenta(i, &q, &qd)).collect(),
-                energy: sys.energy(&q, &qd),
-            }
+    let samples = states
+        .into_iter()
+        .map(|(t, q, qd)| Sample {
+            t,
+            state: q.iter().chain(qd.iter()).copied().collect(),
+            momenta: (0..K).map(|i| sys.momenta(i, &q, &qd)).collect(),
+            energy: sys.energy(&q, &qd),
         })
         .collect();
     Ok(Simulation { samples, stats })
+}
+
+type State<const N: usize> = (f64, SVector<f64, N>, SVector<f64, N>);
+
+/// Sampled states with servo positions and velocities from the law and velocities projected
+/// onto the constraints.
+fn report<const K: usize, const N: usize, const D: usize, const NS: usize, const S: usize, L: ServoLaw<N, NS>>(
+    dyn_sys: &crate::dynamics::Dynamics<'_, Beanies<K>, L, N, K, NS, D>,
+    samples: &[(f64, [f64; S])],
+) -> Result<Vec<State<N>>, SimulationError>
+where
+    Beanies<K>: ConstrainedLagrangian<N, K>,
+{
+    samples
+        .iter()
+        .map(|(t, y)| {
+            let (mut q, qd) = crate::dynamics::split::<N, S>(y);
+            let v = dyn_sys
+                .project_velocity(*t, &q, &qd)
+                .map_err(|e| crate::ode::OdeError::System { t: *t, source: e })?;
+            if let Some(p) = dyn_sys.law().positions(*t, &q) {
+                for i in 0..NS {
+                    q[N - NS + i] = p[i];
+                }
+            }
+            Ok((*t, q, v))
+        })
+        .collect()
 }
 
 /// The samples of a simulation and its integrator counters.
