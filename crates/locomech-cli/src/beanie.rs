@@ -1,10 +1,11 @@
 //! `locomech beanie …`: the Chaplygin beanie on a platform.
 
+use crate::common::Ui;
 use crate::common::{self, Format, fmt, number, print_csv, print_json};
+use crate::journal::Journal;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
-use locomech::analysis::frequency::{Sweep, frequencies, sweep};
+use locomech::analysis::frequency::{Sweep, SweepPoint, frequencies, sweep};
 use locomech::analysis::stability::stability;
 use locomech::ode::OdeOptions;
 use locomech::system::beanie::{BeanieParams, Beanies, MAX_T_END, PlatformDrive, PlatformLaw, Request, simulate_one};
@@ -94,7 +95,7 @@ enum BeanieCommand {
         #[arg(long, value_name = "t1,t2,…", allow_hyphen_values = true)]
         times: Option<String>,
         /// Relative tolerance.
-        #[arg(long, default_value = "1e-10")]
+        #[arg(long, default_value = "1e-10", allow_hyphen_values = true)]
         rtol: String,
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
@@ -103,7 +104,7 @@ enum BeanieCommand {
     /// Sweeps the platform frequency: mean J_LT over the final three periods before T.
     Sweep {
         /// Frequencies LO:HI:N (N points, endpoints included).
-        #[arg(long, value_name = "LO:HI:N")]
+        #[arg(long, value_name = "LO:HI:N", allow_hyphen_values = true)]
         frequencies: String,
         /// Final time T.
         #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
@@ -120,8 +121,14 @@ enum BeanieCommand {
         #[arg(long)]
         velocity_law: bool,
         /// Relative tolerance (absolute tolerance is 1e-2 of it).
-        #[arg(long, default_value = "1e-8")]
+        #[arg(long, default_value = "1e-8", allow_hyphen_values = true)]
         rtol: String,
+        /// Also write the points to this CSV file, durably point by point (see --resume).
+        #[arg(long, value_name = "FILE.csv")]
+        out: Option<std::path::PathBuf>,
+        /// Continue an interrupted run with --out: compute only the missing points.
+        #[arg(long, requires = "out")]
+        resume: bool,
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
         format: Format,
@@ -161,7 +168,7 @@ fn t_end(s: &str) -> Result<f64> {
 }
 
 /// Runs `locomech beanie …`.
-pub fn run(args: BeanieArgs) -> Result<ExitCode> {
+pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
     match args.command {
         BeanieCommand::Simulate {
             params,
@@ -295,22 +302,15 @@ pub fn run(args: BeanieArgs) -> Result<ExitCode> {
             initial,
             velocity_law,
             rtol: rtol_s,
+            out,
+            resume,
             format,
         } => {
             let (beanie, mm) = params.parse()?;
             let t_end = t_end(&t_end_s)?;
             let rtol = rtol(&rtol_s)?;
             let amplitude = number(&amplitude, "--amplitude")?;
-            let parts: Vec<&str> = spec.split(':').collect();
-            if parts.len() != 3 {
-                bail!("invalid --frequencies '{spec}': expected LO:HI:N");
-            }
-            let lo = number(parts[0], "--frequencies LO")?;
-            let hi = number(parts[1], "--frequencies HI")?;
-            let n: usize = parts[2]
-                .trim()
-                .parse()
-                .map_err(|_| anyhow::anyhow!("invalid --frequencies '{spec}': N must be a whole number"))?;
+            let (lo, hi, n) = common::frequency_spec(&spec)?;
             let omegas = frequencies(lo, hi, n).map_err(|e| anyhow::anyhow!("invalid --frequencies '{spec}': {e}"))?;
             let init = common::params(&initial, &["theta", "phi"])
                 .map_err(|e| anyhow::anyhow!("{}", e.to_string().replace("--param", "--initial")))?;
@@ -330,14 +330,72 @@ pub fn run(args: BeanieArgs) -> Result<ExitCode> {
             if let Some(w) = omegas.iter().find(|w| 3.0 * std::f64::consts::TAU / **w > t_end) {
                 bail!("invalid --t-end {t_end}: shorter than three forcing periods at ω = {w}");
             }
-            let bar = ProgressBar::new(omegas.len() as u64);
-            bar.set_style(
-                ProgressStyle::with_template("{bar:40} {pos}/{len} frequencies ({elapsed}, ~{eta} left)")
-                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            // the run's identity, for resuming: every setting that changes the numbers
+            let header = format!(
+                "locomech beanie sweep v1 params={beanie:?} M={mm} A={amplitude} T={t_end} initial={:?} velocity_law={velocity_law} rtol={rtol} frequencies={lo}:{hi}:{n}",
+                s.initial
             );
-            let results = sweep(&s, &omegas, &|| bar.inc(1));
+            let (journal, mut done) = match &out {
+                Some(path) => {
+                    let (j, d) = Journal::open(path, &header, resume)?;
+                    (Some(j), d)
+                }
+                None => (None, Default::default()),
+            };
+            let mut known: Vec<Option<SweepPoint>> = vec![None; omegas.len()];
+            for (i, payload) in std::mem::take(&mut done) {
+                if i < known.len()
+                    && let Ok(p) = serde_json::from_str::<SweepPoint>(&payload)
+                {
+                    known[i] = Some(p);
+                }
+            }
+            let missing: Vec<usize> = (0..omegas.len()).filter(|i| known[*i].is_none()).collect();
+            if resume {
+                ui.info(format!(
+                    "resuming: {} of {} frequencies already done",
+                    omegas.len() - missing.len(),
+                    omegas.len()
+                ));
+            }
+            let todo: Vec<f64> = missing.iter().map(|&i| omegas[i]).collect();
+            let bar = ui.progress(todo.len(), "frequencies");
+            let failure: std::sync::Mutex<Option<anyhow::Error>> = std::sync::Mutex::new(None);
+            let started = std::time::Instant::now();
+            let results = sweep(&s, &todo, &|(k, r)| {
+                if let (Some(j), Ok(p)) = (&journal, r) {
+                    let line = serde_json::to_string(p).unwrap_or_default();
+                    if let Err(e) = j.record(missing[k], &line)
+                        && let Ok(mut f) = failure.lock()
+                    {
+                        f.get_or_insert(e);
+                    }
+                }
+                bar.inc(1);
+            });
             bar.finish_and_clear();
-            let points = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+            if let Some(e) = failure.into_inner().ok().flatten() {
+                return Err(e);
+            }
+            for (k, r) in results.into_iter().enumerate() {
+                known[missing[k]] = Some(r.with_context(|| format!("frequency ω = {}", todo[k]))?);
+            }
+            let points: Vec<SweepPoint> = known.into_iter().map(|p| p.expect("every point computed")).collect();
+            ui.detail(format!(
+                "{} frequencies in {:.3} s, {} right-hand-side evaluations",
+                todo.len(),
+                started.elapsed().as_secs_f64(),
+                points.iter().map(|p| p.rhs_evals).sum::<usize>()
+            ));
+            if let (Some(j), Some(path)) = (journal, &out) {
+                let mut w = csv::Writer::from_writer(Vec::new());
+                w.write_record(["omega", "mean_J_LT", "rhs_evals"])?;
+                for p in &points {
+                    w.write_record([p.omega.to_string(), p.mean_j_lt.to_string(), p.rhs_evals.to_string()])?;
+                }
+                j.finish(path, &w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?)?;
+                ui.info(format!("wrote {}", path.display()));
+            }
             match format {
                 Format::Json => print_json(&json!({
                     "omega_nat": beanie.omega_nat(),

@@ -7,6 +7,48 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 
+/// Progress bars and messages on stderr, per `--quiet` / `--verbose`.
+#[derive(Debug, Clone, Copy)]
+pub struct Ui {
+    quiet: bool,
+    verbose: bool,
+}
+
+impl Ui {
+    /// The settings of one invocation.
+    pub fn new(quiet: bool, verbose: bool) -> Self {
+        Self { quiet, verbose }
+    }
+
+    /// A progress bar over `len` items; drawn only on a terminal and never with `--quiet`.
+    pub fn progress(&self, len: usize, what: &str) -> indicatif::ProgressBar {
+        if self.quiet {
+            return indicatif::ProgressBar::hidden();
+        }
+        let bar = indicatif::ProgressBar::with_draw_target(Some(len as u64), indicatif::ProgressDrawTarget::stderr());
+        let template = format!("{{bar:40}} {{pos}}/{{len}} {what} ({{elapsed}}, ~{{eta}} left)");
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(&template)
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    }
+
+    /// An informational message (suppressed by `--quiet`).
+    pub fn info(&self, msg: impl std::fmt::Display) {
+        if !self.quiet {
+            eprintln!("{msg}");
+        }
+    }
+
+    /// A detail shown only with `--verbose`.
+    pub fn detail(&self, msg: impl std::fmt::Display) {
+        if self.verbose {
+            eprintln!("{msg}");
+        }
+    }
+}
+
 /// How results are printed on stdout.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Format {
@@ -68,6 +110,21 @@ pub fn params(raw: &[String], known: &[&str]) -> Result<BTreeMap<String, f64>> {
         }
     }
     Ok(out)
+}
+
+/// Parses `LO:HI:N` (a frequency range with N points).
+pub fn frequency_spec(spec: &str) -> Result<(f64, f64, usize)> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    if parts.len() != 3 {
+        bail!("invalid --frequencies '{spec}': expected LO:HI:N");
+    }
+    let lo = number(parts[0], "--frequencies LO")?;
+    let hi = number(parts[1], "--frequencies HI")?;
+    let n: usize = parts[2]
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("invalid --frequencies '{spec}': N must be a whole number"))?;
+    Ok((lo, hi, n))
 }
 
 /// Prints a serialisable value as one JSON document.

@@ -6,6 +6,7 @@
 
 mod beanie;
 mod common;
+mod journal;
 mod platform;
 mod plots;
 mod reproduce;
@@ -19,6 +20,12 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(name = "locomech", version, about, propagate_version = true)]
 struct Cli {
+    /// No progress bars or informational messages.
+    #[arg(long, short, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Informational messages: timings, integrator counters.
+    #[arg(long, short, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -35,13 +42,48 @@ enum Command {
     Reproduce(reproduce::ReproduceArgs),
 }
 
+/// Reports a command-line error as one line naming the offending input (help and version are
+/// printed as usual).
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = e.print();
+        return ExitCode::SUCCESS;
+    }
+    let text = e.to_string();
+    let mut lines = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with("For more information") && !l.starts_with("Usage:"));
+    let first = lines
+        .next()
+        .unwrap_or("invalid command line")
+        .trim_start_matches("error: ");
+    let rest: Vec<&str> = lines
+        .filter(|l| l.starts_with('[') || l.starts_with('-') || l.starts_with('<') || l.starts_with("tip:"))
+        .collect();
+    if rest.is_empty() {
+        eprintln!("error: {first}");
+    } else {
+        eprintln!("error: {first} {}", rest.join(" "));
+    }
+    ExitCode::from(2)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(e),
+    };
+    let ui = common::Ui::new(cli.quiet, cli.verbose);
     let result = match cli.command {
-        Command::Snake(a) => snake::run(a),
+        Command::Snake(a) => snake::run(a, &ui),
         Command::Platform(a) => platform::run(a),
-        Command::Beanie(a) => beanie::run(a),
-        Command::Reproduce(a) => reproduce::run(a),
+        Command::Beanie(a) => beanie::run(a, &ui),
+        Command::Reproduce(a) => reproduce::run(a, &ui),
     };
     match result {
         Ok(code) => code,

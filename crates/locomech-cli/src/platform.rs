@@ -83,7 +83,7 @@ enum PlatformCommand {
         #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0")]
         center: String,
         /// Samples over one period.
-        #[arg(long, value_name = "N", default_value = "100")]
+        #[arg(long, value_name = "N", default_value = "100", allow_hyphen_values = true)]
         samples: String,
         #[command(flatten)]
         system: SystemArgs,
@@ -117,7 +117,7 @@ enum PlatformCommand {
         #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
         t_end: String,
         /// Sampling interval of the output series.
-        #[arg(long, value_name = "DT", default_value = "0.05")]
+        #[arg(long, value_name = "DT", default_value = "0.05", allow_hyphen_values = true)]
         dt: String,
         #[command(flatten)]
         system: SystemArgs,

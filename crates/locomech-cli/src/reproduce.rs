@@ -1,7 +1,7 @@
 //! `locomech reproduce`: every figure of the paper as a folder (PNG, SVG, CSV data, caption)
 //! plus an `index.html` that shows them all offline.
 
-use crate::common::{self, create_dir, table_csv, write_atomic};
+use crate::common::{self, Ui, create_dir, table_csv, write_atomic};
 use crate::plots;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -220,7 +220,7 @@ fn tl_ed() -> Result<Rendered> {
 }
 
 /// Runs `locomech reproduce`.
-pub fn run(args: ReproduceArgs) -> Result<ExitCode> {
+pub fn run(args: ReproduceArgs, ui: &Ui) -> Result<ExitCode> {
     let selected: Vec<&FigureSpec> = match &args.only {
         Some(label) => {
             let label = label.strip_prefix("fig:").unwrap_or(label);
@@ -236,16 +236,16 @@ pub fn run(args: ReproduceArgs) -> Result<ExitCode> {
     };
     create_dir(&args.out)?;
     let mut done = Vec::new();
+    let bar = ui.progress(selected.len(), "figures");
     for spec in selected {
+        let started = std::time::Instant::now();
         let rendered = (spec.build)().with_context(|| format!("figure {}", spec.label))?;
         write_figure(&args.out, spec.label, &rendered).with_context(|| format!("figure {}", spec.label))?;
-        eprintln!(
-            "{}: {}",
-            spec.label,
-            rendered.caption.finding.chars().take(120).collect::<String>()
-        );
+        bar.suspend(|| ui.detail(format!("{}: {:.2} s", spec.label, started.elapsed().as_secs_f64())));
+        bar.inc(1);
         done.push((spec.label, rendered));
     }
+    bar.finish_and_clear();
     write_index(&args.out, &done)?;
     println!(
         "wrote {} figure(s) and {}",

@@ -1,6 +1,7 @@
 //! `locomech snake …`: the three-link kinematic wheeled snake.
 
-use crate::common::{self, Format, csv_num, fmt, number, numbers, print_csv, print_json};
+use crate::common::{self, Format, Ui, csv_num, fmt, number, numbers, print_csv, print_json};
+use crate::journal::Journal;
 use crate::plots;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
@@ -11,7 +12,7 @@ use locomech::gait::{EllipseGait, GaitError, reconstruct, stokes};
 use locomech::ode::OdeOptions;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -99,14 +100,21 @@ enum SnakeCommand {
         #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0")]
         center: String,
         /// Angular frequency ω (only rescales time).
-        #[arg(long, value_name = "W", default_value = "1")]
+        #[arg(long, value_name = "W", default_value = "1", allow_hyphen_values = true)]
         frequency: String,
         /// Relative tolerance of the integration.
-        #[arg(long, default_value = "1e-10")]
+        #[arg(long, default_value = "1e-10", allow_hyphen_values = true)]
         rtol: String,
         /// A CSV file with columns B1,B2,phase,c1,c2: evaluate every row (in parallel).
         #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["amplitude", "phase"])]
         batch: Option<PathBuf>,
+        /// With --batch: write the results to this file (durably row by row, see --resume)
+        /// instead of stdout.
+        #[arg(long, value_name = "FILE", requires = "batch")]
+        out: Option<PathBuf>,
+        /// Continue an interrupted --batch --out run: compute only the missing rows.
+        #[arg(long, requires = "out")]
+        resume: bool,
         #[command(flatten)]
         robot: RobotArgs,
         /// Output format.
@@ -116,7 +124,7 @@ enum SnakeCommand {
     /// The exterior derivative d(−A) over a shape grid: CSV data and a figure.
     Curvature {
         /// Points per axis.
-        #[arg(long, value_name = "N", default_value = "201")]
+        #[arg(long, value_name = "N", default_value = "201", allow_hyphen_values = true)]
         grid: String,
         /// Range LO,HI of both joint angles (default ±π/2).
         #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
@@ -133,7 +141,7 @@ enum SnakeCommand {
 }
 
 /// Runs `locomech snake …`.
-pub fn run(args: SnakeArgs) -> Result<ExitCode> {
+pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
     match args.command {
         SnakeCommand::Connection { shape, robot, format } => connection(&shape, &robot, format),
         SnakeCommand::Gait {
@@ -143,6 +151,8 @@ pub fn run(args: SnakeArgs) -> Result<ExitCode> {
             frequency,
             rtol,
             batch,
+            out,
+            resume,
             robot,
             format,
         } => {
@@ -153,7 +163,18 @@ pub fn run(args: SnakeArgs) -> Result<ExitCode> {
                 bail!("invalid --rtol '{rtol}': must lie in [1e-14, 1e-2]");
             }
             match batch {
-                Some(file) => gait_batch(&chain, &file, omega, rtol, format),
+                Some(file) => gait_batch(
+                    &chain,
+                    &file,
+                    Settings {
+                        omega,
+                        rtol,
+                        format,
+                        out: out.as_deref(),
+                        resume,
+                    },
+                    ui,
+                ),
                 None => {
                     let amplitude = numbers::<2>(amplitude.as_deref().unwrap_or_default(), "--amplitude B1,B2")?;
                     let phase = number(phase.as_deref().unwrap_or_default(), "--phase")?;
@@ -232,7 +253,7 @@ fn frame_name(f: BodyFrame) -> &'static str {
 }
 
 /// The result of one gait, as printed.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct GaitRow {
     /// Batch row number (1-based), only in batch output.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -322,7 +343,7 @@ fn print_gait(r: &GaitRow, format: Format) -> Result<()> {
 }
 
 /// One element of the batch output.
-#[derive(Serialize)]
+#[derive(Serialize, Deserialize)]
 #[serde(untagged)]
 enum BatchItem {
     Done(GaitRow),
@@ -379,86 +400,176 @@ fn read_batch(file: &std::path::Path) -> Result<Vec<BatchRow>> {
     Ok(rows)
 }
 
-fn gait_batch(chain: &WheeledChain, file: &std::path::Path, omega: f64, rtol: f64, format: Format) -> Result<ExitCode> {
+/// How a batch is run and written.
+struct Settings<'a> {
+    omega: f64,
+    rtol: f64,
+    format: Format,
+    out: Option<&'a std::path::Path>,
+    resume: bool,
+}
+
+/// FNV-1a, to identify a batch file's content in a journal header.
+fn fingerprint(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf29ce484222325u64, |h, b| {
+        (h ^ *b as u64).wrapping_mul(0x100000001b3)
+    })
+}
+
+fn render_batch(items: &[BatchItem], format: Format) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    match format {
+        Format::Json => {
+            serde_json::to_writer_pretty(&mut out, items)?;
+            out.push(b'\n');
+        }
+        Format::Csv => {
+            let mut w = csv::Writer::from_writer(&mut out);
+            let mut header = vec!["row"];
+            header.extend(GAIT_CSV);
+            header.push("error");
+            w.write_record(&header)?;
+            for item in items {
+                let mut row = Vec::new();
+                match item {
+                    BatchItem::Done(g) => {
+                        row.push(g.row.unwrap_or(0).to_string());
+                        row.extend(gait_csv_row(g));
+                        row.push(String::new());
+                    }
+                    BatchItem::Failed { row: r, error, .. } => {
+                        row.push(r.to_string());
+                        row.extend(std::iter::repeat_n(String::new(), GAIT_CSV.len()));
+                        row.push(error.clone());
+                    }
+                }
+                w.write_record(&row)?;
+            }
+            w.flush()?;
+        }
+        Format::Table => {
+            use std::io::Write as _;
+            writeln!(out, "{:>6} {:>14} {:>14} {:>14}", "row", "x", "y", "θ")?;
+            for item in items {
+                match item {
+                    BatchItem::Done(g) => writeln!(
+                        out,
+                        "{:>6} {:>14} {:>14} {:>14}",
+                        g.row.unwrap_or(0),
+                        fmt(g.displacement[0]),
+                        fmt(g.displacement[1]),
+                        fmt(g.displacement[2])
+                    )?,
+                    BatchItem::Failed { row, error, .. } => writeln!(out, "{row:>6} error: {error}")?,
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn gait_batch(chain: &WheeledChain, file: &std::path::Path, set: Settings<'_>, ui: &Ui) -> Result<ExitCode> {
     let rows = read_batch(file)?;
     let gaits: Vec<EllipseGait> = rows
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            EllipseGait::new(r.center, r.amplitude, r.phase, omega).with_context(|| format!("batch row {}", i + 1))
+            EllipseGait::new(r.center, r.amplitude, r.phase, set.omega).with_context(|| format!("batch row {}", i + 1))
         })
         .collect::<Result<_>>()?;
-    let results: Vec<Result<GaitRow, GaitError>> = gaits.par_iter().map(|g| evaluate_gait(chain, g, rtol)).collect();
-    let failures: Vec<(usize, String)> = results
-        .iter()
-        .enumerate()
-        .filter_map(|(i, r)| r.as_ref().err().map(|e| (i + 1, e.to_string())))
-        .collect();
-    let total = results.len();
-    match format {
-        Format::Json => {
-            let items: Vec<BatchItem> = results
-                .into_iter()
-                .enumerate()
-                .map(|(i, r)| match r {
-                    Ok(mut g) => {
-                        g.row = Some(i + 1);
-                        BatchItem::Done(g)
-                    }
-                    Err(e) => BatchItem::Failed {
-                        row: i + 1,
-                        error: e.to_string(),
-                        displacement: None,
-                    },
-                })
-                .collect();
-            print_json(&items)?;
+    let content = std::fs::read(file).with_context(|| format!("cannot read batch file {}", file.display()))?;
+    let header = format!(
+        "locomech snake gait batch v1 chain={chain:?} omega={} rtol={} format={:?} rows={} batch={:016x}",
+        set.omega,
+        set.rtol,
+        set.format,
+        gaits.len(),
+        fingerprint(&content)
+    );
+    let (journal, done) = match set.out {
+        Some(path) => {
+            let (j, d) = Journal::open(path, &header, set.resume)?;
+            (Some(j), d)
         }
-        Format::Csv => {
-            let mut header = vec!["row"];
-            header.extend(GAIT_CSV);
-            header.push("error");
-            let out: Vec<Vec<String>> = results
-                .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    let mut row = vec![(i + 1).to_string()];
-                    match r {
-                        Ok(g) => {
-                            row.extend(gait_csv_row(g));
-                            row.push(String::new());
-                        }
-                        Err(e) => {
-                            row.extend(std::iter::repeat_n(String::new(), GAIT_CSV.len()));
-                            row.push(e.to_string());
-                        }
-                    }
-                    row
-                })
-                .collect();
-            print_csv(&header, &out)?;
+        None => (None, Default::default()),
+    };
+    let mut items: Vec<Option<BatchItem>> = (0..gaits.len()).map(|_| None).collect();
+    for (i, payload) in done {
+        if i < items.len()
+            && let Ok(item) = serde_json::from_str::<BatchItem>(&payload)
+        {
+            items[i] = Some(item);
         }
-        Format::Table => {
-            println!("{:>6} {:>14} {:>14} {:>14}", "row", "x", "y", "θ");
-            for (i, r) in results.iter().enumerate() {
-                match r {
-                    Ok(g) => println!(
-                        "{:>6} {:>14} {:>14} {:>14}",
-                        i + 1,
-                        fmt(g.displacement[0]),
-                        fmt(g.displacement[1]),
-                        fmt(g.displacement[2])
-                    ),
-                    Err(e) => println!("{:>6} error: {e}", i + 1),
+    }
+    let missing: Vec<usize> = (0..gaits.len()).filter(|i| items[*i].is_none()).collect();
+    if set.resume {
+        ui.info(format!(
+            "resuming: {} of {} rows already done",
+            gaits.len() - missing.len(),
+            gaits.len()
+        ));
+    }
+    let bar = ui.progress(missing.len(), "gaits");
+    let failure: std::sync::Mutex<Option<anyhow::Error>> = std::sync::Mutex::new(None);
+    let computed: Vec<BatchItem> = missing
+        .par_iter()
+        .map(|&i| {
+            let item = match evaluate_gait(chain, &gaits[i], set.rtol) {
+                Ok(mut g) => {
+                    g.row = Some(i + 1);
+                    BatchItem::Done(g)
+                }
+                Err(e) => BatchItem::Failed {
+                    row: i + 1,
+                    error: e.to_string(),
+                    displacement: None,
+                },
+            };
+            if let Some(j) = &journal {
+                let line = serde_json::to_string(&item).unwrap_or_default();
+                if let Err(e) = j.record(i, &line)
+                    && let Ok(mut f) = failure.lock()
+                {
+                    f.get_or_insert(e);
                 }
             }
+            bar.inc(1);
+            item
+        })
+        .collect();
+    bar.finish_and_clear();
+    if let Some(e) = failure.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    for (k, item) in computed.into_iter().enumerate() {
+        items[missing[k]] = Some(item);
+    }
+    let items: Vec<BatchItem> = items.into_iter().map(|i| i.expect("every row computed")).collect();
+    let failures: Vec<(usize, String)> = items
+        .iter()
+        .filter_map(|i| match i {
+            BatchItem::Failed { row, error, .. } => Some((*row, error.clone())),
+            BatchItem::Done(_) => None,
+        })
+        .collect();
+    let bytes = render_batch(&items, set.format)?;
+    match (journal, set.out) {
+        (Some(j), Some(path)) => {
+            j.finish(path, &bytes)?;
+            ui.info(format!("wrote {}", path.display()));
+        }
+        _ => {
+            use std::io::Write as _;
+            let mut stdout = std::io::stdout().lock();
+            stdout.write_all(&bytes)?;
+            stdout.flush()?;
         }
     }
     if let Some((row, msg)) = failures.first() {
         eprintln!(
             "error: {} of {} gaits failed (first: row {row}: {msg})",
             failures.len(),
-            total
+            items.len()
         );
         return Ok(ExitCode::from(1));
     }

@@ -4,12 +4,19 @@ use serde_json::Value;
 use std::process::{Command, Output};
 
 fn locomech(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locomech")).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_locomech"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 fn json(args: &[&str]) -> Value {
     let out = locomech(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("one JSON document")
 }
 
@@ -20,8 +27,16 @@ fn f(v: &Value) -> f64 {
 #[test]
 fn simulate_reports_samples_momenta_and_energy() {
     let v = json(&[
-        "beanie", "simulate", "--initial", "theta=-0.7853981633974483,phi=3.141592653589793", "--t-end", "100", "--times", "0,50,100",
-        "--format", "json",
+        "beanie",
+        "simulate",
+        "--initial",
+        "theta=-0.7853981633974483,phi=3.141592653589793",
+        "--t-end",
+        "100",
+        "--times",
+        "0,50,100",
+        "--format",
+        "json",
     ]);
     let s = v["samples"].as_array().unwrap();
     assert_eq!(s.len(), 3);
@@ -33,8 +48,20 @@ fn simulate_reports_samples_momenta_and_energy() {
     assert!((f(&s[2]["energy"]) - f(&s[0]["energy"])).abs() < 1e-8);
     // a driven platform
     let d = json(&[
-        "beanie", "simulate", "--platform", "rotated-sine", "--amplitude", "1", "--frequency", "1.2", "--t-end", "20", "--times", "20",
-        "--format", "json",
+        "beanie",
+        "simulate",
+        "--platform",
+        "rotated-sine",
+        "--amplitude",
+        "1",
+        "--frequency",
+        "1.2",
+        "--t-end",
+        "20",
+        "--times",
+        "20",
+        "--format",
+        "json",
     ]);
     assert!(f(&d["samples"][0]["momenta"]["J_LT"]).is_finite());
     assert_eq!(d["omega_nat"], 1.0);
@@ -42,7 +69,16 @@ fn simulate_reports_samples_momenta_and_energy() {
 
 #[test]
 fn sweep_and_stability() {
-    let v = json(&["beanie", "sweep", "--frequencies", "1.1:1.3:3", "--t-end", "60", "--format", "json"]);
+    let v = json(&[
+        "beanie",
+        "sweep",
+        "--frequencies",
+        "1.1:1.3:3",
+        "--t-end",
+        "60",
+        "--format",
+        "json",
+    ]);
     assert_eq!(v["omega_nat"], 1.0);
     assert!((f(&v["omega_mod"]) - 2f64.sqrt()).abs() < 1e-15);
     let pts = v["points"].as_array().unwrap();
@@ -66,19 +102,61 @@ fn beanie_bad_input_is_a_one_line_error() {
         (&["beanie", "simulate", "--t-end", "nan"], "--t-end"),
         (&["beanie", "simulate", "--t-end", "1", "--param", "m=-1"], "m = -1"),
         (&["beanie", "simulate", "--t-end", "1", "--param", "k=0"], "k = 0"),
-        (&["beanie", "simulate", "--t-end", "1", "--param", "Q=1"], "unknown parameter 'Q'"),
-        (&["beanie", "simulate", "--t-end", "1", "--initial", "yd=1"], "wheel constraint"),
-        (&["beanie", "simulate", "--t-end", "1", "--initial", "theta"], "--initial"),
-        (&["beanie", "simulate", "--t-end", "1", "--initial", "speed=1"], "unknown parameter 'speed'"),
-        (&["beanie", "simulate", "--t-end", "1", "--platform", "rotated-sine"], "--frequency"),
-        (&["beanie", "simulate", "--t-end", "1", "--platform", "rotated-sine", "--frequency", "0"], "--frequency"),
+        (
+            &["beanie", "simulate", "--t-end", "1", "--param", "Q=1"],
+            "unknown parameter 'Q'",
+        ),
+        (
+            &["beanie", "simulate", "--t-end", "1", "--initial", "yd=1"],
+            "wheel constraint",
+        ),
+        (
+            &["beanie", "simulate", "--t-end", "1", "--initial", "theta"],
+            "--initial",
+        ),
+        (
+            &["beanie", "simulate", "--t-end", "1", "--initial", "speed=1"],
+            "unknown parameter 'speed'",
+        ),
+        (
+            &["beanie", "simulate", "--t-end", "1", "--platform", "rotated-sine"],
+            "--frequency",
+        ),
+        (
+            &[
+                "beanie",
+                "simulate",
+                "--t-end",
+                "1",
+                "--platform",
+                "rotated-sine",
+                "--frequency",
+                "0",
+            ],
+            "--frequency",
+        ),
         (&["beanie", "simulate", "--t-end", "1", "--frequency", "1"], "passive"),
         (&["beanie", "simulate", "--t-end", "1", "--times", "0.5,0.2"], "--times"),
-        (&["beanie", "sweep", "--frequencies", "2:0.3:10", "--t-end", "300"], "--frequencies"),
-        (&["beanie", "sweep", "--frequencies", "0.3:2.0:0", "--t-end", "300"], "--frequencies"),
-        (&["beanie", "sweep", "--frequencies", "0:2.0:10", "--t-end", "300"], "--frequencies"),
-        (&["beanie", "sweep", "--frequencies", "0.3-2.0", "--t-end", "300"], "LO:HI:N"),
-        (&["beanie", "sweep", "--frequencies", "0.3:2.0:10", "--t-end", "5"], "three forcing periods"),
+        (
+            &["beanie", "sweep", "--frequencies", "2:0.3:10", "--t-end", "300"],
+            "--frequencies",
+        ),
+        (
+            &["beanie", "sweep", "--frequencies", "0.3:2.0:0", "--t-end", "300"],
+            "--frequencies",
+        ),
+        (
+            &["beanie", "sweep", "--frequencies", "0:2.0:10", "--t-end", "300"],
+            "--frequencies",
+        ),
+        (
+            &["beanie", "sweep", "--frequencies", "0.3-2.0", "--t-end", "300"],
+            "LO:HI:N",
+        ),
+        (
+            &["beanie", "sweep", "--frequencies", "0.3:2.0:10", "--t-end", "5"],
+            "three forcing periods",
+        ),
         (&["beanie", "stability", "--phi0", "0"], "phi0"),
         (&["beanie", "stability", "--param", "M=-1"], "M = -1"),
     ];

@@ -345,7 +345,7 @@ fn sweeps_are_deterministic_whatever_the_thread_count() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| sweep(&s, &om, &|| {}))
+            .install(|| sweep(&s, &om, &|_| {}))
     };
     let (a, b) = (run(1), run(2));
     for (x, y) in a.iter().zip(&b) {

@@ -13,13 +13,13 @@ use crate::system::beanie::{
 };
 use nalgebra::SVector;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Samples per forcing period for the final-window average (Simpson; even total).
 const WINDOW_SAMPLES_PER_PERIOD: usize = 200;
 
 /// One point of a frequency response.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SweepPoint {
     /// Platform angular frequency.
     pub omega: f64,
@@ -146,14 +146,23 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
     })
 }
 
-/// Sweeps the platform frequency; `progress` is called once per finished frequency (from any
-/// thread). Results come back in the order of `omegas`.
-pub fn sweep(s: &Sweep, omegas: &[f64], progress: &(dyn Fn() + Sync)) -> Vec<Result<SweepPoint, SimulationError>> {
+/// A finished frequency: its index in the request and its result.
+pub type Finished<'a> = (usize, &'a Result<SweepPoint, SimulationError>);
+
+/// Sweeps the platform frequency; `on_done` is called once per finished frequency, from any
+/// thread, as soon as it is computed (for progress and durable journals). Results come back
+/// in the order of `omegas`.
+pub fn sweep(
+    s: &Sweep,
+    omegas: &[f64],
+    on_done: &(dyn Fn(Finished<'_>) + Sync),
+) -> Vec<Result<SweepPoint, SimulationError>> {
     omegas
         .par_iter()
-        .map(|&w| {
+        .enumerate()
+        .map(|(i, &w)| {
             let r = mean_forward_momentum(s, w);
-            progress();
+            on_done((i, &r));
             r
         })
         .collect()

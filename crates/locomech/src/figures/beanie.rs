@@ -223,7 +223,7 @@ fn response(label: &str, params: BeanieParams, hi: f64) -> Result<Response, Figu
         velocity_law: false,
     };
     let om = frequencies(0.3, hi, 100)?;
-    let points = sweep(&s, &om, &|| {}).into_iter().collect::<Result<Vec<_>, _>>()?;
+    let points = sweep(&s, &om, &|_| {}).into_iter().collect::<Result<Vec<_>, _>>()?;
     Ok(Response {
         label: label.to_string(),
         params,

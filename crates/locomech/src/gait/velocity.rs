@@ -22,7 +22,7 @@ const REMOVABLE_TOLERANCE: f64 = 1e-7;
 const WINDOW: f64 = 1e-4;
 
 /// A removable crossing of the singular set.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Crossing {
     /// Time within the period.
     pub t: f64,

@@ -34,7 +34,8 @@ Derivation (all symbolic):
 5. Asymptotics for the system released at rest with φ(0) = φ0.  Total linear momentum
    P = m u + M vp (u = absolute beanie velocity) is conserved and zero; with θ̇ → 0, α → 0, φ → 0
    the energy ½kφ0² is purely translational, ½ m|u|² (m+M)/M, so J_LT → |φ0| √(k m M/(m+M)).
-   This relation is solved symbolically from energy and momentum, and r_c = J_LT_inf/d.
+   This relation is solved symbolically from energy and momentum, and r_c = J_LT_inf/d; it is
+   confirmed numerically by integrating each stability case from rest to t = 200 (DOP853).
 
 Trajectories integrate the full first-order LdA system (q, q̇) with the closed-form q̈ using
 mpmath's Taylor-series ODE solver (mpmath.odefun) at 25 significant digits; they are
@@ -72,12 +73,36 @@ T = (sp.Rational(1, 2) * m * ((xd + xpd) ** 2 + (yd + ypd) ** 2) + sp.Rational(1
 V = sp.Rational(1, 2) * k * ph**2
 ENERGY = T + V
 
+# Trigonometric functions of θ are carried as polynomial variables cs = cos θ, sn = sin θ; every
+# expression is reduced modulo cs² + sn² − 1 (normal form with sn of degree ≤ 1) and cancelled.
+cs, sn = sp.symbols("c_theta s_theta", real=True)
+TRIG = sn**2 + cs**2 - 1
+TO_TRIG = {cs: sp.cos(th), sn: sp.sin(th)}
+
+
+def nf(poly):
+    return sp.reduced(sp.expand(poly), [TRIG], sn, cs)[1]
+
+
+def red(e):
+    """Canonical rational form of e modulo cs² + sn² = 1."""
+    n_, d_ = sp.fraction(sp.cancel(sp.together(e)))
+    return sp.factor(sp.cancel(nf(n_) / nf(d_)))
+
+
+def dq(e, i):
+    """∂e/∂q_i, with θ entering through cs, sn."""
+    if i == 2:
+        return -sn * sp.diff(e, cs) + cs * sp.diff(e, sn)
+    return sp.diff(e, q[i])
+
+
 ux, uy = xd + xpd, yd + ypd
 MOM = {
-    "J_LT": m * ux * sp.cos(th) + m * uy * sp.sin(th),
-    "J_RW": -m * a * ux * sp.sin(th) + m * a * uy * sp.cos(th) + (B + C) * thd + B * phd,
-    "J_X": m * ux * sp.cos(th) + m * uy * sp.sin(th) + M * (xpd * sp.cos(th) + ypd * sp.sin(th)),
-    "J_Y": -m * ux * sp.sin(th) + m * uy * sp.cos(th) + M * (-xpd * sp.sin(th) + ypd * sp.cos(th)),
+    "J_LT": m * ux * cs + m * uy * sn,
+    "J_RW": -m * a * ux * sn + m * a * uy * cs + (B + C) * thd + B * phd,
+    "J_X": m * ux * cs + m * uy * sn + M * (xpd * cs + ypd * sn),
+    "J_Y": -m * ux * sn + m * uy * cs + M * (-xpd * sn + ypd * cs),
 }
 KEYS = ("J_LT", "J_RW", "J_X", "J_Y")
 
@@ -85,44 +110,54 @@ KEYS = ("J_LT", "J_RW", "J_X", "J_Y")
 def kkt():
     """Closed-form constrained accelerations and multiplier."""
     Mq = sp.hessian(T, qd)
-    W = sp.Matrix([[-sp.sin(th), sp.cos(th), -a, 0, 0, 0]])
-    Wdq = sum(sp.diff(W[0, j], q[i]) * qd[i] * qd[j] for i in range(6) for j in range(6))
+    W = sp.Matrix([[-sn, cs, -a, 0, 0, 0]])
+    Wdq = sum(dq(W[0, j], i) * qd[i] * qd[j] for i in range(6) for j in range(6))
     dV = sp.Matrix([sp.diff(V, v) for v in q])
     K = sp.zeros(7, 7)
     K[:6, :6] = Mq
     K[:6, 6] = -W.T
     K[6, :6] = W
     sol = K.LUsolve(sp.Matrix.vstack(-dV, sp.Matrix([-Wdq])))
-    sol = sol.applyfunc(lambda e: sp.factor(sp.simplify(e)))
+    sol = sol.applyfunc(red)
+    # residual check of the KKT system itself
+    res = (K * sol - sp.Matrix.vstack(-dV, sp.Matrix([-Wdq]))).applyfunc(red)
+    assert res == sp.zeros(7, 1)
     return W, sol[:6, 0], sol[6, 0]
 
 
-W, QDD, LAM = kkt()
-QDD_SUB = dict(zip(sp.symbols("xdd ydd thdd phdd xpdd ypdd"), QDD))
+W, QDD_T, LAM_T = kkt()
 
 
 def rate(expr):
     """Time derivative of expr(q, q̇) along the LdA dynamics."""
-    return sum(sp.diff(expr, q[i]) * qd[i] + sp.diff(expr, qd[i]) * QDD[i] for i in range(6))
+    return sum(dq(expr, i) * qd[i] + sp.diff(expr, qd[i]) * QDD_T[i] for i in range(6))
 
 
-MOM_DOT = {kk: sp.simplify(rate(v)) for kk, v in MOM.items()}
+MOM_DOT_T = {kk: red(rate(v)) for kk, v in MOM.items()}
 
 # Velocity map q̇(θ, J_LT, J_RW, J_X, J_Y, α).
 eqs = [MOM["J_LT"] - JLT, MOM["J_RW"] - JRW, MOM["J_X"] - JX, MOM["J_Y"] - JY, phd - al, (W * qd)[0]]
-VEL = sp.solve(eqs, list(qd), dict=True)[0]
-VEL = {kk: sp.simplify(v) for kk, v in VEL.items()}
+Amat, bvec = sp.linear_eq_to_matrix(eqs, list(qd))
+VEL = dict(zip(qd, [red(v) for v in Amat.LUsolve(bvec)]))
+assert all(red(e.subs(VEL)) == 0 for e in eqs)
 THD_J = sp.factor(VEL[thd])  # heading rate in momenta
+assert not THD_J.free_symbols & {cs, sn}
 
 
 def in_momenta(expr):
-    e = sp.simplify(sp.expand_trig(sp.simplify(expr.subs(VEL))))
-    assert sp.simplify(sp.diff(e, th)) == 0, "evolution must not depend on θ"
-    return sp.factor(e)
+    e = red(expr.subs(VEL))
+    assert not e.free_symbols & {cs, sn, th}, "evolution must not depend on θ"
+    return e
 
 
-JDOT = {kk: in_momenta(MOM_DOT[kk]) for kk in KEYS}
-ALDOT = in_momenta(QDD[3])
+JDOT = {kk: in_momenta(MOM_DOT_T[kk]) for kk in KEYS}
+ALDOT = in_momenta(QDD_T[3])
+
+# Expressions in θ for numerical evaluation.
+QDD = QDD_T.subs(TO_TRIG)
+LAM = LAM_T.subs(TO_TRIG)
+MOM_DOT = {kk: v.subs(TO_TRIG) for kk, v in MOM_DOT_T.items()}
+MOM = {kk: v.subs(TO_TRIG) for kk, v in MOM.items()}
 
 wp = JRW - B * al
 PRINTED = {
@@ -131,64 +166,65 @@ PRINTED = {
     "J_X": -JY * (m * a * JY + (m + M) * wp) / d,
     "J_Y": -JX * (-m * a * JY + (m + M) * wp) / d,
 }
-DIFF = {kk: sp.factor(sp.simplify(JDOT[kk] - PRINTED[kk])) for kk in KEYS}
+DIFF = {kk: sp.factor(sp.cancel(JDOT[kk] - PRINTED[kk])) for kk in KEYS}
 
 # Reduced variables.
 RED = {JLT: d * r, JRW: d * w + B * al, JX: d * px, JY: d * py}
-ALDOT_R = sp.expand(sp.simplify(ALDOT.subs(RED)))
-RDOT = sp.expand(sp.simplify(JDOT["J_LT"].subs(RED) / d))
-WDOT = sp.expand(sp.simplify((JDOT["J_RW"].subs(RED) - B * ALDOT.subs(RED)) / d))
-PXDOT = sp.expand(sp.simplify(JDOT["J_X"].subs(RED) / d))
-PYDOT = sp.expand(sp.simplify(JDOT["J_Y"].subs(RED) / d))
-THD_R = sp.expand(sp.simplify(THD_J.subs(RED)))
-assert sp.simplify(sp.diff(ALDOT_R, al)) == 0 and sp.simplify(sp.diff(WDOT, al)) == 0
+ALDOT_R = sp.expand(sp.cancel(ALDOT.subs(RED)))
+RDOT = sp.expand(sp.cancel(JDOT["J_LT"].subs(RED) / d))
+WDOT = sp.expand(sp.cancel((JDOT["J_RW"].subs(RED) - B * ALDOT.subs(RED)) / d))
+PXDOT = sp.expand(sp.cancel(JDOT["J_X"].subs(RED) / d))
+PYDOT = sp.expand(sp.cancel(JDOT["J_Y"].subs(RED) / d))
+THD_R = sp.expand(sp.cancel(THD_J.subs(RED)))
+assert sp.cancel(sp.diff(ALDOT_R, al)) == 0 and sp.cancel(sp.diff(WDOT, al)) == 0
 
 GENS = (r, w, px, py, ph)
 
 
 def coeffs(expr, allowed):
+    """Coefficients of expr as a polynomial in (r, w, p_x, p_y, φ), keyed by monomial."""
     P = sp.Poly(expr, *GENS)
     out = {}
     for mon, c in P.terms():
-        name = "*".join(f"{g}" for g, e in zip(GENS, mon) for _ in range(e))
-        assert name in allowed, f"unexpected monomial {name} in {expr}"
-        out[name] = sp.factor(sp.simplify(c))
+        key = sp.Mul(*[g**e for g, e in zip(GENS, mon)])
+        assert key in allowed, f"unexpected monomial {key}"
+        out[key] = sp.factor(sp.cancel(c))
     return out
 
 
-c_al = coeffs(ALDOT_R, {"phi", "r*p_y", "r*w", "p_x*p_y", "p_x*w"})
+c_al = coeffs(ALDOT_R, {ph, r * py, r * w, px * py, px * w})
 nu0 = B / d
-c_w = coeffs(sp.expand(WDOT + nu0 * ALDOT_R), {"r*p_y", "r*w"})
-c_r = coeffs(RDOT, {"p_y*p_y", "w*p_y", "w*w", "p_y*w"})
-c_px = coeffs(PXDOT, {"p_y*p_y", "w*p_y", "p_y*w"})
-c_py = coeffs(PYDOT, {"p_x*p_y", "p_x*w"})
+c_w = coeffs(sp.expand(WDOT + nu0 * ALDOT_R), {r * py, r * w})
+c_r = coeffs(RDOT, {py**2, py * w, w**2})
+c_px = coeffs(PXDOT, {py**2, py * w})
+c_py = coeffs(PYDOT, {px * py, px * w})
 
 
-def get(cs, *names):
-    return sum((cs.get(n, 0) for n in names), sp.Integer(0))
+def get(cs_, key):
+    return cs_.get(key, sp.Integer(0))
 
 
 CONST = {
     "d": d,
     "D": D,
-    "gamma1": get(c_r, "p_y*p_y"),
-    "gamma2": get(c_r, "w*p_y", "p_y*w"),
-    "gamma3": get(c_r, "w*w"),
-    "lambda1": get(c_w, "r*p_y"),
-    "lambda2": get(c_w, "r*w"),
-    "mu1": get(c_px, "p_y*p_y"),
-    "mu2": get(c_px, "w*p_y", "p_y*w"),
+    "gamma1": get(c_r, py**2),
+    "gamma2": get(c_r, py * w),
+    "gamma3": get(c_r, w**2),
+    "lambda1": get(c_w, r * py),
+    "lambda2": get(c_w, r * w),
+    "mu1": get(c_px, py**2),
+    "mu2": get(c_px, py * w),
     "nu0": nu0,
-    "nu1": get(c_al, "phi"),
-    "nu2": get(c_al, "r*p_y"),
-    "nu3": get(c_al, "r*w"),
-    "nu4": get(c_al, "p_x*p_y"),
-    "nu5": get(c_al, "p_x*w"),
+    "nu1": get(c_al, ph),
+    "nu2": get(c_al, r * py),
+    "nu3": get(c_al, r * w),
+    "nu4": get(c_al, px * py),
+    "nu5": get(c_al, px * w),
 }
-CONST = {kk: sp.factor(sp.simplify(v)) for kk, v in CONST.items()}
+CONST = {kk: sp.factor(sp.cancel(v)) for kk, v in CONST.items()}
 # The p_y equation must be the mirror of the p_x one: ṗ_y = −μ1 p_x p_y − μ2 p_x w.
-assert sp.simplify(get(c_py, "p_x*p_y") + CONST["mu1"]) == 0
-assert sp.simplify(get(c_py, "p_x*w") + CONST["mu2"]) == 0
+assert sp.cancel(get(c_py, px * py) + CONST["mu1"]) == 0
+assert sp.cancel(get(c_py, px * w) + CONST["mu2"]) == 0
 
 PAPER = {
     "gamma1": -m**2 * a * (B + C) / d,
@@ -205,38 +241,38 @@ PAPER = {
     "nu4": B * m**2 * a**2 / (d * D),
     "nu5": -m * B * a * (m + M) / (d * D),
 }
-RATIO = {kk: sp.factor(sp.simplify(CONST[kk] / PAPER[kk])) for kk in PAPER}
+RATIO = {kk: sp.factor(sp.cancel(CONST[kk] / PAPER[kk])) for kk in PAPER}
 for kk in ("nu2", "nu3", "nu4", "nu5"):
-    assert sp.simplify(RATIO[kk] - d**2) == 0
+    assert sp.cancel(RATIO[kk] - d**2) == 0
 for kk in PAPER:
     if kk not in ("nu2", "nu3", "nu4", "nu5"):
-        assert sp.simplify(RATIO[kk] - 1) == 0, kk
+        assert sp.cancel(RATIO[kk] - 1) == 0, kk
 
 # Assembled reduced system with the corrected constants reproduces the derived rates.
 g1, g2, g3, l1, l2, m1, m2, n0, n1, n2, n3, n4, n5 = [CONST[kk] for kk in (
     "gamma1", "gamma2", "gamma3", "lambda1", "lambda2", "mu1", "mu2",
     "nu0", "nu1", "nu2", "nu3", "nu4", "nu5")]
 AL_FORM = n1 * ph + n2 * r * py + n3 * r * w + n4 * px * py + n5 * px * w
-assert sp.simplify(RDOT - (g1 * py**2 + g2 * py * w + g3 * w**2)) == 0
-assert sp.simplify(WDOT - (l1 * r * py + l2 * r * w - n0 * AL_FORM)) == 0
-assert sp.simplify(PXDOT - (m1 * py**2 + m2 * py * w)) == 0
-assert sp.simplify(PYDOT - (-m1 * px * py - m2 * px * w)) == 0
-assert sp.simplify(ALDOT_R - AL_FORM) == 0
-assert sp.simplify(THD_R - ((m + M) * w - m * a * py)) == 0
+assert sp.cancel(RDOT - (g1 * py**2 + g2 * py * w + g3 * w**2)) == 0
+assert sp.cancel(WDOT - (l1 * r * py + l2 * r * w - n0 * AL_FORM)) == 0
+assert sp.cancel(PXDOT - (m1 * py**2 + m2 * py * w)) == 0
+assert sp.cancel(PYDOT - (-m1 * px * py - m2 * px * w)) == 0
+assert sp.cancel(ALDOT_R - AL_FORM) == 0
+assert sp.cancel(THD_R - ((m + M) * w - m * a * py)) == 0
 
 # Linearisation on p_x = p_y = 0, r = r_c.
 ON = {px: 0, py: 0, r: rc}
 F = sp.Matrix([WDOT.subs(ON), al, ALDOT_R.subs(ON)])
 LAMBDA = F.jacobian([w, ph, al]).applyfunc(sp.simplify)
-assert sp.simplify(F - LAMBDA * sp.Matrix([w, ph, al])) == sp.zeros(3, 1)  # exactly linear
-assert sp.simplify(LAMBDA[0, 0] - (l2 - n0 * n3) * rc) == 0
+assert sp.cancel(F - LAMBDA * sp.Matrix([w, ph, al])) == sp.zeros(3, 1)  # exactly linear
+assert sp.cancel(LAMBDA[0, 0] - (l2 - n0 * n3) * rc) == 0
 pp = sp.symbols("p")
 CHAR = sp.Poly(sp.expand((pp * sp.eye(3) - LAMBDA).det()), pp)
-cc = [sp.simplify(c) for c in CHAR.all_coeffs()]
+cc = [sp.cancel(c) for c in CHAR.all_coeffs()]
 assert cc[0] == 1
 c2, c1, c0 = cc[1], cc[2], cc[3]
-assert sp.simplify(c2 * c1 - c0 + n0 * n1 * n3 * rc) == 0
-assert sp.simplify(c0 - n1 * l2 * rc) == 0
+assert sp.cancel(c2 * c1 - c0 + n0 * n1 * n3 * rc) == 0
+assert sp.cancel(c0 - n1 * l2 * rc) == 0
 
 # Asymptotic forward momentum from energy and zero total momentum.
 u_s, vp_s, E0, phi0 = sp.symbols("u v_p E_0 phi_0", real=True)
@@ -333,6 +369,12 @@ def stability_case(par, phi0v):
     roots = sorted(roots, key=lambda z: (round(float(mp.re(z)), 12), float(mp.im(z))))
     for z in roots:  # eigenvalues of Λ itself
         assert abs(mp.det(mp.matrix(Lv.tolist()) - z * mp.eye(3))) < mp.mpf(10) ** -20
+    # numerical confirmation of the asymptote: release from rest, integrate to t = 200
+    Pn = [float(v) for v in par]
+    y0 = [0.0, 0.0, -float(mp.pi) / 4, float(p0), 0.0, 0.0] + [0.0] * 6
+    rk = solve_ivp(lambda t, s: np.concatenate([s[6:], F_QDD_NP(*Pn, *s)]), (0.0, 200.0), y0,
+                   method="DOP853", rtol=1e-13, atol=1e-14)
+    assert rk.success and abs(float(F_MOM(*Pn, *rk.y[:, -1])[0]) - float(jinf)) < 1e-9
     rh = bool(cv[0] > 0 and cv[1] > 0 and cv[2] > 0 and cv[0] * cv[1] - cv[2] > 0)
     assert rh == all(mp.re(z) < 0 for z in roots)
     return {
@@ -403,8 +445,9 @@ def main():
         ),
         "nu": (
             "nu1 = -d*k/D (as printed); nu2 = -B*m*a^2*(m+M)*d/D, nu3 = a*B*(m+M)^2*d/D, "
-            "nu4 = B*m^2*a^2*d/D, nu5 = -m*B*a*(m+M)*d/D (printed values are too small by d^2; "
-            "B/D ~ 1/mass^2/length^2, d ~ mass^2*length^2, so nu3*r*w ~ 1/time^2 only with the factor d). "
+            "nu4 = B*m^2*a^2*d/D, nu5 = -m*B*a*(m+M)*d/D (printed values are too small by d^2). Units: d ~ mass^2*length^2, r ~ 1/(mass*length*time), "
+            "w ~ 1/(mass*time), so nu3*r*w ~ 1/time^2 requires nu3 ~ mass^2*length, which holds for "
+            "a*B*(m+M)^2*d/D but not for a*B*(m+M)^2/(d*D). "
             "gamma1..3, lambda1..2, mu1..2, nu0 = B/d are as printed; alpha_dot = "
             "-d*k*phi/D + (a*B*d/D)*((m+M)*w - m*a*p_y)*((m+M)*r - m*p_x)"
         ),
