@@ -36,6 +36,24 @@ pub struct ReducedConstants {
     pub nu1: f64,
     /// `ν3 = a B (m + M)² d / D`.
     pub nu3: f64,
+    /// `γ1 = −m² a (B + C) / d`.
+    pub gamma1: f64,
+    /// `γ2 = (m (m + M)(B + C) − m² M a²) / d`.
+    pub gamma2: f64,
+    /// `γ3 = m M a (m + M) / d`.
+    pub gamma3: f64,
+    /// `λ1 = m a²`.
+    pub lambda1: f64,
+    /// `μ1 = −m a`.
+    pub mu1: f64,
+    /// `μ2 = m + M`.
+    pub mu2: f64,
+    /// `ν2 = −B m a² (m + M) d / D`.
+    pub nu2: f64,
+    /// `ν4 = B m² a² d / D`.
+    pub nu4: f64,
+    /// `ν5 = −m B a (m + M) d / D`.
+    pub nu5: f64,
 }
 
 impl ReducedConstants {
@@ -51,7 +69,37 @@ impl ReducedConstants {
             nu0: b / d,
             nu1: -d * k / big_d,
             nu3: a * b * (m + mm).powi(2) * d / big_d,
+            gamma1: -m * m * a * (b + c) / d,
+            gamma2: (m * (m + mm) * (b + c) - m * m * mm * a * a) / d,
+            gamma3: m * mm * a * (m + mm) / d,
+            lambda1: m * a * a,
+            mu1: -m * a,
+            mu2: m + mm,
+            nu2: -b * m * a * a * (m + mm) * d / big_d,
+            nu4: b * m * m * a * a * d / big_d,
+            nu5: -m * b * a * (m + mm) * d / big_d,
         }
+    }
+
+    /// `ν2 … ν5` as the paper prints them (too small by a factor `d²`).
+    pub fn printed_nu(&self) -> [f64; 4] {
+        let d2 = self.d * self.d;
+        [self.nu2 / d2, self.nu3 / d2, self.nu4 / d2, self.nu5 / d2]
+    }
+
+    /// The reduced dynamics (the paper's Eq. neaterdyn with corrected constants) of
+    /// `[r, w, p_x, p_y, φ, α]`, `r = J_LT/d`, `w = (J_RW − Bα)/d`, `p = J/d`.
+    pub fn reduced_rhs(&self, y: &[f64; 6]) -> [f64; 6] {
+        let [r, w, px, py, phi, alpha] = *y;
+        let acc = self.nu1 * phi + self.nu2 * r * py + self.nu3 * r * w + self.nu4 * px * py + self.nu5 * px * w;
+        [
+            self.gamma1 * py * py + self.gamma2 * py * w + self.gamma3 * w * w,
+            self.lambda1 * r * py + self.lambda2 * r * w - self.nu0 * acc,
+            self.mu1 * py * py + self.mu2 * py * w,
+            -self.mu1 * px * py - self.mu2 * px * w,
+            alpha,
+            acc,
+        ]
     }
 }
 

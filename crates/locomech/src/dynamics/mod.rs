@@ -216,18 +216,18 @@ where
     ) -> Result<SVector<f64, D>, DynamicsError> {
         let nf = N - NS;
         let (j, g) = servo;
-        let mut a = SMatrix::<f64, D, D>::zeros();
-        let mut b = SVector::<f64, D>::zeros();
+        let mut a = [[0.0; D]; D];
+        let mut b = [0.0; D];
         for r in 0..nf {
             for c in 0..nf {
                 let mut v = m[(r, c)];
                 for s in 0..NS {
                     v += m[(r, nf + s)] * j[(s, c)];
                 }
-                a[(r, c)] = v;
+                a[r][c] = v;
             }
             for k in 0..K {
-                a[(r, nf + k)] = -w[(k, r)];
+                a[r][nf + k] = -w[(k, r)];
             }
             let mut rhs = rhs_dyn[r];
             for s in 0..NS {
@@ -241,7 +241,7 @@ where
                 for s in 0..NS {
                     v += w[(k, nf + s)] * j[(s, c)];
                 }
-                a[(nf + k, c)] = v;
+                a[nf + k][c] = v;
             }
             let mut rhs = rhs_con[k];
             for s in 0..NS {
@@ -249,9 +249,11 @@ where
             }
             b[nf + k] = rhs;
         }
-        kkt::solve(a, b).ok_or_else(|| DynamicsError::Singular {
-            q: q.iter().copied().collect(),
-        })
+        kkt::solve_rows(a, b)
+            .map(SVector::from)
+            .ok_or_else(|| DynamicsError::Singular {
+                q: q.iter().copied().collect(),
+            })
     }
 
     fn check_finite(q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> Result<(), DynamicsError> {

@@ -630,3 +630,70 @@ pub fn simulate_one(sys: &Beanies<1>, law: &PlatformLaw, req: &Request<6>) -> Re
 pub fn simulate_two(sys: &Beanies<2>, law: &PlatformLaw, req: &Request<10>) -> Result<Simulation, SimulationError> {
     simulate::<2, 10, 12, 10, 20>(sys, law, req)
 }
+
+/// Rates of the nonholonomic momenta and of the rotor speed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MomentumRates {
+    /// `dJ/dt`.
+    pub momenta: Momenta,
+    /// `α̇ = φ̈` (`None` for the printed equations, which do not give it).
+    pub alpha: Option<f64>,
+}
+
+impl BeanieParams {
+    /// `d = m(B + C) + M(m a² + B + C)`.
+    pub fn d(&self, platform_mass: f64) -> f64 {
+        self.m * (self.b + self.c) + platform_mass * (self.m * self.a * self.a + self.b + self.c)
+    }
+
+    /// The heading rate `θ̇ = ((m + M) w' − m a J_Y) / d`, `w' = J_RW − B α`, of a beanie on a
+    /// free platform.
+    pub fn heading_rate(&self, platform_mass: f64, j: &Momenta, alpha: f64) -> f64 {
+        let (m, mm) = (self.m, platform_mass);
+        ((m + mm) * (j.j_rw - self.b * alpha) - m * self.a * j.j_y) / self.d(platform_mass)
+    }
+
+    /// The evolution of the nonholonomic momenta on a free platform, derived from the
+    /// Lagrange–d'Alembert equations (checked against them in the tests):
+    ///
+    /// ```text
+    /// J̇_LT = m θ̇ ((B + C) J_Y + M a w') / d      J̇_RW = −a θ̇ J_LT
+    /// J̇_X  =  θ̇ J_Y                             J̇_Y  = −θ̇ J_X
+    /// α̇ = −d k φ / D + (a B θ̇ / D) ((m + M) J_LT − m J_X),   D = B(m M a² + C(m + M))
+    /// ```
+    ///
+    /// The paper's printed J̇_LT, J̇_RW and J̇_Y agree with these; its J̇_X has the wrong sign
+    /// on the `w'` term (so `J_X² + J_Y²` would not be conserved).
+    pub fn evolution(&self, platform_mass: f64, j: &Momenta, alpha: f64, phi: f64) -> MomentumRates {
+        let (m, b, c, k, a, mm) = (self.m, self.b, self.c, self.k, self.a, platform_mass);
+        let d = self.d(mm);
+        let big_d = b * (m * mm * a * a + c * (m + mm));
+        let wp = j.j_rw - b * alpha;
+        let th = self.heading_rate(mm, j, alpha);
+        MomentumRates {
+            momenta: Momenta {
+                j_lt: m * th * ((b + c) * j.j_y + mm * a * wp) / d,
+                j_rw: -a * th * j.j_lt,
+                j_x: th * j.j_y,
+                j_y: -th * j.j_x,
+            },
+            alpha: Some(-d * k * phi / big_d + a * b * th / big_d * ((m + mm) * j.j_lt - m * j.j_x)),
+        }
+    }
+
+    /// The paper's Eq. evoeqns exactly as printed.
+    pub fn printed_evolution(&self, platform_mass: f64, j: &Momenta, alpha: f64) -> MomentumRates {
+        let (m, b, c, a, mm) = (self.m, self.b, self.c, self.a, platform_mass);
+        let d = self.d(mm);
+        let wp = j.j_rw - b * alpha;
+        MomentumRates {
+            momenta: Momenta {
+                j_lt: -m * ((b + c) * j.j_y + mm * a * wp) * (m * a * j.j_y - (m + mm) * wp) / (d * d),
+                j_rw: a * j.j_lt * (m * a * j.j_y - (m + mm) * wp) / d,
+                j_x: -j.j_y * (m * a * j.j_y + (m + mm) * wp) / d,
+                j_y: -j.j_x * (-m * a * j.j_y + (m + mm) * wp) / d,
+            },
+            alpha: None,
+        }
+    }
+}
