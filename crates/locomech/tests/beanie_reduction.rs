@@ -2,6 +2,9 @@
 //! derivation and against the full Lagrange–d'Alembert dynamics — including which of the
 //! paper's printed equations are right.
 
+// Component-wise comparisons read best with indices.
+#![allow(clippy::needless_range_loop)]
+
 use locomech::analysis::stability::{ReducedConstants, stability};
 use locomech::dynamics::{ConstrainedLagrangian, Dynamics, Free};
 use locomech::ode::OdeOptions;
