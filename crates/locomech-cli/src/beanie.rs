@@ -465,3 +465,26 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+        /// Random --initial strings never panic; accepted states are finite.
+        #[test]
+        fn initial_parser_never_panics(s in "\\PC{0,40}") {
+            if let Ok(y) = initial_state(&[s]) {
+                prop_assert!(y.iter().all(|v| v.is_finite()));
+            }
+        }
+
+        /// Near-misses built from the state names.
+        #[test]
+        fn initial_lists_are_validated(parts in proptest::collection::vec("(x|yd|theta|phid|speed)?=?[-0-9.e]{0,5}", 0..6)) {
+            let _ = initial_state(&[parts.join(",")]);
+        }
+    }
+}

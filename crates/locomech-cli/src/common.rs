@@ -205,6 +205,36 @@ pub fn table_csv(table: &locomech::figures::Table) -> Result<Vec<u8>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+        /// Random strings never panic the parsers of --param, number lists and --frequencies;
+        /// whatever they accept is finite.
+        #[test]
+        fn parsers_never_panic(s in "\\PC{0,40}") {
+            if let Ok(p) = params(std::slice::from_ref(&s), &["R", "R1", "m", "theta"]) {
+                prop_assert!(p.values().all(|v| v.is_finite()));
+            }
+            if let Ok(v) = numbers::<2>(&s, "--shape") {
+                prop_assert!(v.iter().all(|x| x.is_finite()));
+            }
+            if let Ok((lo, hi, _)) = frequency_spec(&s) {
+                prop_assert!(lo.is_finite() && hi.is_finite());
+            }
+            let _ = number(&s, "--x");
+        }
+
+        /// Structured near-misses of NAME=VALUE lists.
+        #[test]
+        fn param_lists_are_validated(parts in proptest::collection::vec("(R|m|theta|Q)?=?[-0-9.eainf]{0,6}", 0..5)) {
+            let s = parts.join(",");
+            match params(&[s], &["R", "m", "theta"]) {
+                Ok(p) => prop_assert!(p.values().all(|v| v.is_finite())),
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+            }
+        }
+    }
 
     #[test]
     fn parses_negative_lists_and_rejects_garbage() {

@@ -363,10 +363,14 @@ struct BatchRow {
 
 fn read_batch(file: &std::path::Path) -> Result<Vec<BatchRow>> {
     let name = file.display().to_string();
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(file)
-        .with_context(|| format!("cannot read batch file {name}"))?;
+    let f = std::fs::File::open(file).with_context(|| format!("cannot read batch file {name}"))?;
+    parse_batch(&name, f)
+}
+
+/// Parses a batch CSV (columns B1,B2,phase,c1,c2), naming the file, line and column of any
+/// bad cell.
+fn parse_batch<R: std::io::Read>(name: &str, input: R) -> Result<Vec<BatchRow>> {
+    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(input);
     let headers = reader
         .headers()
         .with_context(|| format!("cannot read the header of {name}"))?
@@ -647,4 +651,34 @@ fn curvature(
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+        /// Random bytes never panic the batch parser: they parse or give an error.
+        #[test]
+        fn batch_parser_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
+            let mut input = b"B1,B2,phase,c1,c2\n".to_vec();
+            input.extend(&bytes);
+            if let Ok(rows) = parse_batch("fuzz.csv", &input[..]) {
+                prop_assert!(rows.iter().all(|r| r.amplitude.iter().chain(r.center.iter()).all(|v| v.is_finite()) && r.phase.is_finite()));
+            }
+            let _ = parse_batch("fuzz.csv", &bytes[..]);
+        }
+
+        /// Random cell text in a well-formed table: parsed values are always finite.
+        #[test]
+        fn batch_cells_are_validated(cells in proptest::collection::vec("[-+0-9.eEinfatyNI]{0,8}", 5)) {
+            let input = format!("B1,B2,phase,c1,c2\n{}\n", cells.join(","));
+            match parse_batch("fuzz.csv", input.as_bytes()) {
+                Ok(rows) => prop_assert!(rows.iter().all(|r| r.phase.is_finite() && r.amplitude[0].is_finite())),
+                Err(e) => prop_assert!(e.to_string().contains("fuzz.csv")),
+            }
+        }
+    }
 }

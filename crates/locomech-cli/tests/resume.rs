@@ -1,0 +1,249 @@
+//! Long runs that survive interruption: real processes are killed (SIGKILL) mid-run; reruns
+//! with --resume must compute only the missing points and end with a file identical to an
+//! uninterrupted run. Also: results are bit-identical with one and two threads.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_locomech"))
+}
+
+fn run_ok(args: &[&str], threads: &str) -> Vec<u8> {
+    let out = bin().args(args).env("RAYON_NUM_THREADS", threads).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+fn sweep_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec![
+        "beanie",
+        "sweep",
+        "--frequencies",
+        "0.3:2.0:30",
+        "--t-end",
+        "200",
+        "--out",
+        out,
+        "--format",
+        "csv",
+    ];
+    v.extend_from_slice(extra);
+    v
+}
+
+/// Kills a run after `delay`, then resumes it until it completes; returns how many resumes it took.
+fn kill_and_resume(args: &[&str], out: &Path, delay: Duration) -> usize {
+    let mut child = bin()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(delay);
+    let _ = child.kill(); // SIGKILL
+    let _ = child.wait();
+    let journal = out.with_file_name(format!("{}.partial", out.file_name().unwrap().to_string_lossy()));
+    if !journal.exists() {
+        // finished before the kill: the output is complete
+        assert!(out.exists());
+        return 0;
+    }
+    // the output file is never left half-written: it does not exist until the run completes
+    assert!(!out.exists(), "{} written before completion", out.display());
+    let mut resumed = args.to_vec();
+    resumed.push("--resume");
+    let status = bin()
+        .args(&resumed)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    assert!(!journal.exists(), "journal removed after completion");
+    1
+}
+
+#[test]
+fn killed_sweeps_resume_to_an_identical_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = dir.path().join("full.csv");
+    run_ok(&sweep_args(full.to_str().unwrap(), &[]), "2");
+    let reference = std::fs::read(&full).unwrap();
+    assert!(
+        std::str::from_utf8(&reference)
+            .unwrap()
+            .starts_with("omega,mean_J_LT,rhs_evals\n")
+    );
+    let mut resumed = 0;
+    let delays = [5u64, 15, 30, 45, 60, 80, 110];
+    for (k, ms) in delays.iter().enumerate() {
+        let out = dir.path().join(format!("part{k}.csv"));
+        let args = sweep_args(out.to_str().unwrap(), &[]);
+        resumed += kill_and_resume(&args, &out, Duration::from_millis(*ms));
+        assert_eq!(std::fs::read(&out).unwrap(), reference, "trial {k} ({ms} ms)");
+    }
+    assert!(
+        resumed >= 3,
+        "most trials should have been interrupted ({resumed} of {})",
+        delays.len()
+    );
+}
+
+#[test]
+fn a_torn_journal_tail_is_dropped_and_a_foreign_journal_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = dir.path().join("full.csv");
+    run_ok(&sweep_args(full.to_str().unwrap(), &[]), "2");
+    let out = dir.path().join("torn.csv");
+    let journal = dir.path().join("torn.csv.partial");
+    // simulate a kill in the middle of a write: a valid journal with a torn last line
+    let mut child = bin()
+        .args(sweep_args(out.to_str().unwrap(), &[]))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(30));
+    let _ = child.kill();
+    let _ = child.wait();
+    if journal.exists() {
+        let mut text = std::fs::read(&journal).unwrap();
+        text.extend_from_slice(b"17\t{\"omega\":1.3,\"mean_J_L");
+        std::fs::write(&journal, text).unwrap();
+        let o = bin()
+            .args(sweep_args(out.to_str().unwrap(), &["--resume"]))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    } else {
+        run_ok(&sweep_args(out.to_str().unwrap(), &[]), "2");
+    }
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&full).unwrap());
+    // a journal from other settings is refused, and one without --resume too
+    let other = dir.path().join("other.csv");
+    let mut child = bin()
+        .args(sweep_args(other.to_str().unwrap(), &[]))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(20));
+    let _ = child.kill();
+    let _ = child.wait();
+    if dir.path().join("other.csv.partial").exists() {
+        let o = bin()
+            .args([
+                "beanie",
+                "sweep",
+                "--frequencies",
+                "0.3:2.0:31",
+                "--t-end",
+                "200",
+                "--out",
+                other.to_str().unwrap(),
+                "--resume",
+            ])
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        assert!(String::from_utf8_lossy(&o.stderr).contains("different run"));
+        let o = bin().args(sweep_args(other.to_str().unwrap(), &[])).output().unwrap();
+        assert!(!o.status.success());
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    }
+}
+
+#[test]
+fn killed_gait_batches_resume_to_an_identical_file() {
+    let dir = tempfile::tempdir().unwrap();
+    // off-singular gaits with Stokes estimates: slow enough to be interrupted
+    let mut csv = String::from("B1,B2,phase,c1,c2\n");
+    for k in 0..300 {
+        let b = 0.1 + 0.2 * (k % 10) as f64 / 10.0;
+        csv.push_str(&format!("{b},{},{},0.8,-0.7\n", b * 0.9, 0.3 + 0.01 * k as f64));
+    }
+    let batch = dir.path().join("b.csv");
+    std::fs::write(&batch, csv).unwrap();
+    let b = batch.to_str().unwrap();
+    let full = dir.path().join("full.json");
+    run_ok(
+        &[
+            "snake",
+            "gait",
+            "--batch",
+            b,
+            "--out",
+            full.to_str().unwrap(),
+            "--format",
+            "json",
+        ],
+        "2",
+    );
+    let reference = std::fs::read(&full).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&reference).unwrap();
+    assert_eq!(v.as_array().unwrap().len(), 300);
+    let mut resumed = 0;
+    for (k, ms) in [3u64, 10, 25, 50].iter().enumerate() {
+        let out = dir.path().join(format!("part{k}.json"));
+        let args = [
+            "snake",
+            "gait",
+            "--batch",
+            b,
+            "--out",
+            out.to_str().unwrap(),
+            "--format",
+            "json",
+        ];
+        resumed += kill_and_resume(&args, &out, Duration::from_millis(*ms));
+        assert_eq!(std::fs::read(&out).unwrap(), reference, "trial {k}");
+    }
+    eprintln!("{resumed} batch runs interrupted and resumed");
+}
+
+#[test]
+fn results_are_bit_identical_with_one_and_two_threads() {
+    let batch = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/snake_batch.csv");
+    let a = run_ok(
+        &["snake", "gait", "--batch", batch, "--format", "json", "--rtol", "1e-9"],
+        "1",
+    );
+    let b = run_ok(
+        &["snake", "gait", "--batch", batch, "--format", "json", "--rtol", "1e-9"],
+        "2",
+    );
+    assert_eq!(a, b);
+    let s1 = run_ok(
+        &[
+            "beanie",
+            "sweep",
+            "--frequencies",
+            "0.3:2.0:20",
+            "--t-end",
+            "100",
+            "--format",
+            "json",
+        ],
+        "1",
+    );
+    let s2 = run_ok(
+        &[
+            "beanie",
+            "sweep",
+            "--frequencies",
+            "0.3:2.0:20",
+            "--t-end",
+            "100",
+            "--format",
+            "json",
+        ],
+        "2",
+    );
+    assert_eq!(s1, s2);
+}
