@@ -424,8 +424,13 @@ fn render_batch(items: &[BatchItem], format: Format) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     match format {
         Format::Json => {
-            serde_json::to_writer_pretty(&mut out, items)?;
-            out.push(b'\n');
+            // one array, one compact row per line: large batches stay small and greppable
+            out.extend_from_slice(b"[\n");
+            for (k, item) in items.iter().enumerate() {
+                serde_json::to_writer(&mut out, item)?;
+                out.extend_from_slice(if k + 1 < items.len() { b",\n" } else { b"\n" });
+            }
+            out.extend_from_slice(b"]\n");
         }
         Format::Csv => {
             let mut w = csv::Writer::from_writer(&mut out);

@@ -116,11 +116,7 @@ impl Gait<2> for EllipseGait {
         32
     }
     fn shape<T: Scalar>(&self, t: T) -> SVector<T, 2> {
-        let wt = t * T::cst(self.omega);
-        SVector::<T, 2>::new(
-            T::cst(self.center[0]) + T::cst(self.amplitude[0]) * wt.cos(),
-            T::cst(self.center[1]) + T::cst(self.amplitude[1]) * (wt - T::cst(self.phase)).cos(),
-        )
+        self.state(t).0
     }
     fn velocity<T: Scalar>(&self, t: T) -> SVector<T, 2> {
         let wt = t * T::cst(self.omega);
@@ -131,9 +127,9 @@ impl Gait<2> for EllipseGait {
     }
     fn state<T: Scalar>(&self, t: T) -> (SVector<T, 2>, SVector<T, 2>) {
         let wt = t * T::cst(self.omega);
-        let (s1, c1) = wt.sin_cos();
+        let (s1, c1) = wt.sincos();
         // wt − φ by the addition formulas (one sine/cosine pair per call)
-        let (sp, cp) = self.phase.sin_cos();
+        let (sp, cp) = crate::fastmath::sin_cos(self.phase);
         let (s2, c2) = (s1 * T::cst(cp) - c1 * T::cst(sp), c1 * T::cst(cp) + s1 * T::cst(sp));
         let [b1, b2] = self.amplitude;
         let w = self.omega;

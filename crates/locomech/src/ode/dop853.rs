@@ -432,7 +432,7 @@ impl<const N: usize> Dop853<N> {
             let err = h * err * (1.0 / (N as f64 * deno)).sqrt();
             let fac11 = err.sqrt().sqrt().sqrt();
             // safety 0.9, step ratio clamped to [1/3, 6]
-            let fac = (fac11 / 0.9).clamp(1.0 / 6.0, 3.0);
+            let fac = (fac11 / 0.9).clamp(0.1, 5.0);
             if err <= 1.0 {
                 self.facold = err.max(1e-4);
                 let mut h_new = h / fac;
@@ -443,7 +443,7 @@ impl<const N: usize> Dop853<N> {
                 self.rejected_last = false;
                 true
             } else {
-                self.h = h / (fac11 / 0.9).min(3.0);
+                self.h = h / (fac11 / 0.9).min(5.0);
                 self.rejected_last = true;
                 false
             }

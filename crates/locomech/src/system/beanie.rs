@@ -213,7 +213,7 @@ macro_rules! beanies_lagrangian {
                 let mut w = SMatrix::<f64, $k, $n>::zeros();
                 let mut d = SVector::<f64, $k>::zeros();
                 for (i, b) in self.beanies.iter().enumerate() {
-                    let (s, c) = q[4 * i + 2].sin_cos();
+                    let (s, c) = crate::fastmath::sin_cos(q[4 * i + 2]);
                     w[(i, 4 * i)] = -s;
                     w[(i, 4 * i + 1)] = c;
                     w[(i, 4 * i + 2)] = -b.a;
@@ -329,9 +329,9 @@ impl PlatformDrive {
                 // h = A sin ωt (−sin θ, cos θ):
                 // q̇_s = h_t + h_θ θ̇,  q̈_s = h_θ θ̈ + h_tt + 2 h_tθ θ̇ + h_θθ θ̇²
                 let i = 4 * leader + 2;
-                let (s, c) = q[i].sin_cos();
+                let (s, c) = crate::fastmath::sin_cos(q[i]);
                 let th_d = q_dot[i];
-                let (sw, cw) = (w * t).sin_cos();
+                let (sw, cw) = crate::fastmath::sin_cos(w * t);
                 let v = SVector::<f64, 2>::new(-a * w * cw * s - th_d * a * sw * c, a * w * cw * c - th_d * a * sw * s);
                 j[(0, i)] = -a * sw * c;
                 j[(1, i)] = -a * sw * s;
@@ -348,9 +348,9 @@ impl PlatformDrive {
             } => {
                 // q̇_s = Rot(θ)(0, Aω cos ωt),  q̈_s = its time derivative (no θ̈ term)
                 let i = 4 * leader + 2;
-                let (s, c) = q[i].sin_cos();
+                let (s, c) = crate::fastmath::sin_cos(q[i]);
                 let th_d = q_dot[i];
-                let (sw, cw) = (w * t).sin_cos();
+                let (sw, cw) = crate::fastmath::sin_cos(w * t);
                 let v = SVector::<f64, 2>::new(-a * w * cw * s, a * w * cw * c);
                 let g = SVector::<f64, 2>::new(
                     a * w * w * sw * s - a * w * cw * c * th_d,
@@ -359,7 +359,7 @@ impl PlatformDrive {
                 (v, j, g)
             }
             PlatformDrive::FixedSine { amplitude: a, omega: w } => {
-                let (sw, cw) = (w * t).sin_cos();
+                let (sw, cw) = crate::fastmath::sin_cos(w * t);
                 (
                     SVector::<f64, 2>::new(0.0, a * w * cw),
                     j,

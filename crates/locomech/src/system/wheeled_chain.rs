@@ -77,8 +77,8 @@ impl WheeledChain {
     pub fn links<T: Scalar>(&self, b: &SVector<T, 2>) -> [Body<T, 2>; 3] {
         let half = |r: f64| T::cst(0.5 * r);
         let [r1, r2, r3] = self.lengths;
-        let (s1, c1) = b[0].sin_cos();
-        let (s2, c2) = b[1].sin_cos();
+        let (s1, c1) = b[0].sincos();
+        let (s2, c2) = b[1].sincos();
         // Unit vectors along the links: headings 0, α1, α1 + α2 (addition formulas, no extra trig).
         let u = [
             SVector::<T, 2>::new(T::one(), T::zero()),
@@ -156,8 +156,8 @@ impl PfaffianSystem<2> for WheeledChain {
     fn pfaffian<T: Scalar>(&self, b: &SVector<T, 2>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
         let [r1, r2, r3] = self.lengths.map(|r| T::cst(r));
         let half = T::cst(0.5);
-        let (s1, c1) = b[0].sin_cos();
-        let (s2, c2) = b[1].sin_cos();
+        let (s1, c1) = b[0].sincos();
+        let (s2, c2) = b[1].sincos();
         let (s12, c12) = (s1 * c2 + c1 * s2, c1 * c2 - s1 * s2);
         let (o, l) = (T::zero(), T::one());
         // u2 · p2, u3 · p3 (p2 = R1/2 u1 + R2/2 u2, p3 = p2 + R2/2 u2 + R3/2 u3)
