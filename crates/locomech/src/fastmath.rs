@@ -20,7 +20,7 @@ const S4: f64 = 2.755_731_370_707_007e-6;
 const S5: f64 = -2.505_076_025_340_686_3e-8;
 const S6: f64 = 1.589_690_995_211_55e-10;
 
-const C1: f64 = 4.166_666_666_666_660_2e-2;
+const C1: f64 = 4.166_666_666_666_66e-2;
 const C2: f64 = -1.388_888_888_887_411e-3;
 const C3: f64 = 2.480_158_728_947_673e-5;
 const C4: f64 = -2.755_731_435_139_066_3e-7;
@@ -46,7 +46,7 @@ fn kernel_cos(r: f64) -> f64 {
 /// `(sin x, cos x)`.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() < LIMIT) {
+    if x.is_nan() || x.abs() >= LIMIT {
         return x.sin_cos();
     }
     // round to nearest by the 1.5·2⁵² trick (exact for |x · 2/π| < 2⁵¹; no libm call)
