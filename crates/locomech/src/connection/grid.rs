@@ -107,10 +107,11 @@ where
     F: Fn([f64; 2]) -> Result<[f64; K], ConnectionError> + Sync,
 {
     let n = grid.n;
+    let axis = grid.axis();
     let mut values = vec![None; n * n];
-    values.par_chunks_mut(n).enumerate().for_each(|(i2, row)| {
-        for (i1, v) in row.iter_mut().enumerate() {
-            *v = f(grid.shape(i1, i2)).ok();
+    values.par_chunks_mut(n).zip(axis.par_iter()).for_each(|(row, &a2)| {
+        for (v, &a1) in row.iter_mut().zip(&axis) {
+            *v = f([a1, a2]).ok();
         }
     });
     GridField { grid: *grid, values }
