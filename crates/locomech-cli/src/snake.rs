@@ -361,12 +361,6 @@ struct BatchRow {
     center: [f64; 2],
 }
 
-fn read_batch(file: &std::path::Path) -> Result<Vec<BatchRow>> {
-    let name = file.display().to_string();
-    let f = std::fs::File::open(file).with_context(|| format!("cannot read batch file {name}"))?;
-    parse_batch(&name, f)
-}
-
 /// Parses a batch CSV (columns B1,B2,phase,c1,c2), naming the file, line and column of any
 /// bad cell.
 fn parse_batch<R: std::io::Read>(name: &str, input: R) -> Result<Vec<BatchRow>> {
@@ -425,10 +419,16 @@ fn render_batch(items: &[BatchItem], format: Format) -> Result<Vec<u8>> {
     match format {
         Format::Json => {
             // one array, one compact row per line: large batches stay small and greppable
+            // (rows serialised in parallel: for fast batches the output is a visible share of the time)
+            let rows = items
+                .par_iter()
+                .map(serde_json::to_vec)
+                .collect::<std::result::Result<Vec<_>, _>>()?;
+            out.reserve(rows.iter().map(|r| r.len() + 2).sum::<usize>() + 4);
             out.extend_from_slice(b"[\n");
-            for (k, item) in items.iter().enumerate() {
-                serde_json::to_writer(&mut out, item)?;
-                out.extend_from_slice(if k + 1 < items.len() { b",\n" } else { b"\n" });
+            for (k, row) in rows.iter().enumerate() {
+                out.extend_from_slice(row);
+                out.extend_from_slice(if k + 1 < rows.len() { b",\n" } else { b"\n" });
             }
             out.extend_from_slice(b"]\n");
         }
@@ -478,7 +478,8 @@ fn render_batch(items: &[BatchItem], format: Format) -> Result<Vec<u8>> {
 }
 
 fn gait_batch(chain: &WheeledChain, file: &std::path::Path, set: Settings<'_>, ui: &Ui) -> Result<ExitCode> {
-    let rows = read_batch(file)?;
+    let content = std::fs::read(file).with_context(|| format!("cannot read batch file {}", file.display()))?;
+    let rows = parse_batch(&file.display().to_string(), &content[..])?;
     let gaits: Vec<EllipseGait> = rows
         .iter()
         .enumerate()
@@ -486,7 +487,6 @@ fn gait_batch(chain: &WheeledChain, file: &std::path::Path, set: Settings<'_>, u
             EllipseGait::new(r.center, r.amplitude, r.phase, set.omega).with_context(|| format!("batch row {}", i + 1))
         })
         .collect::<Result<_>>()?;
-    let content = std::fs::read(file).with_context(|| format!("cannot read batch file {}", file.display()))?;
     let header = format!(
         "locomech snake gait batch v1 chain={chain:?} omega={} rtol={} format={:?} rows={} batch={:016x}",
         set.omega,

@@ -431,7 +431,7 @@ impl<const N: usize> Dop853<N> {
             }
             let err = h * err * (1.0 / (N as f64 * deno)).sqrt();
             let fac11 = err.sqrt().sqrt().sqrt();
-            // safety 0.9, step ratio clamped to [1/3, 6]
+            // safety 0.9, step ratio clamped to [0.2, 10] (the bounds SciPy uses)
             let fac = (fac11 / 0.9).clamp(0.1, 5.0);
             if err <= 1.0 {
                 self.facold = err.max(1e-4);
