@@ -3,7 +3,7 @@
 
 Runs, each as a whole process:
   (a) locomech:  <locomech> beanie sweep --frequencies 0.3:2.0:100 --t-end 300 --format json
-                 (best of --reps-locomech, default 5; frequencies run in parallel on all
+                 (best of --reps-locomech, default 15; frequencies run in parallel on all
                  cores; a second row runs it with RAYON_NUM_THREADS=1 unless
                  --skip-locomech-serial)
   (b) SciPy:     bench/beanie_sweep_scipy.py   (default once; it is the slow one)
@@ -255,7 +255,7 @@ def main():
     ap.add_argument("--skip-locomech-serial", action="store_true", help="skip the RAYON_NUM_THREADS=1 locomech row")
     ap.add_argument("--skip-scipy", action="store_true")
     ap.add_argument("--skip-numba", action="store_true")
-    ap.add_argument("--reps-locomech", type=int, default=5)
+    ap.add_argument("--reps-locomech", type=int, default=15)
     ap.add_argument("--reps-scipy", type=int, default=1)
     ap.add_argument("--reps-numba", type=int, default=3)
     ap.add_argument("--numba-package-import", action="store_true",

@@ -3,7 +3,7 @@
 
 Runs, each as a whole process:
   (a) locomech:  <locomech> snake gait --batch bench/snake_batch.csv --format json --rtol 1e-9
-                 (best of --reps-locomech, default 5)
+                 (best of --reps-locomech, default 15)
   (b) SciPy:     bench/snake_batch_scipy.py   (default once; it is the slow one)
   (c) numba:     bench/snake_batch_numba.py   (best of --reps-numba, default 3)
 
@@ -296,7 +296,7 @@ def main():
     ap.add_argument("--skip-locomech", action="store_true")
     ap.add_argument("--skip-scipy", action="store_true")
     ap.add_argument("--skip-numba", action="store_true")
-    ap.add_argument("--reps-locomech", type=int, default=5)
+    ap.add_argument("--reps-locomech", type=int, default=15)
     ap.add_argument("--reps-scipy", type=int, default=1)
     ap.add_argument("--reps-numba", type=int, default=3)
     ap.add_argument("--numba-package-import", action="store_true",

@@ -20,6 +20,7 @@ import datetime
 import json
 import math
 import os
+import statistics
 import subprocess
 import sys
 import time
@@ -199,7 +200,10 @@ def row_from_wall_results(workload, w):
     results = w["results"]
     loco = next((r for r in results if r["name"].startswith("locomech")), None)
     others = [r for r in results if r is not loco]
-    loco_cell = f"{fmt_s(min(loco['walls']))} (best of {len(loco['walls'])})" if loco else "n/a"
+    loco_cell = "n/a"
+    if loco:
+        walls = loco["walls"]
+        loco_cell = f"{fmt_s(min(walls))} (best of {len(walls)}, median {fmt_s(statistics.median(walls))})"
     base = "; ".join(f"{r['name']} {fmt_s(min(r['walls']))}" for r in others) or "n/a"
     ratio = "; ".join(
         f"{min(r['walls']) / min(loco['walls']):.1f}x" if loco else "n/a" for r in others
@@ -226,13 +230,13 @@ def main():
     ap.add_argument("--no-build", action="store_true", help="never build the locomech binary")
     ap.add_argument("--skip-locomech", action="store_true", help="run the baselines only")
     ap.add_argument("--quick", action="store_true", help="skip the SciPy runs, fewer repetitions (smoke test)")
-    ap.add_argument("--reps-locomech", type=int, default=None, help="default 5 (2 with --quick)")
+    ap.add_argument("--reps-locomech", type=int, default=None, help="default 15 (2 with --quick)")
     ap.add_argument("--reps-numba", type=int, default=None, help="default 3 (1 with --quick)")
     ap.add_argument("--python", default=sys.executable, help="Python interpreter for the baseline scripts")
     ap.add_argument("--report", help="also write the markdown report to this file")
     args = ap.parse_args()
     if args.reps_locomech is None:
-        args.reps_locomech = 2 if args.quick else 5
+        args.reps_locomech = 2 if args.quick else 15
     if args.reps_numba is None:
         args.reps_numba = 1 if args.quick else 3
 
