@@ -8,7 +8,9 @@ use clap::{Args, Subcommand, ValueEnum};
 use locomech::analysis::frequency::{Sweep, SweepPoint, frequencies, sweep};
 use locomech::analysis::stability::stability;
 use locomech::ode::OdeOptions;
-use locomech::system::beanie::{BeanieParams, Beanies, MAX_T_END, PlatformDrive, PlatformLaw, Request, simulate_one};
+use locomech::system::beanie::{
+    BeanieParams, Beanies, MAX_T_END, PlatformDrive, PlatformLaw, Request, simulate_one_with_progress,
+};
 use nalgebra::SVector;
 use serde_json::json;
 use std::process::ExitCode;
@@ -237,7 +239,10 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 times,
                 ode: OdeOptions::with_tolerances(rtol, rtol * 1e-2),
             };
-            let sim = simulate_one(&sys, &law, &req)?;
+            let bar = ui.time_progress(t_end, "the simulation");
+            let sim = simulate_one_with_progress(&sys, &law, &req, &mut |t| bar.at(t));
+            bar.finish();
+            let sim = sim?;
             match format {
                 Format::Json => {
                     let samples: Vec<_> = sim

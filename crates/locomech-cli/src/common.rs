@@ -34,6 +34,40 @@ impl Ui {
         bar
     }
 
+    /// A progress bar over simulated time `[0, t_end]`: set its position with
+    /// [`TimeBar::at`]. Drawn only on a terminal and never with `--quiet`.
+    pub fn time_progress(&self, t_end: f64, what: &str) -> TimeBar {
+        let bar = if self.quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            let bar =
+                indicatif::ProgressBar::with_draw_target(Some(TimeBar::STEPS), indicatif::ProgressDrawTarget::stderr());
+            let template = format!("{{bar:40}} {{percent}}% of {what} ({{elapsed}}, ~{{eta}} left)");
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(&template)
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            bar
+        };
+        TimeBar { bar, t_end }
+    }
+
+    /// A spinner naming the phase of a long computation (change it with `set_message`).
+    /// Drawn only on a terminal and never with `--quiet`.
+    pub fn spinner(&self, msg: &str) -> indicatif::ProgressBar {
+        if self.quiet {
+            return indicatif::ProgressBar::hidden();
+        }
+        let bar = indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+        );
+        bar.set_message(msg.to_string());
+        bar.enable_steady_tick(std::time::Duration::from_millis(120));
+        bar
+    }
+
     /// An informational message (suppressed by `--quiet`).
     pub fn info(&self, msg: impl std::fmt::Display) {
         if !self.quiet {
@@ -46,6 +80,27 @@ impl Ui {
         if self.verbose {
             eprintln!("{msg}");
         }
+    }
+}
+
+/// A progress bar over simulated time.
+pub struct TimeBar {
+    bar: indicatif::ProgressBar,
+    t_end: f64,
+}
+
+impl TimeBar {
+    const STEPS: u64 = 1000;
+
+    /// The integration has reached time `t`.
+    pub fn at(&self, t: f64) {
+        let frac = (t / self.t_end).clamp(0.0, 1.0);
+        self.bar.set_position((frac * Self::STEPS as f64) as u64);
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
     }
 }
 
@@ -194,12 +249,37 @@ pub fn create_dir(dir: &Path) -> Result<()> {
 
 /// A table as CSV bytes (`None` cells empty).
 pub fn table_csv(table: &locomech::figures::Table) -> Result<Vec<u8>> {
+    use rayon::prelude::*;
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(&table.columns)?;
-    for r in &table.rows {
-        w.write_record(r.iter().map(|v| csv_num(*v)))?;
+    let mut out = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
+    // Numbers never need CSV quoting: format the rows directly, in parallel blocks (grids of
+    // millions of points are written in seconds, not minutes).
+    let blocks: Vec<Vec<u8>> = table
+        .rows
+        .par_chunks(4096)
+        .map(|rows| {
+            let mut b = Vec::with_capacity(rows.len() * 24 * table.columns.len());
+            for r in rows {
+                for (k, v) in r.iter().enumerate() {
+                    if k > 0 {
+                        b.push(b',');
+                    }
+                    if let Some(x) = v {
+                        // writing into a Vec cannot fail
+                        let _ = write!(b, "{x}");
+                    }
+                }
+                b.push(b'\n');
+            }
+            b
+        })
+        .collect();
+    out.reserve(blocks.iter().map(Vec::len).sum());
+    for b in &blocks {
+        out.extend_from_slice(b);
     }
-    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+    Ok(out)
 }
 
 #[cfg(test)]

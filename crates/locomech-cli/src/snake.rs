@@ -192,7 +192,7 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
             out,
             robot,
             format,
-        } => curvature(&grid, range.as_deref(), &out, &robot, format),
+        } => curvature(&grid, range.as_deref(), &out, &robot, format, ui),
     }
 }
 
@@ -591,6 +591,7 @@ fn curvature(
     out: &std::path::Path,
     robot: &RobotArgs,
     format: Format,
+    ui: &Ui,
 ) -> Result<ExitCode> {
     let chain = robot.chain()?;
     let n: usize = grid
@@ -602,14 +603,18 @@ fn curvature(
         None => [-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2],
     };
     let grid = ShapeGrid::new(lo, hi, n)?;
-    let field = curvature_field(&chain, &grid);
     common::create_dir(out)?;
+    let phase = ui.spinner(&format!("evaluating dA on the {n}×{n} grid"));
+    let field = curvature_field(&chain, &grid);
+    phase.set_message("writing curvature.csv");
     let table = curvature_table("curvature", &field, &["x", "y", "theta"]);
     common::write_atomic(&out.join("curvature.csv"), &common::table_csv(&table)?)?;
+    phase.set_message("drawing the figure");
     let title = format!("links {:?}, frame {}", chain.lengths(), frame_name(chain.frame()));
     let fig = plots::curvature_figure(&field, &[], &title);
     common::write_atomic(&out.join("curvature.png"), &locomech_plot::render_png(&fig)?)?;
     common::write_atomic(&out.join("curvature.svg"), locomech_plot::render_svg(&fig)?.as_bytes())?;
+    phase.finish_and_clear();
     let comp = |k: usize| {
         field
             .values

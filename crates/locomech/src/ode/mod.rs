@@ -258,6 +258,16 @@ impl<const N: usize> Observer<N> for Sampler<N> {
     }
 }
 
+/// Calls `f(t)` after every accepted step, e.g. to drive a progress bar.
+pub struct Progress<F>(pub F);
+
+impl<const N: usize, F: FnMut(f64)> Observer<N> for Progress<F> {
+    fn observe(&mut self, step: &mut StepView<'_, N>) -> Control<N> {
+        (self.0)(step.t);
+        Control::Continue
+    }
+}
+
 impl<const N: usize, A: Observer<N>, B: Observer<N>> Observer<N> for (A, B) {
     fn observe(&mut self, step: &mut StepView<'_, N>) -> Control<N> {
         match self.0.observe(step) {

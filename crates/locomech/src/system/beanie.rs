@@ -493,11 +493,12 @@ pub struct Request<const N: usize> {
 ///
 /// The sizes are fixed per beanie count: `N = 4K + 2` coordinates, `DF = N + K` and
 /// `DD = N − 2 + K` (free and driven KKT systems), `S = 2N` (state); see [`simulate_one`] and
-/// [`simulate_two`].
+/// [`simulate_two`]. `progress` is called with the time reached after every integrator step.
 pub fn simulate<const K: usize, const N: usize, const DF: usize, const DD: usize, const S: usize>(
     sys: &Beanies<K>,
     law: &PlatformLaw,
     req: &Request<N>,
+    progress: &mut dyn FnMut(f64),
 ) -> Result<Simulation, SimulationError>
 where
     Beanies<K>: ConstrainedLagrangian<N, K>,
@@ -553,7 +554,10 @@ where
         y0[i] = q0[i];
         y0[N + i] = qd0[i];
     }
-    let mut sampler = crate::ode::Sampler::<S>::new(req.times.clone());
+    let mut observer = (
+        crate::ode::Sampler::<S>::new(req.times.clone()),
+        crate::ode::Progress(progress),
+    );
     // Samples come from the dense output between projected steps: project their velocities
     // too, so every reported state satisfies the wheel constraints to round-off.
     let (stats, states) = match law {
@@ -563,13 +567,13 @@ where
             dyn_sys
                 .project(0.0, &mut y)
                 .map_err(|e| crate::ode::OdeError::System { t: 0.0, source: e })?;
-            let stats = crate::ode::integrate(&dyn_sys, 0.0, y, req.t_end, &req.ode, &mut sampler)?.stats;
-            (stats, report(&dyn_sys, &sampler.samples)?)
+            let stats = crate::ode::integrate(&dyn_sys, 0.0, y, req.t_end, &req.ode, &mut observer)?.stats;
+            (stats, report(&dyn_sys, &observer.0.samples)?)
         }
         PlatformLaw::Driven(d) => {
             let dyn_sys: Dynamics<'_, Beanies<K>, PlatformDrive, N, K, 2, DD> = Dynamics::new(sys, d);
-            let stats = crate::ode::integrate(&dyn_sys, 0.0, y0, req.t_end, &req.ode, &mut sampler)?.stats;
-            (stats, report(&dyn_sys, &sampler.samples)?)
+            let stats = crate::ode::integrate(&dyn_sys, 0.0, y0, req.t_end, &req.ode, &mut observer)?.stats;
+            (stats, report(&dyn_sys, &observer.0.samples)?)
         }
     };
     let samples = states
@@ -623,12 +627,22 @@ pub struct Simulation {
 
 /// [`simulate`] for one beanie.
 pub fn simulate_one(sys: &Beanies<1>, law: &PlatformLaw, req: &Request<6>) -> Result<Simulation, SimulationError> {
-    simulate::<1, 6, 7, 5, 12>(sys, law, req)
+    simulate_one_with_progress(sys, law, req, &mut |_| {})
+}
+
+/// [`simulate_one`], calling `progress` with the time reached after every integrator step.
+pub fn simulate_one_with_progress(
+    sys: &Beanies<1>,
+    law: &PlatformLaw,
+    req: &Request<6>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Simulation, SimulationError> {
+    simulate::<1, 6, 7, 5, 12>(sys, law, req, progress)
 }
 
 /// [`simulate`] for two beanies on one platform.
 pub fn simulate_two(sys: &Beanies<2>, law: &PlatformLaw, req: &Request<10>) -> Result<Simulation, SimulationError> {
-    simulate::<2, 10, 12, 10, 20>(sys, law, req)
+    simulate::<2, 10, 12, 10, 20>(sys, law, req, &mut |_| {})
 }
 
 /// Rates of the nonholonomic momenta and of the rotor speed.
