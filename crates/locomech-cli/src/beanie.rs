@@ -279,12 +279,18 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                     print_csv(&header, &rows)?;
                 }
                 Format::Table => {
-                    println!(
+                    outln!(
                         "{:>10} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}",
-                        "t", "x", "y", "θ", "φ", "J_LT", "energy"
+                        "t",
+                        "x",
+                        "y",
+                        "θ",
+                        "φ",
+                        "J_LT",
+                        "energy"
                     );
                     for s in &sim.samples {
-                        println!(
+                        outln!(
                             "{:>10} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}",
                             fmt(s.t),
                             fmt(s.state[0]),
@@ -418,14 +424,14 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                         .collect::<Vec<_>>(),
                 )?,
                 Format::Table => {
-                    println!(
+                    outln!(
                         "ω_nat = {}, ω_mod = {}, T = {t_end}",
                         fmt(beanie.omega_nat()),
                         fmt(beanie.omega_mod())
                     );
-                    println!("{:>12} {:>14}", "ω", "mean J_LT");
+                    outln!("{:>12} {:>14}", "ω", "mean J_LT");
                     for p in &points {
-                        println!("{:>12} {:>14}", fmt(p.omega), fmt(p.mean_j_lt));
+                        outln!("{:>12} {:>14}", fmt(p.omega), fmt(p.mean_j_lt));
                     }
                 }
             }
@@ -449,17 +455,17 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                     ]],
                 )?,
                 Format::Table => {
-                    println!("J_LT → {} (r_c = {})", fmt(st.j_lt_inf), fmt(st.r_c));
-                    println!(
+                    outln!("J_LT → {} (r_c = {})", fmt(st.j_lt_inf), fmt(st.r_c));
+                    outln!(
                         "characteristic polynomial p³ + {} p² + {} p + {}",
                         fmt(st.char_poly[1]),
                         fmt(st.char_poly[2]),
                         fmt(st.char_poly[3])
                     );
                     for e in &st.eigenvalues {
-                        println!("eigenvalue {} {:+}i", fmt(e[0]), fmt(e[1]));
+                        outln!("eigenvalue {} {:+}i", fmt(e[0]), fmt(e[1]));
                     }
-                    println!(
+                    outln!(
                         "Routh–Hurwitz: {} (c2 c1 − c0 = {})",
                         if st.routh_hurwitz { "stable" } else { "not stable" },
                         fmt(st.hurwitz_determinant)

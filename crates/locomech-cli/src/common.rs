@@ -71,14 +71,14 @@ impl Ui {
     /// An informational message (suppressed by `--quiet`).
     pub fn info(&self, msg: impl std::fmt::Display) {
         if !self.quiet {
-            eprintln!("{msg}");
+            errln!("{msg}");
         }
     }
 
     /// A detail shown only with `--verbose`.
     pub fn detail(&self, msg: impl std::fmt::Display) {
         if self.verbose {
-            eprintln!("{msg}");
+            errln!("{msg}");
         }
     }
 }

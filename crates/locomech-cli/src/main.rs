@@ -4,6 +4,22 @@
 //! default or one JSON document with `--format json`, and reports errors as one line on stderr
 //! with a non-zero exit code.
 
+/// `println!` that returns write errors (a closed pipe) to the caller instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout(), $($arg)*)?
+    }};
+}
+
+/// `eprintln!` that never panics: a message that cannot be written is dropped.
+macro_rules! errln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod beanie;
 mod common;
 mod journal;
@@ -66,9 +82,9 @@ fn usage_error(e: clap::Error) -> ExitCode {
         .filter(|l| l.starts_with('[') || l.starts_with('-') || l.starts_with('<') || l.starts_with("tip:"))
         .collect();
     if rest.is_empty() {
-        eprintln!("error: {first}");
+        errln!("error: {first}");
     } else {
-        eprintln!("error: {first} {}", rest.join(" "));
+        errln!("error: {first} {}", rest.join(" "));
     }
     ExitCode::from(2)
 }
@@ -87,9 +103,24 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        // the reader went away (`locomech … | head`): stop quietly, as a shell tool would
+        Err(e) if broken_pipe(&e) => ExitCode::from(141),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            errln!("error: {e:#}");
             ExitCode::from(1)
         }
     }
+}
+
+/// Whether an error comes from writing to a closed pipe, through whichever writer.
+fn broken_pipe(e: &anyhow::Error) -> bool {
+    use std::io::ErrorKind::BrokenPipe;
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == BrokenPipe)
+            || c.downcast_ref::<serde_json::Error>()
+                .is_some_and(|j| j.io_error_kind() == Some(BrokenPipe))
+            || c.downcast_ref::<csv::Error>()
+                .is_some_and(|c| matches!(c.kind(), csv::ErrorKind::Io(io) if io.kind() == BrokenPipe))
+    })
 }

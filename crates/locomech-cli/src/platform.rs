@@ -202,12 +202,12 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                     } else {
                         ("u_p", "v_p")
                     };
-                    println!("shape (α1, α2) = ({}, {}), M = {}", b[0], b[1], sys.total_mass());
-                    println!("A_ext:        column α1      column α2");
-                    println!("  {r0}  {:>14} {:>14}", fmt(a[(0, 0)]), fmt(a[(0, 1)]));
-                    println!("  {r1}  {:>14} {:>14}", fmt(a[(1, 0)]), fmt(a[(1, 1)]));
-                    println!("dA_ext   {r0} {}   {r1} {}", fmt(da[0]), fmt(da[1]));
-                    println!("det A_ext = {}", fmt(det));
+                    outln!("shape (α1, α2) = ({}, {}), M = {}", b[0], b[1], sys.total_mass());
+                    outln!("A_ext:        column α1      column α2");
+                    outln!("  {r0}  {:>14} {:>14}", fmt(a[(0, 0)]), fmt(a[(0, 1)]));
+                    outln!("  {r1}  {:>14} {:>14}", fmt(a[(1, 0)]), fmt(a[(1, 1)]));
+                    outln!("dA_ext   {r0} {}   {r1} {}", fmt(da[0]), fmt(da[1]));
+                    outln!("det A_ext = {}", fmt(det));
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -253,14 +253,14 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                         .collect::<Vec<_>>(),
                 )?,
                 Format::Table => {
-                    println!(
+                    outln!(
                         "mean (u̇_p, v̇_p) over one period: ({}, {})",
                         fmt(out.mean[0]),
                         fmt(out.mean[1])
                     );
-                    println!("{:>10} {:>12} {:>12} {:>12} {:>12}", "t", "α1", "α2", "u̇_p", "v̇_p");
+                    outln!("{:>10} {:>12} {:>12} {:>12} {:>12}", "t", "α1", "α2", "u̇_p", "v̇_p");
                     for (t, b, v) in &out.series {
-                        println!(
+                        outln!(
                             "{:>10} {:>12} {:>12} {:>12} {:>12}",
                             fmt(*t),
                             fmt(b[0]),
@@ -335,7 +335,7 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                 )?,
                 Format::Table => {
                     let l = &out.last;
-                    println!(
+                    outln!(
                         "final t = {}: shape ({}, {}), pose (x, y, θ) = ({}, {}, {})",
                         fmt(l.t),
                         fmt(l.shape[0]),
@@ -345,8 +345,8 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                         fmt(l.pose[2])
                     );
                     match &out.stopped {
-                        Some(s) => println!("stopped at t = {}: {}", fmt(s.t), s.reason),
-                        None => println!("reached the final time"),
+                        Some(s) => outln!("stopped at t = {}: {}", fmt(s.t), s.reason),
+                        None => outln!("reached the final time"),
                     }
                 }
             }
@@ -385,14 +385,14 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                     .collect()],
                 )?,
                 Format::Table => {
-                    println!(
+                    outln!(
                         "θ(t) ≈ Θ cos(t − ψ) + C with Θ = {}, ψ = {}, C = {}",
                         fmt(hb.theta_amplitude),
                         fmt(hb.psi),
                         fmt(hb.c)
                     );
-                    println!("θ ≈ a1 α1 + a2 α2 + C with a1 = {}, a2 = {}", fmt(hb.a1), fmt(hb.a2));
-                    println!(
+                    outln!("θ ≈ a1 α1 + a2 α2 + C with a1 = {}, a2 = {}", fmt(hb.a1), fmt(hb.a2));
+                    outln!(
                         "residual (rms) {}, net rotation {}",
                         fmt(hb.residual_rms),
                         fmt(hb.net_rotation)

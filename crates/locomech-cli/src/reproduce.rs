@@ -247,7 +247,7 @@ pub fn run(args: ReproduceArgs, ui: &Ui) -> Result<ExitCode> {
     }
     bar.finish_and_clear();
     write_index(&args.out, &done)?;
-    println!(
+    outln!(
         "wrote {} figure(s) and {}",
         done.len(),
         args.out.join("index.html").display()

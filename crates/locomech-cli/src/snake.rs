@@ -222,24 +222,24 @@ fn connection(shape: &str, robot: &RobotArgs, format: Format) -> Result<ExitCode
             print_csv(&header, &[row.iter().map(|v| v.to_string()).collect()])?;
         }
         Format::Table => {
-            println!(
+            outln!(
                 "shape (α1, α2) = ({}, {})   frame {}   links {:?}",
                 b[0],
                 b[1],
                 frame_name(chain.frame()),
                 chain.lengths()
             );
-            println!("A (ξ = −A ḃ):       column α1      column α2");
+            outln!("A (ξ = −A ḃ):       column α1      column α2");
             for (name, row) in ["x", "y", "θ"].iter().zip(&a_rows) {
-                println!("  {name}  {:>16} {:>14}", fmt(row[0]), fmt(row[1]));
+                outln!("  {name}  {:>16} {:>14}", fmt(row[0]), fmt(row[1]));
             }
-            println!(
+            outln!(
                 "dA       x {}   y {}   θ {}",
                 fmt(r.d_a[0]),
                 fmt(r.d_a[1]),
                 fmt(r.d_a[2])
             );
-            println!("[A1,A2]  x {}   y {}   θ {}", fmt(br[0]), fmt(br[1]), fmt(br[2]));
+            outln!("[A1,A2]  x {}   y {}   θ {}", fmt(br[0]), fmt(br[1]), fmt(br[2]));
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -321,20 +321,22 @@ fn print_gait(r: &GaitRow, format: Format) -> Result<()> {
         Format::Csv => print_csv(&GAIT_CSV, &[gait_csv_row(r)]),
         Format::Table => {
             let v = |a: [f64; 3]| format!("x {}   y {}   θ {}", fmt(a[0]), fmt(a[1]), fmt(a[2]));
-            println!("displacement g(T)   {}", v(r.displacement));
-            println!("loop integral −∮A   {}", v(r.loop_integral));
+            outln!("displacement g(T)   {}", v(r.displacement));
+            outln!("loop integral −∮A   {}", v(r.loop_integral));
             match (r.stokes, r.stokes_bracket) {
                 (Some(s), Some(b)) => {
-                    println!("Stokes ∬(−dA)       {}", v(s));
-                    println!("∬(−dA + [A1,A2])    {}", v(b));
+                    outln!("Stokes ∬(−dA)       {}", v(s));
+                    outln!("∬(−dA + [A1,A2])    {}", v(b));
                 }
-                _ => println!("Stokes              none"),
+                _ => outln!("Stokes              none"),
             }
-            println!("note: {}", r.stokes_note);
+            outln!("note: {}", r.stokes_note);
             for c in &r.crossings {
-                println!(
+                outln!(
                     "removable crossing of the singular set at t = {:.6}, shape ({:.6}, {:.6})",
-                    c.t, c.shape[0], c.shape[1]
+                    c.t,
+                    c.shape[0],
+                    c.shape[1]
                 );
             }
             Ok(())
@@ -575,7 +577,7 @@ fn gait_batch(chain: &WheeledChain, file: &std::path::Path, set: Settings<'_>, u
         }
     }
     if let Some((row, msg)) = failures.first() {
-        eprintln!(
+        errln!(
             "error: {} of {} gaits failed (first: row {row}: {msg})",
             failures.len(),
             items.len()
@@ -651,13 +653,13 @@ fn curvature(
                 .collect()],
         )?,
         Format::Table => {
-            println!(
+            outln!(
                 "grid {n}×{n} over [{lo}, {hi}]², {} singular points masked",
                 field.masked()
             );
-            println!("d(−A)_x in [{}, {}]", fmt(xmin), fmt(xmax));
-            println!("d(−A)_θ in [{}, {}]", fmt(tmin), fmt(tmax));
-            println!("wrote {}", out.join("curvature.{csv,png,svg}").display());
+            outln!("d(−A)_x in [{}, {}]", fmt(xmin), fmt(xmax));
+            outln!("d(−A)_θ in [{}, {}]", fmt(tmin), fmt(tmax));
+            outln!("wrote {}", out.join("curvature.{csv,png,svg}").display());
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -506,3 +506,30 @@ fn hostile_command_lines_fail_cleanly_and_name_the_input() {
     }
     eprintln!("{} hostile command lines rejected cleanly", cases.len());
 }
+
+/// A reader that goes away (`locomech … | head -1`) stops the tool quietly with the shell's
+/// broken-pipe status, for every output format; it never panics.
+#[test]
+fn a_closed_stdout_stops_quietly() {
+    // 10,001 output times (far more output than a pipe buffers), in one short argument
+    let times: Vec<String> = (0..=10000).map(|k| format!("{}.{}", k / 10, k % 10)).collect();
+    let times = times.join(",");
+    for format in ["table", "csv", "json"] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_locomech"))
+            .args([
+                "beanie", "simulate", "--t-end", "1000", "--times", &times, "--format", format,
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("the binary runs");
+        let mut first = [0u8; 16];
+        child.stdout.as_mut().unwrap().read_exact(&mut first).unwrap();
+        drop(child.stdout.take());
+        let mut stderr = String::new();
+        child.stderr.take().unwrap().read_to_string(&mut stderr).unwrap();
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(141), "{format}: {stderr}");
+        assert!(stderr.is_empty(), "{format}: {stderr}");
+    }
+}
