@@ -1,28 +1,8 @@
 //! The `locomech beanie` commands, run as real processes.
 
-use serde_json::Value;
-use std::process::{Command, Output};
+mod common;
 
-fn locomech(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locomech"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = locomech(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("one JSON document")
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap()
-}
+use common::{f, json};
 
 #[test]
 fn simulate_reports_samples_momenta_and_energy() {
@@ -92,80 +72,4 @@ fn sweep_and_stability() {
     assert_eq!(s["char_poly"].as_array().unwrap().len(), 4);
     assert_eq!(s["eigenvalues"].as_array().unwrap().len(), 3);
     assert!(s["r_c"].is_number());
-}
-
-#[test]
-fn beanie_bad_input_is_a_one_line_error() {
-    let cases: &[(&[&str], &str)] = &[
-        (&["beanie", "simulate", "--t-end", "0"], "--t-end"),
-        (&["beanie", "simulate", "--t-end", "1e9"], "--t-end"),
-        (&["beanie", "simulate", "--t-end", "nan"], "--t-end"),
-        (&["beanie", "simulate", "--t-end", "1", "--param", "m=-1"], "m = -1"),
-        (&["beanie", "simulate", "--t-end", "1", "--param", "k=0"], "k = 0"),
-        (
-            &["beanie", "simulate", "--t-end", "1", "--param", "Q=1"],
-            "unknown parameter 'Q'",
-        ),
-        (
-            &["beanie", "simulate", "--t-end", "1", "--initial", "yd=1"],
-            "wheel constraint",
-        ),
-        (
-            &["beanie", "simulate", "--t-end", "1", "--initial", "theta"],
-            "--initial",
-        ),
-        (
-            &["beanie", "simulate", "--t-end", "1", "--initial", "speed=1"],
-            "unknown parameter 'speed'",
-        ),
-        (
-            &["beanie", "simulate", "--t-end", "1", "--platform", "rotated-sine"],
-            "--frequency",
-        ),
-        (
-            &[
-                "beanie",
-                "simulate",
-                "--t-end",
-                "1",
-                "--platform",
-                "rotated-sine",
-                "--frequency",
-                "0",
-            ],
-            "--frequency",
-        ),
-        (&["beanie", "simulate", "--t-end", "1", "--frequency", "1"], "passive"),
-        (&["beanie", "simulate", "--t-end", "1", "--times", "0.5,0.2"], "--times"),
-        (
-            &["beanie", "sweep", "--frequencies", "2:0.3:10", "--t-end", "300"],
-            "--frequencies",
-        ),
-        (
-            &["beanie", "sweep", "--frequencies", "0.3:2.0:0", "--t-end", "300"],
-            "--frequencies",
-        ),
-        (
-            &["beanie", "sweep", "--frequencies", "0:2.0:10", "--t-end", "300"],
-            "--frequencies",
-        ),
-        (
-            &["beanie", "sweep", "--frequencies", "0.3-2.0", "--t-end", "300"],
-            "LO:HI:N",
-        ),
-        (
-            &["beanie", "sweep", "--frequencies", "0.3:2.0:10", "--t-end", "5"],
-            "three forcing periods",
-        ),
-        (&["beanie", "stability", "--phi0", "0"], "phi0"),
-        (&["beanie", "stability", "--param", "M=-1"], "M = -1"),
-    ];
-    for (args, needle) in cases {
-        let out = locomech(args);
-        assert!(!out.status.success(), "{args:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains(needle), "{args:?}: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{err}");
-        assert!(!err.contains("panicked"));
-    }
 }

@@ -112,6 +112,10 @@ fn hostile_command_lines_fail_cleanly_and_name_the_input() {
             "twice",
         ),
         (
+            vec!["snake", "connection", "--shape", "0.1,0.2", "--param", "R=1,R1=2"],
+            "either R",
+        ),
+        (
             vec!["snake", "connection", "--shape", "0.1,0.2", "--frame", "tail"],
             "tail",
         ),
@@ -172,7 +176,7 @@ fn hostile_command_lines_fail_cleanly_and_name_the_input() {
         (vec!["snake", "gait", "--batch", &empty], "missing column"),
         (vec!["snake", "gait", "--batch", &header_only], "no rows"),
         (vec!["snake", "gait", "--batch", &ragged], "line 3"),
-        (vec!["snake", "gait", "--batch", &nan], "column B2"),
+        (vec!["snake", "gait", "--batch", &nan], "line 2 column B2"),
         (vec!["snake", "gait", "--batch", &inf], "column phase"),
         (vec!["snake", "gait", "--batch", &text], "column phase"),
         (vec!["snake", "gait", "--batch", &no_col], "missing column 'c1'"),
@@ -245,6 +249,10 @@ fn hostile_command_lines_fail_cleanly_and_name_the_input() {
         ),
         (
             vec!["platform", "connection", "--shape", "0.2,0.1", "--heading", "nan"],
+            "--heading",
+        ),
+        (
+            vec!["platform", "connection", "--shape", "0.2,0.1", "--heading", "inf"],
             "--heading",
         ),
         (
@@ -378,6 +386,23 @@ fn hostile_command_lines_fail_cleanly_and_name_the_input() {
             "undetermined",
         ),
         // beanie
+        (
+            vec!["beanie", "simulate", "--t-end", "1", "--param", "Q=1"],
+            "unknown parameter 'Q'",
+        ),
+        (
+            vec![
+                "beanie",
+                "simulate",
+                "--t-end",
+                "1",
+                "--platform",
+                "rotated-sine",
+                "--frequency",
+                "0",
+            ],
+            "--frequency",
+        ),
         (vec!["beanie", "simulate", "--t-end", "0"], "--t-end"),
         (vec!["beanie", "simulate", "--t-end", "1e9"], "--t-end"),
         (vec!["beanie", "simulate", "--t-end", "nan"], "--t-end"),

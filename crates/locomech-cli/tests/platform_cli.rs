@@ -1,28 +1,8 @@
 //! The `locomech platform` commands, run as real processes.
 
-use serde_json::Value;
-use std::process::{Command, Output};
+mod common;
 
-fn locomech(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locomech"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = locomech(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("one JSON document")
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap()
-}
+use common::{f, json};
 
 #[test]
 fn connection_reports_a_ext_its_curvature_and_determinant() {
@@ -129,104 +109,4 @@ fn inputs_drive_and_harmonic_balance() {
         assert!(h[k].is_number(), "{k}");
     }
     assert!((f(&h["a1"]) + 0.5).abs() < 0.01);
-}
-
-#[test]
-fn platform_bad_input_is_a_one_line_error() {
-    let cases: &[(&[&str], &str)] = &[
-        (
-            &["platform", "connection", "--shape", "0.2,0.2"],
-            "(α1, α2) = (0.2, 0.2)",
-        ),
-        (
-            &["platform", "connection", "--shape", "0.2,0.1", "--param", "Ml=-1"],
-            "Ml = -1",
-        ),
-        (
-            &["platform", "connection", "--shape", "0.2,0.1", "--param", "Mp=0"],
-            "Mp = 0",
-        ),
-        (
-            &["platform", "connection", "--shape", "0.2,0.1", "--param", "J=-0.1"],
-            "J = -0.1",
-        ),
-        (
-            &["platform", "connection", "--shape", "0.2,0.1", "--heading", "inf"],
-            "--heading",
-        ),
-        (
-            &[
-                "platform",
-                "drive",
-                "--shape0",
-                "0.3,-0.3",
-                "--amplitude",
-                "1",
-                "--frequency",
-                "1",
-                "--phase",
-                "0",
-                "--t-end",
-                "1",
-            ],
-            "invertib",
-        ),
-        (
-            &[
-                "platform",
-                "drive",
-                "--shape0",
-                "0.5,0",
-                "--amplitude",
-                "1",
-                "--frequency",
-                "1",
-                "--phase",
-                "0",
-                "--t-end",
-                "-1",
-            ],
-            "--t-end",
-        ),
-        (
-            &[
-                "platform",
-                "drive",
-                "--shape0",
-                "0.5,0",
-                "--amplitude",
-                "1",
-                "--frequency",
-                "0",
-                "--phase",
-                "0",
-                "--t-end",
-                "1",
-            ],
-            "--frequency",
-        ),
-        (
-            &["platform", "harmonic-balance", "--amplitude", "0.5,0.4", "--phase", "0"],
-            "undetermined",
-        ),
-        (
-            &[
-                "platform",
-                "inputs",
-                "--amplitude",
-                "1,0.9",
-                "--phase",
-                "1.5707963267948966",
-            ],
-            "slant",
-        ),
-    ];
-    for (args, needle) in cases {
-        let out = locomech(args);
-        assert!(!out.status.success(), "{args:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains(needle), "{args:?}: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{err}");
-        assert!(!err.contains("panicked"));
-    }
 }

@@ -2,14 +2,9 @@
 //! commands print nothing there (unless asked to with `--verbose`), and `--quiet` silences
 //! informational messages too.
 
-use std::process::{Command, Output};
+mod common;
 
-fn locomech(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locomech"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use common::locomech;
 
 fn silent(args: &[&str]) {
     let out = locomech(args);

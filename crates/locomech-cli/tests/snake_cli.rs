@@ -1,39 +1,10 @@
 //! The `locomech snake` and `locomech reproduce` commands, run as real processes.
 
+mod common;
+
+use common::{f, json, locomech};
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn locomech(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_locomech"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = locomech(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("one JSON document")
-}
-
-/// Runs a command that must fail; returns its one-line error message.
-fn fails(args: &[&str]) -> String {
-    let out = locomech(args);
-    assert!(!out.status.success(), "{args:?} should fail");
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert!(!String::from_utf8_lossy(&out.stdout).contains("NaN"));
-    err
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap()
-}
 
 #[test]
 fn connection_reports_a_da_and_bracket() {
@@ -185,95 +156,5 @@ fn no_temporary_files(dir: &Path) {
     for e in std::fs::read_dir(dir).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().to_string();
         assert!(!name.contains(".tmp"), "left {name}");
-    }
-}
-
-#[test]
-fn bad_input_is_a_one_line_error_naming_the_input() {
-    let cases: &[(&[&str], &str)] = &[
-        (&["snake", "connection", "--shape", "0.3,0.3"], "(α1, α2) = (0.3, 0.3)"),
-        (&["snake", "connection", "--shape", "0.3;0.2"], "--shape"),
-        (&["snake", "connection", "--shape", "0.3"], "--shape"),
-        (&["snake", "connection", "--shape", "nan,0.1"], "--shape"),
-        (
-            &["snake", "connection", "--shape", "0.1,0.2", "--param", "R=-1"],
-            "R = -1",
-        ),
-        (
-            &["snake", "connection", "--shape", "0.1,0.2", "--param", "R=inf"],
-            "--param R",
-        ),
-        (
-            &["snake", "connection", "--shape", "0.1,0.2", "--param", "Q=1"],
-            "unknown parameter 'Q'",
-        ),
-        (
-            &["snake", "connection", "--shape", "0.1,0.2", "--param", "R=1,R1=2"],
-            "either R",
-        ),
-        (
-            &["snake", "gait", "--amplitude", "1,0.9", "--phase", "1.5707963267948966"],
-            "slant",
-        ),
-        (&["snake", "gait", "--amplitude", "1,1", "--phase", "x"], "--phase"),
-        (
-            &[
-                "snake",
-                "gait",
-                "--amplitude",
-                "1,1",
-                "--phase",
-                "1",
-                "--frequency",
-                "0",
-            ],
-            "frequency",
-        ),
-        (
-            &["snake", "gait", "--batch", "/nonexistent/b.csv"],
-            "/nonexistent/b.csv",
-        ),
-        (
-            &[
-                "snake",
-                "curvature",
-                "--grid",
-                "10",
-                "--range",
-                "1,-1",
-                "--out",
-                "/tmp/x",
-            ],
-            "reversed",
-        ),
-        (&["snake", "curvature", "--grid", "ten", "--out", "/tmp/x"], "--grid"),
-        (
-            &["reproduce", "--only", "fig:nope", "--out", "/tmp/x"],
-            "unknown figure label 'nope'",
-        ),
-    ];
-    for (args, needle) in cases {
-        let err = fails(args);
-        assert!(err.contains(needle), "{args:?}: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
-    }
-}
-
-#[test]
-fn bad_batch_files_are_rejected_before_any_work() {
-    let dir = tempfile::tempdir().unwrap();
-    let cases = [
-        ("empty.csv", "", "missing column"),
-        ("header_only.csv", "B1,B2,phase,c1,c2\n", "no rows"),
-        ("missing_col.csv", "B1,B2,phase,c1\n1,1,1,0\n", "missing column 'c2'"),
-        ("ragged.csv", "B1,B2,phase,c1,c2\n1,1,1,0,0\n1,1\n", "line 3"),
-        ("nan.csv", "B1,B2,phase,c1,c2\n1,NaN,1,0,0\n", "line 2 column B2"),
-        ("text.csv", "B1,B2,phase,c1,c2\n1,1,abc,0,0\n", "column phase"),
-    ];
-    for (name, content, needle) in cases {
-        let p = dir.path().join(name);
-        std::fs::write(&p, content).unwrap();
-        let err = fails(&["snake", "gait", "--batch", p.to_str().unwrap()]);
-        assert!(err.contains(needle), "{name}: {err}");
     }
 }

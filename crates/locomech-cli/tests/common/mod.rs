@@ -1,0 +1,30 @@
+//! Helpers shared by the CLI integration tests: run the real binary.
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+/// Runs `locomech` with `args` to completion.
+pub fn locomech(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_locomech"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// Runs a command that must succeed and print one JSON document.
+#[allow(dead_code)] // not every test file reads JSON
+pub fn json(args: &[&str]) -> Value {
+    let out = locomech(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON document")
+}
+
+/// A JSON number.
+#[allow(dead_code)] // not every test file reads JSON
+pub fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap()
+}
