@@ -22,12 +22,8 @@ import argparse
 import json
 import math
 import os
-import shutil
 import statistics
-import subprocess
 import sys
-import tempfile
-import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -35,24 +31,9 @@ sys.path.insert(0, HERE)
 from beanie_sweep_common import (  # noqa: E402
     N_FREQ, OMEGA_HI, OMEGA_LO, T_END, frequencies, omega_mod, omega_nat,
 )
-from compare_snake_batch import DEFAULT_LOCOMECH, BenchError, ensure_locomech, fmt_int, log, machine_info  # noqa: E402
-
-
-def run_timed(cmd, env=None, cwd=ROOT):
-    """Run cmd to completion; return (wall seconds, stdout text)."""
-    full_env = None
-    if env:
-        full_env = dict(os.environ)
-        full_env.update(env)
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=full_env)
-    wall = time.perf_counter() - t0
-    if proc.returncode != 0:
-        raise BenchError(
-            f"command failed with exit code {proc.returncode}: {' '.join(cmd)}\n"
-            f"--- stderr ---\n{proc.stderr.strip()}\n--- stdout (first 2000 chars) ---\n{proc.stdout[:2000]}"
-        )
-    return wall, proc.stdout
+from compare_snake_batch import (  # noqa: E402
+    DEFAULT_LOCOMECH, BenchError, ensure_locomech, fmt_int, log, machine_info, run_repeated, run_script,
+)
 
 
 # ----------------------------------------------------------------------------
@@ -90,12 +71,7 @@ def bench_locomech(args, omegas, serial=False):
     env = {"RAYON_NUM_THREADS": "1"} if serial else None
     label = "locomech (Rust CLI, 1 thread)" if serial else "locomech (Rust CLI)"
     log("running: " + ("RAYON_NUM_THREADS=1 " if serial else "") + " ".join(cmd))
-    walls = []
-    stdout = None
-    for i in range(args.reps_locomech):
-        wall, stdout = run_timed(cmd, env)
-        walls.append(wall)
-        log(f"  {label} run {i + 1}/{args.reps_locomech}: {wall:.4f} s")
+    walls, stdout = run_repeated(cmd, args.reps_locomech, label, env)
     means, evals, band = parse_locomech_output(stdout, omegas)
     note = "1 thread" if serial else f"frequencies in parallel ({os.cpu_count()} logical CPUs)"
     return {"name": label, "walls": walls, "means": means, "nfev": evals, "inner": None, "inner_note": note,
@@ -103,29 +79,7 @@ def bench_locomech(args, omegas, serial=False):
 
 
 def bench_python_script(args, script, reps, label, omegas, extra=()):
-    tmpdir = tempfile.mkdtemp(prefix="beanie_bench_")
-    out = os.path.join(tmpdir, "out.json")
-    cmd = [args.python, os.path.join(HERE, script), "--out", out] + list(extra)
-    if len(omegas) != N_FREQ:
-        cmd += ["-n", str(len(omegas))]
-    log("running: " + " ".join(cmd))
-    walls = []
-    infos = []
-    try:
-        for i in range(reps):
-            wall, stdout = run_timed(cmd)
-            lines = [ln for ln in stdout.strip().splitlines() if ln.strip().startswith("{")]
-            if not lines:
-                raise BenchError(f"{script} printed no JSON summary line")
-            walls.append(wall)
-            infos.append(json.loads(lines[-1]))
-            log(f"  {label} run {i + 1}/{reps}: {wall:.4f} s (script reports {json.dumps(infos[-1])})")
-        with open(out) as f:
-            records = json.load(f)
-    finally:
-        shutil.rmtree(tmpdir, ignore_errors=True)
-    if len(records) != len(omegas):
-        raise BenchError(f"{script} wrote {len(records)} results, expected {len(omegas)}")
+    walls, infos, records, cmd = run_script(args, script, reps, label, len(omegas), N_FREQ, extra)
     means = []
     for r, w in zip(records, omegas):
         if abs(float(r["omega"]) - w) > 1e-12 * max(1.0, abs(w)):

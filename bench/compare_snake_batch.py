@@ -48,10 +48,14 @@ def log(msg):
     print(msg, file=sys.stderr, flush=True)
 
 
-def run_timed(cmd, cwd=ROOT):
-    """Run cmd to completion; return (wall seconds, stdout text)."""
+def run_timed(cmd, env=None, cwd=ROOT):
+    """Run cmd to completion (env: extra environment variables); return (wall seconds, stdout text)."""
+    full_env = None
+    if env:
+        full_env = dict(os.environ)
+        full_env.update(env)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=full_env)
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         raise BenchError(
@@ -59,6 +63,47 @@ def run_timed(cmd, cwd=ROOT):
             f"--- stderr ---\n{proc.stderr.strip()}\n--- stdout (first 2000 chars) ---\n{proc.stdout[:2000]}"
         )
     return wall, proc.stdout
+
+
+def run_repeated(cmd, reps, label, env=None):
+    """Run cmd reps times; return (wall seconds of every run, stdout of the last)."""
+    walls = []
+    stdout = None
+    for i in range(reps):
+        wall, stdout = run_timed(cmd, env)
+        walls.append(wall)
+        log(f"  {label} run {i + 1}/{reps}: {wall:.4f} s")
+    return walls, stdout
+
+
+def run_script(args, script, reps, label, n, n_default, extra=()):
+    """Run a baseline script reps times with --out (and -n n unless n == n_default).
+
+    Returns (walls, the JSON summary line of every run, the records of --out, the command)."""
+    tmpdir = tempfile.mkdtemp(prefix="locomech_bench_")
+    out = os.path.join(tmpdir, "out.json")
+    cmd = [args.python, os.path.join(HERE, script), "--out", out] + list(extra)
+    if n != n_default:
+        cmd += ["-n", str(n)]
+    log("running: " + " ".join(cmd))
+    walls = []
+    infos = []
+    try:
+        for i in range(reps):
+            wall, stdout = run_timed(cmd)
+            lines = [ln for ln in stdout.strip().splitlines() if ln.strip().startswith("{")]
+            if not lines:
+                raise BenchError(f"{script} printed no JSON summary line")
+            walls.append(wall)
+            infos.append(json.loads(lines[-1]))
+            log(f"  {label} run {i + 1}/{reps}: {wall:.4f} s (script reports {json.dumps(infos[-1])})")
+        with open(out) as f:
+            records = json.load(f)
+    finally:
+        shutil.rmtree(tmpdir, ignore_errors=True)
+    if len(records) != n:
+        raise BenchError(f"{script} wrote {len(records)} results, expected {n}")
+    return walls, infos, records, cmd
 
 
 def machine_info():
@@ -170,41 +215,14 @@ def bench_locomech(args, params):
     batch = os.path.relpath(os.path.abspath(args.batch), ROOT)
     cmd = [exe, "snake", "gait", "--batch", batch, "--format", "json", "--rtol", args.rtol] + args.locomech_arg
     log("running: " + " ".join(cmd))
-    walls = []
-    stdout = None
-    for i in range(args.reps_locomech):
-        wall, stdout = run_timed(cmd)
-        walls.append(wall)
-        log(f"  locomech run {i + 1}/{args.reps_locomech}: {wall:.4f} s")
+    walls, stdout = run_repeated(cmd, args.reps_locomech, "locomech")
     disps, evals = parse_locomech_output(stdout, params)
     return {"name": "locomech (Rust CLI)", "walls": walls, "disps": disps, "nfev": evals, "inner": None,
             "inner_note": "", "command": " ".join(cmd)}
 
 
 def bench_python_script(args, script, reps, label, params, extra=()):
-    tmpdir = tempfile.mkdtemp(prefix="snake_bench_")
-    out = os.path.join(tmpdir, "out.json")
-    cmd = [args.python, os.path.join(HERE, script), "--out", out] + list(extra)
-    if len(params) != N_GAITS:
-        cmd += ["-n", str(len(params))]
-    log("running: " + " ".join(cmd))
-    walls = []
-    infos = []
-    try:
-        for i in range(reps):
-            wall, stdout = run_timed(cmd)
-            lines = [ln for ln in stdout.strip().splitlines() if ln.strip().startswith("{")]
-            if not lines:
-                raise BenchError(f"{script} printed no JSON summary line")
-            walls.append(wall)
-            infos.append(json.loads(lines[-1]))
-            log(f"  {label} run {i + 1}/{reps}: {wall:.4f} s (script reports {json.dumps(infos[-1])})")
-        with open(out) as f:
-            records = json.load(f)
-    finally:
-        shutil.rmtree(tmpdir, ignore_errors=True)
-    if len(records) != len(params):
-        raise BenchError(f"{script} wrote {len(records)} results, expected {len(params)}")
+    walls, infos, records, cmd = run_script(args, script, reps, label, len(params), N_GAITS, extra)
     disps = [as_xyz(r["displacement"]) for r in sorted(records, key=lambda r: r["k"])]
     best = infos[walls.index(min(walls))]
     if "seconds_solve" in best:

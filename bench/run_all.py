@@ -57,6 +57,28 @@ def try_run(label, fn, *a):
         return None
 
 
+def run_implementations(args, ns, workload, name, script_prefix, data):
+    """locomech, then the numba and (unless --quick) SciPy scripts `<script_prefix>_{numba,scipy}.py`
+    of one workload module; returns (results, notes on the runs that failed)."""
+    runs = []
+    if not args.skip_locomech:
+        runs.append(("locomech", workload.bench_locomech, (ns, data)))
+    runs.append(("numba", workload.bench_python_script,
+                 (ns, f"{script_prefix}_numba.py", ns.reps_numba, "numba + numbalsoda dop853", data)))
+    if not args.quick:
+        runs.append(("SciPy", workload.bench_python_script,
+                     (ns, f"{script_prefix}_scipy.py", 1, "SciPy solve_ivp DOP853", data)))
+    results = []
+    errors = []
+    for label, fn, fn_args in runs:
+        r = try_run(f"{name} / {label}", fn, *fn_args)
+        if r:
+            results.append(r)
+        else:
+            errors.append(f"{label} run failed")
+    return results, errors
+
+
 # ----------------------------------------------------------------------------
 # workloads
 
@@ -70,27 +92,7 @@ def workload_snake(args):
     params = gait_params(N_GAITS)
     if not os.path.exists(ns.batch):
         subprocess.run([args.python, os.path.join(HERE, "make_snake_batch.py"), "--out", ns.batch], check=True)
-    results = []
-    errors = []
-    if not args.skip_locomech:
-        r = try_run("snake / locomech", snake.bench_locomech, ns, params)
-        if r:
-            results.append(r)
-        else:
-            errors.append("locomech run failed")
-    r = try_run("snake / numba", snake.bench_python_script, ns, "snake_batch_numba.py", ns.reps_numba,
-                "numba + numbalsoda dop853", params)
-    if r:
-        results.append(r)
-    else:
-        errors.append("numba run failed")
-    if not args.quick:
-        r = try_run("snake / SciPy", snake.bench_python_script, ns, "snake_batch_scipy.py", 1,
-                    "SciPy solve_ivp DOP853", params)
-        if r:
-            results.append(r)
-        else:
-            errors.append("SciPy run failed")
+    results, errors = run_implementations(args, ns, snake, "snake", "snake_batch", params)
     detail = snake.build_report(snake.machine_info(), results, len(params), ns.rtol) if results else ""
     loco = next((r for r in results if r["name"].startswith("locomech")), None)
     notes = []
@@ -113,27 +115,7 @@ def workload_beanie(args):
     )
     omegas = frequencies()
     band = (omega_nat(), omega_mod())
-    results = []
-    errors = []
-    if not args.skip_locomech:
-        r = try_run("beanie / locomech", beanie.bench_locomech, ns, omegas)
-        if r:
-            results.append(r)
-        else:
-            errors.append("locomech run failed")
-    r = try_run("beanie / numba", beanie.bench_python_script, ns, "beanie_sweep_numba.py", ns.reps_numba,
-                "numba + numbalsoda dop853", omegas)
-    if r:
-        results.append(r)
-    else:
-        errors.append("numba run failed")
-    if not args.quick:
-        r = try_run("beanie / SciPy", beanie.bench_python_script, ns, "beanie_sweep_scipy.py", 1,
-                    "SciPy solve_ivp DOP853", omegas)
-        if r:
-            results.append(r)
-        else:
-            errors.append("SciPy run failed")
+    results, errors = run_implementations(args, ns, beanie, "beanie", "beanie_sweep", omegas)
     detail = beanie.build_report(snake.machine_info(), results, omegas, band) if results else ""
     loco = next((r for r in results if r["name"].startswith("locomech")), None)
     notes = []

@@ -26,33 +26,15 @@ import time
 _T_START = time.perf_counter()
 
 import argparse  # noqa: E402
-import importlib.util  # noqa: E402
 import json  # noqa: E402
 import os  # noqa: E402
 import sys  # noqa: E402
 
 import numpy as np  # noqa: E402
-from numba import cfunc, njit, types  # noqa: E402
-
-PACKAGE_IMPORT = "--package-import" in sys.argv[1:]
-
-if PACKAGE_IMPORT:
-    from numbalsoda import dop853, lsoda_sig  # noqa: E402
-else:
-    # Same signature as numbalsoda.lsoda_sig: void(double t, double* u, double* du, double* p).
-    lsoda_sig = types.void(types.double, types.CPointer(types.double), types.CPointer(types.double),
-                           types.CPointer(types.double))
-    _pkg = importlib.util.find_spec("numbalsoda")  # locates the package without executing it
-    if _pkg is None or not _pkg.submodule_search_locations:
-        sys.exit("numbalsoda is not installed (pip install numbalsoda)")
-    _spec = importlib.util.spec_from_file_location(
-        "numbalsoda_driver_dop853", os.path.join(list(_pkg.submodule_search_locations)[0], "driver_dop853.py")
-    )
-    _mod = importlib.util.module_from_spec(_spec)
-    _spec.loader.exec_module(_mod)
-    dop853 = _mod.dop853
+from numba import cfunc, njit  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from numbalsoda_dop853 import PACKAGE_IMPORT, dop853, lsoda_sig  # noqa: E402
 from snake_gaits import ATOL, N_GAITS, PERIOD, RTOL, count_nonfinite, gait_params, result_records  # noqa: E402
 
 R = 1.0

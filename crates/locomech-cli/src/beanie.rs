@@ -495,7 +495,9 @@ mod tests {
         /// Near-misses built from the state names.
         #[test]
         fn initial_lists_are_validated(parts in proptest::collection::vec("(x|yd|theta|phid|speed)?=?[-0-9.e]{0,5}", 0..6)) {
-            let _ = initial_state(&[parts.join(",")]);
+            if let Ok(y) = initial_state(&[parts.join(",")]) {
+                prop_assert!(y.iter().all(|v| v.is_finite()));
+            }
         }
     }
 }

@@ -221,12 +221,7 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
             format,
         } => {
             let sys = system.system()?;
-            let gait = EllipseGait::new(
-                numbers::<2>(&center, "--center C1,C2")?,
-                numbers::<2>(&amplitude, "--amplitude B1,B2")?,
-                number(&phase, "--phase")?,
-                1.0,
-            )?;
+            let gait = unit_gait(&center, &amplitude, &phase)?;
             let n: usize = samples
                 .trim()
                 .parse()
@@ -360,12 +355,7 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
             format,
         } => {
             let sys = system.system()?;
-            let gait = EllipseGait::new(
-                numbers::<2>(&center, "--center C1,C2")?,
-                numbers::<2>(&amplitude, "--amplitude B1,B2")?,
-                number(&phase, "--phase")?,
-                1.0,
-            )?;
+            let gait = unit_gait(&center, &amplitude, &phase)?;
             let hb = harmonic_balance(sys.robot(), &gait, &OdeOptions::with_tolerances(1e-11, 1e-13))?;
             match format {
                 Format::Json => print_json(&hb)?,
@@ -402,4 +392,14 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// The gait `α1 = c1 + B1 cos t`, `α2 = c2 + B2 cos(t − φ)` of `--center`, `--amplitude`, `--phase`.
+fn unit_gait(center: &str, amplitude: &str, phase: &str) -> Result<EllipseGait> {
+    Ok(EllipseGait::new(
+        numbers::<2>(center, "--center C1,C2")?,
+        numbers::<2>(amplitude, "--amplitude B1,B2")?,
+        number(phase, "--phase")?,
+        1.0,
+    )?)
 }
