@@ -83,19 +83,29 @@ fn singular<S: PfaffianSystem<NB> + ?Sized, const NB: usize, T: Scalar>(s: &S, b
     }
 }
 
+/// `(adj ω_ξ, det ω_ξ, ω_b)` at a finite, regular shape.
+#[inline(always)]
+fn solvable<S: PfaffianSystem<NB> + ?Sized, const NB: usize, T: Scalar>(
+    s: &S,
+    b: &SVector<T, NB>,
+) -> Result<(SMatrix<T, 3, 3>, T, SMatrix<T, 3, NB>), ConnectionError> {
+    if b.iter().any(|v| !v.value().is_finite()) {
+        return Err(ConnectionError::NonFiniteShape {
+            shape: b.iter().map(|v| v.value()).collect(),
+        });
+    }
+    let (wx, wb) = s.pfaffian(b);
+    let adj = adjugate3(&wx);
+    let det = wx[(0, 0)] * adj[(0, 0)] + wx[(0, 1)] * adj[(1, 0)] + wx[(0, 2)] * adj[(2, 0)];
+    if !regular(det.value(), &wx.map(|v| v.value())) {
+        return Err(singular(s, b));
+    }
+    Ok((adj, det, wb))
+}
+
 impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
     fn connection<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<SMatrix<T, 3, NB>, ConnectionError> {
-        if b.iter().any(|v| !v.value().is_finite()) {
-            return Err(ConnectionError::NonFiniteShape {
-                shape: b.iter().map(|v| v.value()).collect(),
-            });
-        }
-        let (wx, wb) = self.pfaffian(b);
-        let adj = adjugate3(&wx);
-        let det = wx[(0, 0)] * adj[(0, 0)] + wx[(0, 1)] * adj[(1, 0)] + wx[(0, 2)] * adj[(2, 0)];
-        if !regular(det.value(), &wx.map(|v| v.value())) {
-            return Err(singular(self, b));
-        }
+        let (adj, det, wb) = solvable(self, b)?;
         Ok(adj * wb / det)
     }
 
@@ -105,17 +115,7 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
         b: &SVector<T, NB>,
         b_dot: &SVector<T, NB>,
     ) -> Result<SVector<T, 3>, ConnectionError> {
-        if b.iter().any(|v| !v.value().is_finite()) {
-            return Err(ConnectionError::NonFiniteShape {
-                shape: b.iter().map(|v| v.value()).collect(),
-            });
-        }
-        let (wx, wb) = self.pfaffian(b);
-        let adj = adjugate3(&wx);
-        let det = wx[(0, 0)] * adj[(0, 0)] + wx[(0, 1)] * adj[(1, 0)] + wx[(0, 2)] * adj[(2, 0)];
-        if !regular(det.value(), &wx.map(|v| v.value())) {
-            return Err(singular(self, b));
-        }
+        let (adj, det, wb) = solvable(self, b)?;
         Ok(adj * (wb * b_dot) * (-T::one() / det))
     }
 
