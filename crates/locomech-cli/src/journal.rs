@@ -83,9 +83,14 @@ impl Journal {
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
             }
-            let mut f = File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
-            f.write_all(header_line.as_bytes())?;
-            f.sync_all()?;
+            // the journal appears with its header or not at all: a run killed here leaves no
+            // header-less journal that a resume would have to reject
+            write_atomic(&path, header_line.as_bytes())?;
+            let mut f = OpenOptions::new()
+                .write(true)
+                .open(&path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            f.seek(SeekFrom::End(0))?;
             f
         };
         Ok((

@@ -37,8 +37,13 @@ fn sweep_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
     v
 }
 
-/// Kills a run after `delay`, then resumes it until it completes; returns how many resumes it took.
-fn kill_and_resume(args: &[&str], out: &Path, delay: Duration) -> usize {
+/// Kills a run after `delay`, checks what it left, then resumes it to completion; returns 1 if
+/// the kill interrupted the run, 0 if the run had already finished.
+///
+/// Whatever the moment of the kill, the output file is either absent or complete (`reference`).
+/// It can be complete while the journal still exists (killed between the final rename and the
+/// journal's removal), and neither exists when the kill came before the run opened its journal.
+fn kill_and_resume(args: &[&str], out: &Path, delay: Duration, reference: &[u8]) -> usize {
     let mut child = bin()
         .args(args)
         .stdout(Stdio::null())
@@ -49,13 +54,18 @@ fn kill_and_resume(args: &[&str], out: &Path, delay: Duration) -> usize {
     let _ = child.kill(); // SIGKILL
     let _ = child.wait();
     let journal = out.with_file_name(format!("{}.partial", out.file_name().unwrap().to_string_lossy()));
-    if !journal.exists() {
-        // finished before the kill: the output is complete
-        assert!(out.exists());
-        return 0;
+    let finished = out.exists();
+    if finished {
+        assert_eq!(
+            std::fs::read(out).unwrap(),
+            reference,
+            "{} is not complete",
+            out.display()
+        );
+        if !journal.exists() {
+            return 0;
+        }
     }
-    // the output file is never left half-written: it does not exist until the run completes
-    assert!(!out.exists(), "{} written before completion", out.display());
     let mut resumed = args.to_vec();
     resumed.push("--resume");
     let status = bin()
@@ -66,7 +76,7 @@ fn kill_and_resume(args: &[&str], out: &Path, delay: Duration) -> usize {
         .unwrap();
     assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
     assert!(!journal.exists(), "journal removed after completion");
-    1
+    usize::from(!finished)
 }
 
 #[test]
@@ -85,7 +95,7 @@ fn killed_sweeps_resume_to_an_identical_file() {
     for (k, ms) in delays.iter().enumerate() {
         let out = dir.path().join(format!("part{k}.csv"));
         let args = sweep_args(out.to_str().unwrap(), &[]);
-        resumed += kill_and_resume(&args, &out, Duration::from_millis(*ms));
+        resumed += kill_and_resume(&args, &out, Duration::from_millis(*ms), &reference);
         assert_eq!(std::fs::read(&out).unwrap(), reference, "trial {k} ({ms} ms)");
     }
     assert!(
@@ -201,9 +211,13 @@ fn killed_gait_batches_resume_to_an_identical_file() {
             "--format",
             "json",
         ];
-        resumed += kill_and_resume(&args, &out, Duration::from_millis(*ms));
+        resumed += kill_and_resume(&args, &out, Duration::from_millis(*ms), &reference);
         assert_eq!(std::fs::read(&out).unwrap(), reference, "trial {k}");
     }
+    assert!(
+        resumed >= 2,
+        "most trials should have been interrupted ({resumed} of 4)"
+    );
     eprintln!("{resumed} batch runs interrupted and resumed");
 }
 
