@@ -32,7 +32,7 @@ from beanie_sweep_common import (  # noqa: E402
     N_FREQ, OMEGA_HI, OMEGA_LO, T_END, frequencies, omega_mod, omega_nat,
 )
 from compare_snake_batch import (  # noqa: E402
-    DEFAULT_LOCOMECH, BenchError, ensure_locomech, fmt_int, log, machine_info, run_repeated, run_script,
+    BenchError, add_common_args, ensure_locomech, fmt_int, log, machine_info, run_repeated, run_script,
 )
 
 
@@ -201,19 +201,8 @@ def build_report(machine, results, omegas, band):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--locomech", default=DEFAULT_LOCOMECH, help="path of the locomech binary (default target/release/locomech)")
-    ap.add_argument("--locomech-arg", action="append", default=[], help="extra argument for the locomech CLI (repeatable)")
-    ap.add_argument("--build", action="store_true", help="always run `cargo build --release -p locomech-cli` first")
-    ap.add_argument("--no-build", action="store_true", help="never build the locomech binary")
-    ap.add_argument("--skip-locomech", action="store_true")
+    add_common_args(ap)
     ap.add_argument("--skip-locomech-serial", action="store_true", help="skip the RAYON_NUM_THREADS=1 locomech row")
-    ap.add_argument("--skip-scipy", action="store_true")
-    ap.add_argument("--skip-numba", action="store_true")
-    ap.add_argument("--reps-locomech", type=int, default=15)
-    ap.add_argument("--reps-scipy", type=int, default=1)
-    ap.add_argument("--reps-numba", type=int, default=3)
-    ap.add_argument("--numba-package-import", action="store_true",
-                    help="run the numba script with --package-import (includes numbalsoda's slow package import)")
     ap.add_argument("--python", default=sys.executable, help="Python interpreter for the baseline scripts")
     ap.add_argument("-n", type=int, default=N_FREQ, help="number of frequencies over 0.3:2.0 (default 100)")
     ap.add_argument("--report", help="also write the markdown report to this file")

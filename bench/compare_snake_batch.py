@@ -305,8 +305,8 @@ def build_report(machine, results, n_gaits, rtol):
     return "\n".join(lines)
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_common_args(ap):
+    """The options both comparison scripts take: which locomech, what to skip, how often to run."""
     ap.add_argument("--locomech", default=DEFAULT_LOCOMECH, help="path of the locomech binary (default target/release/locomech)")
     ap.add_argument("--locomech-arg", action="append", default=[], help="extra argument for the locomech CLI (repeatable)")
     ap.add_argument("--build", action="store_true", help="always run `cargo build --release -p locomech-cli` first")
@@ -319,6 +319,11 @@ def main():
     ap.add_argument("--reps-numba", type=int, default=3)
     ap.add_argument("--numba-package-import", action="store_true",
                     help="run the numba script with --package-import (includes numbalsoda's slow package import)")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_common_args(ap)
     ap.add_argument("--batch", default=os.path.join(HERE, "snake_batch.csv"), help="batch CSV (regenerated if missing)")
     ap.add_argument("--rtol", default="1e-9", help="rtol passed to the locomech CLI (the Python scripts use 1e-9)")
     ap.add_argument("--python", default=sys.executable, help="Python interpreter for the baseline scripts")
