@@ -105,68 +105,68 @@ fn killed_sweeps_resume_to_an_identical_file() {
     );
 }
 
+/// Starts a sweep into `out` and kills it mid-run: retries with longer delays until the kill
+/// leaves a journal and no output, and returns the journal's path.
+fn interrupted_sweep(out: &Path) -> std::path::PathBuf {
+    let journal = out.with_file_name(format!("{}.partial", out.file_name().unwrap().to_string_lossy()));
+    for ms in [20u64, 40, 80, 160, 320] {
+        let _ = std::fs::remove_file(out);
+        let _ = std::fs::remove_file(&journal);
+        let mut child = bin()
+            .args(sweep_args(out.to_str().unwrap(), &[]))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(ms));
+        let _ = child.kill();
+        let _ = child.wait();
+        if journal.exists() && !out.exists() {
+            return journal;
+        }
+    }
+    panic!("no kill interrupted the sweep into {}", out.display());
+}
+
 #[test]
 fn a_torn_journal_tail_is_dropped_and_a_foreign_journal_refused() {
     let dir = tempfile::tempdir().unwrap();
     let full = dir.path().join("full.csv");
     run_ok(&sweep_args(full.to_str().unwrap(), &[]), "2");
+    // a kill in the middle of a write: a valid journal with a torn last line
     let out = dir.path().join("torn.csv");
-    let journal = dir.path().join("torn.csv.partial");
-    // simulate a kill in the middle of a write: a valid journal with a torn last line
-    let mut child = bin()
-        .args(sweep_args(out.to_str().unwrap(), &[]))
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
+    let journal = interrupted_sweep(&out);
+    let mut text = std::fs::read(&journal).unwrap();
+    text.extend_from_slice(b"17\t{\"omega\":1.3,\"mean_J_L");
+    std::fs::write(&journal, text).unwrap();
+    let o = bin()
+        .args(sweep_args(out.to_str().unwrap(), &["--resume"]))
+        .output()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(30));
-    let _ = child.kill();
-    let _ = child.wait();
-    if journal.exists() {
-        let mut text = std::fs::read(&journal).unwrap();
-        text.extend_from_slice(b"17\t{\"omega\":1.3,\"mean_J_L");
-        std::fs::write(&journal, text).unwrap();
-        let o = bin()
-            .args(sweep_args(out.to_str().unwrap(), &["--resume"]))
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    } else {
-        run_ok(&sweep_args(out.to_str().unwrap(), &[]), "2");
-    }
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&full).unwrap());
     // a journal from other settings is refused, and one without --resume too
     let other = dir.path().join("other.csv");
-    let mut child = bin()
-        .args(sweep_args(other.to_str().unwrap(), &[]))
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
+    interrupted_sweep(&other);
+    let o = bin()
+        .args([
+            "beanie",
+            "sweep",
+            "--frequencies",
+            "0.3:2.0:31",
+            "--t-end",
+            "200",
+            "--out",
+            other.to_str().unwrap(),
+            "--resume",
+        ])
+        .output()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(20));
-    let _ = child.kill();
-    let _ = child.wait();
-    if dir.path().join("other.csv.partial").exists() {
-        let o = bin()
-            .args([
-                "beanie",
-                "sweep",
-                "--frequencies",
-                "0.3:2.0:31",
-                "--t-end",
-                "200",
-                "--out",
-                other.to_str().unwrap(),
-                "--resume",
-            ])
-            .output()
-            .unwrap();
-        assert!(!o.status.success());
-        assert!(String::from_utf8_lossy(&o.stderr).contains("different run"));
-        let o = bin().args(sweep_args(other.to_str().unwrap(), &[])).output().unwrap();
-        assert!(!o.status.success());
-        assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
-    }
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("different run"));
+    let o = bin().args(sweep_args(other.to_str().unwrap(), &[])).output().unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
 }
 
 #[test]
