@@ -1,8 +1,9 @@
 //! `locomech beanie …`: the Chaplygin beanie on a platform.
 
 use crate::common::Ui;
-use crate::common::{self, Format, fmt, number, print_csv, print_json};
+use crate::common::{self, Format, number, print_csv, print_json};
 use crate::journal::Journal;
+use crate::output::{self, fmt, num};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use locomech::analysis::frequency::{Sweep, SweepPoint, frequencies, sweep};
@@ -229,7 +230,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                     }
                     v
                 }
-                None => (0..=100).map(|k| t_end * k as f64 / 100.0).collect(),
+                None => locomech::ode::linspace(0.0, t_end, 101),
             };
             let sys = Beanies::new([beanie], mm)?;
             let req = Request {
@@ -272,7 +273,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                             std::iter::once(s.t)
                                 .chain(s.state.iter().copied())
                                 .chain([m.j_lt, m.j_rw, m.j_x, m.j_y, s.energy])
-                                .map(|v| v.to_string())
+                                .map(num)
                                 .collect()
                         })
                         .collect();
@@ -346,21 +347,33 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 "locomech beanie sweep v1 params={beanie:?} M={mm} A={amplitude} T={t_end} initial={:?} velocity_law={velocity_law} rtol={rtol} frequencies={lo}:{hi}:{n}",
                 s.initial
             );
-            let (journal, mut done) = match &out {
-                Some(path) => {
-                    let (j, d) = Journal::open(path, &header, resume)?;
-                    (Some(j), d)
-                }
-                None => (None, Default::default()),
-            };
             let mut known: Vec<Option<SweepPoint>> = vec![None; omegas.len()];
-            for (i, payload) in std::mem::take(&mut done) {
-                if i < known.len()
-                    && let Ok(p) = serde_json::from_str::<SweepPoint>(&payload)
-                {
-                    known[i] = Some(p);
+            let journal = match &out {
+                Some(path) => {
+                    output::check_out_file(path, &[])?;
+                    if resume && path.exists() && !crate::journal::journal_path(path).exists() {
+                        ui.info(format!(
+                            "{} was completed by an earlier run; nothing to resume (delete it to recompute)",
+                            path.display()
+                        ));
+                        return Ok(ExitCode::SUCCESS);
+                    }
+                    // a journal line is kept only if it is this frequency's finite result
+                    let mut valid = |i: usize, payload: &str| match serde_json::from_str::<SweepPoint>(payload) {
+                        Ok(p)
+                            if i < omegas.len()
+                                && p.omega.to_bits() == omegas[i].to_bits()
+                                && p.mean_j_lt.is_finite() =>
+                        {
+                            known[i] = Some(p);
+                            true
+                        }
+                        _ => false,
+                    };
+                    Some(Journal::open(path, &header, resume, &mut valid)?.0)
                 }
-            }
+                None => None,
+            };
             let missing: Vec<usize> = (0..omegas.len()).filter(|i| known[*i].is_none()).collect();
             if resume {
                 ui.info(format!(
@@ -399,28 +412,30 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 points.iter().map(|p| p.rhs_evals).sum::<usize>()
             ));
             if let (Some(j), Some(path)) = (journal, &out) {
-                let mut w = csv::Writer::from_writer(Vec::new());
-                w.write_record(["omega", "mean_J_LT", "rhs_evals"])?;
-                for p in &points {
-                    w.write_record([p.omega.to_string(), p.mean_j_lt.to_string(), p.rhs_evals.to_string()])?;
-                }
-                j.finish(path, &w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?)?;
+                j.finish(path, points.len(), &mut |w, i, _| {
+                    if i == 0 {
+                        writeln!(w, "omega,mean_J_LT,rhs_evals")?;
+                    }
+                    let p = &points[i];
+                    writeln!(w, "{},{},{}", num(p.omega), num(p.mean_j_lt), p.rhs_evals)?;
+                    Ok(())
+                })?;
                 ui.info(format!("wrote {}", path.display()));
             }
             match format {
-                Format::Json => print_json(&json!({
-                    "omega_nat": beanie.omega_nat(),
-                    "omega_mod": beanie.omega_mod(),
-                    "t_end": t_end,
-                    "amplitude": amplitude,
-                    "points": points.iter().map(|p| json!({"omega": p.omega, "mean_J_LT": p.mean_j_lt, "rhs_evals": p.rhs_evals})).collect::<Vec<_>>(),
-                    "rhs_evals": points.iter().map(|p| p.rhs_evals).sum::<usize>(),
-                }))?,
+                Format::Json => print_json(&SweepSummary {
+                    omega_nat: beanie.omega_nat(),
+                    omega_mod: beanie.omega_mod(),
+                    t_end,
+                    amplitude,
+                    points: &points,
+                    rhs_evals: points.iter().map(|p| p.rhs_evals).sum::<usize>(),
+                })?,
                 Format::Csv => print_csv(
                     &["omega", "mean_J_LT", "rhs_evals"],
                     &points
                         .iter()
-                        .map(|p| vec![p.omega.to_string(), p.mean_j_lt.to_string(), p.rhs_evals.to_string()])
+                        .map(|p| vec![num(p.omega), num(p.mean_j_lt), p.rhs_evals.to_string()])
                         .collect::<Vec<_>>(),
                 )?,
                 Format::Table => {
@@ -446,11 +461,11 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 Format::Csv => print_csv(
                     &["J_LT_inf", "r_c", "c2", "c1", "c0", "routh_hurwitz"],
                     &[vec![
-                        st.j_lt_inf.to_string(),
-                        st.r_c.to_string(),
-                        st.char_poly[1].to_string(),
-                        st.char_poly[2].to_string(),
-                        st.char_poly[3].to_string(),
+                        num(st.j_lt_inf),
+                        num(st.r_c),
+                        num(st.char_poly[1]),
+                        num(st.char_poly[2]),
+                        num(st.char_poly[3]),
                         st.routh_hurwitz.to_string(),
                     ]],
                 )?,
@@ -463,7 +478,8 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                         fmt(st.char_poly[3])
                     );
                     for e in &st.eigenvalues {
-                        outln!("eigenvalue {} {:+}i", fmt(e[0]), fmt(e[1]));
+                        let sign = if e[1] < 0.0 { '−' } else { '+' };
+                        outln!("eigenvalue {} {sign} {}i", fmt(e[0]), fmt(e[1].abs()));
                     }
                     outln!(
                         "Routh–Hurwitz: {} (c2 c1 − c0 = {})",
@@ -475,6 +491,17 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// The JSON document of a sweep (serialised without an intermediate value tree).
+#[derive(serde::Serialize)]
+struct SweepSummary<'a> {
+    omega_nat: f64,
+    omega_mod: f64,
+    t_end: f64,
+    amplitude: f64,
+    points: &'a [SweepPoint],
+    rhs_evals: usize,
 }
 
 #[cfg(test)]

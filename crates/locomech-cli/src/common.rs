@@ -1,11 +1,10 @@
 //! Conventions shared by every command: `--param NAME=VALUE`, number lists, output formats,
-//! atomic file writes.
+//! progress.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::Write;
-use std::path::Path;
 
 /// Progress bars and messages on stderr, per `--quiet` / `--verbose`.
 #[derive(Debug, Clone, Copy)]
@@ -118,12 +117,13 @@ pub enum Format {
 
 /// Parses a number, naming the flag in the error.
 pub fn number(s: &str, what: &str) -> Result<f64> {
+    let shown = crate::output::excerpt(s);
     let v: f64 = s
         .trim()
         .parse()
-        .map_err(|_| anyhow::anyhow!("invalid {what} '{s}': not a number"))?;
+        .map_err(|_| anyhow::anyhow!("invalid {what} '{shown}': not a number"))?;
     if !v.is_finite() {
-        bail!("invalid {what} '{s}': must be a finite number");
+        bail!("invalid {what} '{shown}': must be a finite number");
     }
     Ok(v)
 }
@@ -132,7 +132,10 @@ pub fn number(s: &str, what: &str) -> Result<f64> {
 pub fn numbers<const N: usize>(s: &str, what: &str) -> Result<[f64; N]> {
     let parts: Vec<&str> = s.split(',').collect();
     if parts.len() != N {
-        bail!("invalid {what} '{s}': expected {N} comma-separated numbers");
+        bail!(
+            "invalid {what} '{}': expected {N} comma-separated numbers",
+            crate::output::excerpt(s)
+        );
     }
     let mut out = [0.0; N];
     for (o, p) in out.iter_mut().zip(parts) {
@@ -202,59 +205,13 @@ pub fn print_csv(header: &[&str], rows: &[Vec<String>]) -> Result<()> {
     Ok(())
 }
 
-/// Formats a number for tables.
-pub fn fmt(v: f64) -> String {
-    if v == 0.0 || (1e-3..1e5).contains(&v.abs()) {
-        format!("{v:.6}")
-    } else {
-        format!("{v:.6e}")
-    }
-}
-
-/// Formats an optional number for CSV (empty when absent).
-pub fn csv_num(v: Option<f64>) -> String {
-    v.map(|x| format!("{x}")).unwrap_or_default()
-}
-
-/// Writes a file atomically: a temporary file in the same folder, flushed to disk, renamed.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .context("output path has no file name")?
-        .to_string_lossy()
-        .to_string();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        Ok(())
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("cannot write {}", path.display()));
-    }
-    Ok(())
-}
-
-/// Creates an output folder (and its parents), with a readable error.
-pub fn create_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create output folder {}", dir.display()))
-}
-
-/// A table as CSV bytes (`None` cells empty).
+/// A table as CSV bytes (`None` cells empty), rows formatted in parallel.
 pub fn table_csv(table: &locomech::figures::Table) -> Result<Vec<u8>> {
     use rayon::prelude::*;
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(&table.columns)?;
     let mut out = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
-    // Numbers never need CSV quoting: format the rows directly, in parallel blocks (grids of
-    // millions of points are written in seconds, not minutes).
+    // Numbers never need CSV quoting: format the rows directly, in parallel blocks.
     let blocks: Vec<Vec<u8>> = table
         .rows
         .par_chunks(4096)
@@ -266,8 +223,7 @@ pub fn table_csv(table: &locomech::figures::Table) -> Result<Vec<u8>> {
                         b.push(b',');
                     }
                     if let Some(x) = v {
-                        // writing into a Vec cannot fail
-                        let _ = write!(b, "{x}");
+                        crate::output::push_num(&mut b, *x);
                     }
                 }
                 b.push(b'\n');

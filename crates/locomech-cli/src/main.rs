@@ -23,13 +23,43 @@ macro_rules! errln {
 mod beanie;
 mod common;
 mod journal;
+mod output;
 mod platform;
 mod plots;
 mod reproduce;
 mod snake;
 
 use clap::{Parser, Subcommand};
+use std::io::Write as _;
 use std::process::ExitCode;
+
+/// The most worker threads started, whatever `RAYON_NUM_THREADS` asks for (thousands of
+/// threads only cost start-up time on a machine with a few cores).
+fn thread_cap() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (4 * cores).max(64)
+}
+
+/// Builds the global thread pool from `RAYON_NUM_THREADS` (capped) or the core count.
+fn start_threads(ui: &common::Ui) {
+    let cap = thread_cap();
+    let requested = std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|n| *n > 0);
+    let threads = match requested {
+        Some(n) if n > cap => {
+            ui.info(format!(
+                "RAYON_NUM_THREADS={n} is more than this machine can use; using {cap} threads"
+            ));
+            cap
+        }
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    // only fails if a pool exists already, which it cannot at this point
+    let _ = rayon::ThreadPoolBuilder::new().num_threads(threads).build_global();
+}
 
 /// Geometric mechanics of planar locomotion: the systems and figures of "The Geometric Structure
 /// of Externally Actuated Planar Locomoting Systems in Ambient Media".
@@ -62,12 +92,15 @@ enum Command {
 /// printed as usual).
 fn usage_error(e: clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
-    if matches!(
-        e.kind(),
-        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-    ) {
+    if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
         let _ = e.print();
         return ExitCode::SUCCESS;
+    }
+    if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+        // the usage goes to stderr, and a command line without a command is an error
+        let _ = writeln!(std::io::stderr(), "{}", e.render());
+        errln!("error: a command is required (see the list above, or locomech --help)");
+        return ExitCode::from(2);
     }
     let text = e.to_string();
     let mut lines = text
@@ -95,9 +128,10 @@ fn main() -> ExitCode {
         Err(e) => return usage_error(e),
     };
     let ui = common::Ui::new(cli.quiet, cli.verbose);
+    start_threads(&ui);
     let result = match cli.command {
         Command::Snake(a) => snake::run(a, &ui),
-        Command::Platform(a) => platform::run(a),
+        Command::Platform(a) => platform::run(a, &ui),
         Command::Beanie(a) => beanie::run(a, &ui),
         Command::Reproduce(a) => reproduce::run(a, &ui),
     };

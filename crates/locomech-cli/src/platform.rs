@@ -1,18 +1,22 @@
 //! `locomech platform …`: the three-link robot on a movable platform.
 
-use crate::common::{self, Format, fmt, number, numbers, print_csv, print_json};
+use crate::common::{self, Format, Ui, number, numbers, print_csv, print_json};
+use crate::output::{Spill, fmt, num};
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
-use locomech::analysis::drive::{DriveOptions, PlatformInputs, drive};
+use locomech::analysis::drive::{DriveOptions, DriveSample, PlatformInputs, drive_each};
+use locomech::analysis::drive::{MAX_SAMPLES, MAX_T_END};
 use locomech::analysis::harmonic::harmonic_balance;
 use locomech::connection::LocalConnection;
 use locomech::connection::rotated::Rotated;
-use locomech::gait::{EllipseGait, push};
+use locomech::gait::{EllipseGait, push_each};
 use locomech::ode::OdeOptions;
+use locomech::system::platform::INVERTIBILITY_TOLERANCE;
 use locomech::system::platform::OnPlatform;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
 use nalgebra::SMatrix;
 use serde_json::json;
+use std::io::Write;
 use std::process::ExitCode;
 
 /// Arguments of `locomech platform`.
@@ -148,8 +152,12 @@ fn rows(m: &SMatrix<f64, 2, 2>) -> [[f64; 2]; 2] {
     [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]]
 }
 
+/// The exit status of a drive that stopped at a singular shape before its final time (its
+/// output holds everything up to the stop).
+pub const STOPPED_EARLY: u8 = 3;
+
 /// Runs `locomech platform …`.
-pub fn run(args: PlatformArgs) -> Result<ExitCode> {
+pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
     match args.command {
         PlatformCommand::Connection {
             shape,
@@ -168,6 +176,16 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                 None => (sys.connection_at(b)?, sys.exterior_derivative(b)?),
             };
             let det = a.determinant();
+            if !det.is_finite() {
+                bail!("det A_ext = {det} overflows double precision at these parameters");
+            }
+            let norms = a.row(0).norm() * a.row(1).norm();
+            let normalised = if norms > 0.0 { det.abs() / norms } else { 0.0 };
+            if normalised < INVERTIBILITY_TOLERANCE {
+                ui.info(format!(
+                    "warning: A_ext is not invertible at this shape (normalised |det| = {normalised:.1e}; it vanishes on α1 = −α2 for equal links)"
+                ));
+            }
             match format {
                 Format::Json => print_json(&json!({
                     "shape": b,
@@ -175,6 +193,7 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                     "A_ext": rows(&a),
                     "dA_ext": [da[0], da[1]],
                     "det": det,
+                    "det_normalised": normalised,
                     "total_mass": sys.total_mass(),
                 }))?,
                 Format::Csv => print_csv(
@@ -193,7 +212,7 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                         det,
                     ]
                     .iter()
-                    .map(|v| v.to_string())
+                    .map(|v| num(*v))
                     .collect()],
                 )?,
                 Format::Table => {
@@ -230,42 +249,72 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                 .ok_or_else(|| {
                     anyhow::anyhow!("invalid --samples '{samples}': expected a whole number from 2 to 1000000")
                 })?;
-            let out = push(&sys, &gait, n, &OdeOptions::with_tolerances(1e-11, 1e-13))?;
-            match format {
-                Format::Json => {
-                    let series: Vec<_> = out
-                        .series
-                        .iter()
-                        .map(|(t, b, v)| json!({"t": t, "shape": b, "velocity": v}))
-                        .collect();
-                    print_json(&json!({"mean_velocity": out.mean, "series": series}))?;
-                }
-                Format::Csv => print_csv(
-                    &["t", "alpha1", "alpha2", "u_p_dot", "v_p_dot"],
-                    &out.series
-                        .iter()
-                        .map(|(t, b, v)| [*t, b[0], b[1], v[0], v[1]].iter().map(|x| x.to_string()).collect())
-                        .collect::<Vec<_>>(),
-                )?,
-                Format::Table => {
-                    outln!(
-                        "mean (u̇_p, v̇_p) over one period: ({}, {})",
-                        fmt(out.mean[0]),
-                        fmt(out.mean[1])
-                    );
-                    outln!("{:>10} {:>12} {:>12} {:>12} {:>12}", "t", "α1", "α2", "u̇_p", "v̇_p");
-                    for (t, b, v) in &out.series {
-                        outln!(
-                            "{:>10} {:>12} {:>12} {:>12} {:>12}",
-                            fmt(*t),
+            // streamed through a spill file: any number of samples in bounded memory, and
+            // nothing on stdout if the computation fails
+            let mut spill = Spill::new()?;
+            let opts = OdeOptions::with_tolerances(1e-11, 1e-13);
+            let mut first = true;
+            let mut failed: Option<std::io::Error> = None;
+            let mut emit = |w: &mut Spill, t: f64, b: [f64; 2], v: [f64; 2]| -> std::io::Result<()> {
+                match format {
+                    Format::Json => {
+                        w.write_all(if first { b"{\"series\": [\n" } else { b",\n" })?;
+                        serde_json::to_writer(&mut *w, &json!({"t": t, "shape": b, "velocity": v}))?;
+                    }
+                    Format::Csv => {
+                        if first {
+                            writeln!(w, "t,alpha1,alpha2,u_p_dot,v_p_dot")?;
+                        }
+                        writeln!(w, "{},{},{},{},{}", num(t), num(b[0]), num(b[1]), num(v[0]), num(v[1]))?;
+                    }
+                    Format::Table => {
+                        if first {
+                            writeln!(w, "{:>14} {:>14} {:>14} {:>14} {:>14}", "t", "α1", "α2", "u̇_p", "v̇_p")?;
+                        }
+                        writeln!(
+                            w,
+                            "{:>14} {:>14} {:>14} {:>14} {:>14}",
+                            fmt(t),
                             fmt(b[0]),
                             fmt(b[1]),
                             fmt(v[0]),
                             fmt(v[1])
-                        );
+                        )?;
                     }
                 }
+                first = false;
+                Ok(())
+            };
+            let mean = push_each(&sys, &gait, n, &opts, &mut |t, b, v| {
+                if failed.is_none()
+                    && let Err(e) = emit(&mut spill, t, b, v)
+                {
+                    failed = Some(e);
+                }
+            })?;
+            if let Some(e) = failed {
+                return Err(e.into());
             }
+            if mean.iter().any(|v| !v.is_finite()) {
+                bail!("the mean platform velocity overflows double precision");
+            }
+            match format {
+                Format::Json => {
+                    write!(spill, "\n], \"mean_velocity\": ")?;
+                    serde_json::to_writer(&mut spill, &mean)?;
+                    writeln!(spill, "}}")?;
+                }
+                Format::Table => {
+                    writeln!(
+                        spill,
+                        "mean (u̇_p, v̇_p) over one period: ({}, {})",
+                        fmt(mean[0]),
+                        fmt(mean[1])
+                    )?;
+                }
+                Format::Csv => {}
+            }
+            spill.finish()?;
             Ok(ExitCode::SUCCESS)
         }
         PlatformCommand::Drive {
@@ -291,14 +340,38 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                 bail!("invalid --frequency '{frequency}': must be positive");
             }
             let t_end = number(&t_end, "--t-end")?;
-            if !(t_end > 0.0 && t_end <= 1e6) {
-                bail!("invalid --t-end '{t_end}': must lie in (0, 1e6]");
+            if !(t_end > 0.0 && t_end <= MAX_T_END) {
+                bail!("invalid --t-end '{t_end}': must lie in (0, {MAX_T_END:e}]");
             }
             let dt = number(&dt, "--dt")?;
-            if dt <= 0.0 || t_end / dt > 1e7 {
-                bail!("invalid --dt '{dt}': must be positive and give at most 1e7 samples");
+            if dt <= 0.0 || t_end / dt > MAX_SAMPLES {
+                bail!("invalid --dt '{dt}': must be positive and give at most {MAX_SAMPLES:e} samples");
             }
-            let out = drive(
+            let mut spill = Spill::new()?;
+            let mut first = true;
+            let mut failed: Option<std::io::Error> = None;
+            let mut emit = |w: &mut Spill, s: &DriveSample| -> std::io::Result<()> {
+                match format {
+                    Format::Json => {
+                        w.write_all(if first { b"{\"series\": [\n" } else { b",\n" })?;
+                        serde_json::to_writer(&mut *w, s)?;
+                    }
+                    Format::Csv => {
+                        if first {
+                            writeln!(w, "t,alpha1,alpha2,x,y,theta,u_p_dot,v_p_dot")?;
+                        }
+                        let v = [
+                            s.t, s.shape[0], s.shape[1], s.pose[0], s.pose[1], s.pose[2], s.input[0], s.input[1],
+                        ];
+                        let cells: Vec<String> = v.iter().map(|x| num(*x)).collect();
+                        writeln!(w, "{}", cells.join(","))?;
+                    }
+                    Format::Table => {}
+                }
+                first = false;
+                Ok(())
+            };
+            let end = drive_each(
                 &sys,
                 inputs,
                 b0,
@@ -307,30 +380,36 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                     sample_dt: dt,
                     ..DriveOptions::default()
                 },
+                &mut |s| {
+                    if failed.is_none()
+                        && let Err(e) = emit(&mut spill, s)
+                    {
+                        failed = Some(e);
+                    }
+                },
             )?;
+            if let Some(e) = failed {
+                return Err(e.into());
+            }
             match format {
-                Format::Json => print_json(&json!({
-                    "final": {"t": out.last.t, "shape": out.last.shape, "pose": out.last.pose},
-                    "stopped": out.stopped.as_ref().map(|s| json!({"t": s.t, "shape": s.shape, "reason": s.reason})),
-                    "series": out.series,
-                }))?,
-                Format::Csv => print_csv(
-                    &["t", "alpha1", "alpha2", "x", "y", "theta", "u_p_dot", "v_p_dot"],
-                    &out.series
-                        .iter()
-                        .map(|s| {
-                            [
-                                s.t, s.shape[0], s.shape[1], s.pose[0], s.pose[1], s.pose[2], s.input[0], s.input[1],
-                            ]
-                            .iter()
-                            .map(|x| x.to_string())
-                            .collect()
-                        })
-                        .collect::<Vec<_>>(),
-                )?,
+                Format::Json => {
+                    writeln!(spill, "\n],")?;
+                    let stopped = end.stopped.as_ref().map(
+                        |s| json!({"t": s.t, "shape": s.shape, "reason": s.reason.to_string(), "cause": s.reason}),
+                    );
+                    let tail = json!({
+                        "final": {"t": end.last.t, "shape": end.last.shape, "pose": end.last.pose},
+                        "stopped": stopped,
+                    });
+                    // the object's remaining keys, after "series"
+                    let text = serde_json::to_string_pretty(&tail)?;
+                    writeln!(spill, "{}", text.trim_start_matches('{').trim_start())?;
+                }
+                Format::Csv => {}
                 Format::Table => {
-                    let l = &out.last;
-                    outln!(
+                    let l = &end.last;
+                    writeln!(
+                        spill,
                         "final t = {}: shape ({}, {}), pose (x, y, θ) = ({}, {}, {})",
                         fmt(l.t),
                         fmt(l.shape[0]),
@@ -338,12 +417,21 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                         fmt(l.pose[0]),
                         fmt(l.pose[1]),
                         fmt(l.pose[2])
-                    );
-                    match &out.stopped {
-                        Some(s) => outln!("stopped at t = {}: {}", fmt(s.t), s.reason),
-                        None => outln!("reached the final time"),
+                    )?;
+                    match &end.stopped {
+                        Some(s) => writeln!(spill, "stopped at t = {}: {}", fmt(s.t), s.reason)?,
+                        None => writeln!(spill, "reached the final time")?,
                     }
                 }
+            }
+            spill.finish()?;
+            if let Some(s) = &end.stopped {
+                ui.info(format!(
+                    "note: the drive stopped at t = {} before t-end {t_end} (exit status {STOPPED_EARLY}): {}",
+                    fmt(s.t),
+                    s.reason
+                ));
+                return Ok(ExitCode::from(STOPPED_EARLY));
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -371,7 +459,7 @@ pub fn run(args: PlatformArgs) -> Result<ExitCode> {
                         hb.net_rotation,
                     ]
                     .iter()
-                    .map(|v| v.to_string())
+                    .map(|v| num(*v))
                     .collect()],
                 )?,
                 Format::Table => {

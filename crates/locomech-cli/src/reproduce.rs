@@ -1,7 +1,8 @@
 //! `locomech reproduce`: every figure of the paper as a folder (PNG, SVG, CSV data, caption)
 //! plus an `index.html` that shows them all offline.
 
-use crate::common::{self, Ui, create_dir, table_csv, write_atomic};
+use crate::common::{Ui, table_csv};
+use crate::output::{Staging, create_dir, write_atomic};
 use crate::plots;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -246,7 +247,7 @@ pub fn run(args: ReproduceArgs, ui: &Ui) -> Result<ExitCode> {
         done.push((spec.label, rendered));
     }
     bar.finish_and_clear();
-    write_index(&args.out, &done)?;
+    write_index(&args.out, &done, ui)?;
     outln!(
         "wrote {} figure(s) and {}",
         done.len(),
@@ -256,22 +257,18 @@ pub fn run(args: ReproduceArgs, ui: &Ui) -> Result<ExitCode> {
 }
 
 fn write_figure(out: &Path, label: &str, r: &Rendered) -> Result<()> {
-    let dir = out.join(label);
-    create_dir(&dir)?;
-    write_atomic(
-        &dir.join(format!("{label}.png")),
-        &locomech_plot::render_png(&r.figure)?,
-    )?;
-    write_atomic(
-        &dir.join(format!("{label}.svg")),
+    // the folder's files appear together, or (on a failure) none of them
+    let mut dir = Staging::new(&out.join(label))?;
+    dir.write(&format!("{label}.png"), &locomech_plot::render_png(&r.figure)?)?;
+    dir.write(
+        &format!("{label}.svg"),
         locomech_plot::render_svg(&r.figure)?.as_bytes(),
     )?;
     for t in &r.tables {
-        write_atomic(&dir.join(format!("{}.csv", t.name)), &table_csv(t)?)?;
+        dir.write(&format!("{}.csv", t.name), &table_csv(t)?)?;
     }
-    let caption = serde_json::to_vec_pretty(&r.caption)?;
-    write_atomic(&dir.join("caption.json"), &caption)?;
-    Ok(())
+    dir.write("caption.json", &serde_json::to_vec_pretty(&r.caption)?)?;
+    dir.commit()
 }
 
 fn escape(s: &str) -> String {
@@ -281,7 +278,7 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn write_index(out: &Path, figures: &[(&str, Rendered)]) -> Result<()> {
+fn write_index(out: &Path, figures: &[(&str, Rendered)], ui: &Ui) -> Result<()> {
     // Keep entries of figures written by earlier runs with --only.
     let mut labels: Vec<String> = figures.iter().map(|(l, _)| l.to_string()).collect();
     for spec in FIGURES {
@@ -297,8 +294,21 @@ fn write_index(out: &Path, figures: &[(&str, Rendered)]) -> Result<()> {
         let caption: Caption = match figures.iter().find(|(l, _)| l == label) {
             Some((_, r)) => r.caption.clone(),
             None => {
-                let text = std::fs::read_to_string(out.join(label).join("caption.json"))?;
-                serde_json::from_str(&text).with_context(|| format!("{label}/caption.json"))?
+                // an earlier run's figure: listed if its caption still reads back
+                let path = out.join(label).join("caption.json");
+                match std::fs::read_to_string(&path)
+                    .map_err(anyhow::Error::from)
+                    .and_then(|t| serde_json::from_str(&t).map_err(anyhow::Error::from))
+                {
+                    Ok(c) => c,
+                    Err(e) => {
+                        ui.info(format!(
+                            "warning: {} is unreadable ({e}); that figure is left out of index.html",
+                            path.display()
+                        ));
+                        continue;
+                    }
+                }
             }
         };
         let csvs: Vec<String> = std::fs::read_dir(out.join(label))?
@@ -310,7 +320,7 @@ fn write_index(out: &Path, figures: &[(&str, Rendered)]) -> Result<()> {
         csvs.sort();
         let links: Vec<String> = csvs
             .iter()
-            .map(|c| format!("<a href=\"{label}/{c}\">{c}</a>"))
+            .map(|c| format!("<a href=\"{l}/{c}\">{c}</a>", l = escape(label), c = escape(c)))
             .collect();
         html.push_str(&format!(
             "<figure id=\"{l}\"><h2>Fig. {l}</h2><img src=\"{l}/{l}.png\" alt=\"{t}\">\n<figcaption><p><b>{t}.</b></p><p class=\"claim\"><b>Paper:</b> {c}</p><p><b>Computed:</b> {f}</p><p>Data: {links} · <a href=\"{l}/{l}.svg\">SVG</a></p></figcaption></figure>\n",
@@ -322,5 +332,5 @@ fn write_index(out: &Path, figures: &[(&str, Rendered)]) -> Result<()> {
         ));
     }
     html.push_str("</body></html>\n");
-    common::write_atomic(&out.join("index.html"), html.as_bytes())
+    write_atomic(&out.join("index.html"), html.as_bytes())
 }

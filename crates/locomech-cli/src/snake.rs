@@ -1,20 +1,22 @@
 //! `locomech snake …`: the three-link kinematic wheeled snake.
 
-use crate::common::{self, Format, Ui, csv_num, fmt, number, numbers, print_csv, print_json};
+use crate::common::{self, Format, Ui, number, numbers, print_csv, print_json};
 use crate::journal::Journal;
+use crate::output::{self, Staging, fmt, num};
 use crate::plots;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
-use locomech::connection::grid::ShapeGrid;
-use locomech::connection::{lie_bracket, report};
-use locomech::figures::{curvature_field, curvature_table};
-use locomech::gait::{EllipseGait, GaitError, reconstruct, stokes};
+use locomech::connection::grid::{ShapeGrid, evaluate_rows};
+use locomech::connection::{LocalConnection, lie_bracket, report};
+use locomech::figures::curvature_field;
+use locomech::gait::{EllipseGait, GaitError, StokesStatus, reconstruct, stokes};
 use locomech::ode::OdeOptions;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Arguments of `locomech snake`.
@@ -129,9 +131,9 @@ enum SnakeCommand {
         /// Range LO,HI of both joint angles (default ±π/2).
         #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
         range: Option<String>,
-        /// Output folder.
+        /// Output folder for curvature.csv, .png and .svg (without it, the grid is printed).
         #[arg(long, value_name = "DIR")]
-        out: PathBuf,
+        out: Option<PathBuf>,
         #[command(flatten)]
         robot: RobotArgs,
         /// Output format of the summary.
@@ -192,7 +194,7 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
             out,
             robot,
             format,
-        } => curvature(&grid, range.as_deref(), &out, &robot, format, ui),
+        } => curvature(&grid, range.as_deref(), out.as_deref(), &robot, format, ui),
     }
 }
 
@@ -219,7 +221,7 @@ fn connection(shape: &str, robot: &RobotArgs, format: Format) -> Result<ExitCode
             row.extend(a_rows.iter().flatten());
             row.extend(r.d_a.iter());
             row.extend(br.iter());
-            print_csv(&header, &[row.iter().map(|v| v.to_string()).collect()])?;
+            print_csv(&header, &[row.iter().map(|v| num(*v)).collect()])?;
         }
         Format::Table => {
             outln!(
@@ -262,6 +264,8 @@ pub struct GaitRow {
     loop_integral: [f64; 3],
     stokes: Option<[f64; 3]>,
     stokes_note: String,
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none")]
+    stokes_status: Option<StokesStatus>,
     stokes_bracket: Option<[f64; 3]>,
     crossings: Vec<locomech::gait::Crossing>,
     rhs_evals: usize,
@@ -277,7 +281,8 @@ fn evaluate_gait(chain: &WheeledChain, gait: &EllipseGait, rtol: f64) -> Result<
         displacement: out.displacement.into(),
         loop_integral: out.loop_integral,
         stokes: st.plain,
-        stokes_note: st.note,
+        stokes_note: st.note(),
+        stokes_status: Some(st.status),
         stokes_bracket: st.bracket_corrected,
         crossings: out.crossings,
         rhs_evals: out.stats.rhs_evals,
@@ -302,14 +307,9 @@ const GAIT_CSV: [&str; 13] = [
 ];
 
 fn gait_csv_row(r: &GaitRow) -> Vec<String> {
-    let mut row: Vec<String> = r
-        .displacement
-        .iter()
-        .chain(&r.loop_integral)
-        .map(|v| v.to_string())
-        .collect();
+    let mut row: Vec<String> = r.displacement.iter().chain(&r.loop_integral).map(|v| num(*v)).collect();
     for s in [r.stokes, r.stokes_bracket] {
-        row.extend((0..3).map(|k| csv_num(s.map(|v| v[k]))));
+        row.extend((0..3).map(|k| s.map(|v| num(v[k])).unwrap_or_default()));
     }
     row.push(r.stokes_note.clone());
     row
@@ -348,7 +348,7 @@ fn print_gait(r: &GaitRow, format: Format) -> Result<()> {
 #[derive(Serialize, Deserialize)]
 #[serde(untagged)]
 enum BatchItem {
-    Done(GaitRow),
+    Done(Box<GaitRow>),
     Failed {
         row: usize,
         error: String,
@@ -356,11 +356,55 @@ enum BatchItem {
     },
 }
 
+impl BatchItem {
+    fn row(&self) -> Option<usize> {
+        match self {
+            BatchItem::Done(g) => g.row,
+            BatchItem::Failed { row, .. } => Some(*row),
+        }
+    }
+}
+
 /// One parsed batch row.
 struct BatchRow {
     amplitude: [f64; 2],
     phase: f64,
     center: [f64; 2],
+}
+
+/// The most rows a batch file may hold.
+pub const MAX_BATCH_ROWS: usize = 1_000_000;
+
+/// The longest line a batch file may hold, in bytes.
+const MAX_LINE: usize = 1 << 20;
+
+/// Reads a batch file, fingerprinting its bytes (FNV-1a) and bounding its line lengths, so that
+/// a file without newlines (`/dev/zero`) fails at once in bounded memory.
+struct Guarded<R> {
+    inner: R,
+    hash: u64,
+    line: usize,
+}
+
+impl<R: std::io::Read> std::io::Read for Guarded<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            self.hash = (self.hash ^ b as u64).wrapping_mul(0x100000001b3);
+            if b == b'\n' {
+                self.line = 0;
+            } else {
+                self.line += 1;
+                if self.line > MAX_LINE {
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::InvalidData,
+                        format!("a line is longer than {MAX_LINE} bytes"),
+                    ));
+                }
+            }
+        }
+        Ok(n)
+    }
 }
 
 /// Parses a batch CSV (columns B1,B2,phase,c1,c2), naming the file, line and column of any
@@ -374,18 +418,42 @@ fn parse_batch<R: std::io::Read>(name: &str, input: R) -> Result<Vec<BatchRow>> 
     let need = ["B1", "B2", "phase", "c1", "c2"];
     let mut idx = [0usize; 5];
     for (k, col) in need.iter().enumerate() {
-        idx[k] = headers
-            .iter()
-            .position(|h| h == *col)
+        let mut found = headers.iter().enumerate().filter(|(_, h)| h == col).map(|(i, _)| i);
+        idx[k] = found
+            .next()
             .with_context(|| format!("{name}: missing column '{col}' (need B1,B2,phase,c1,c2)"))?;
+        if found.next().is_some() {
+            bail!("{name}: column '{col}' appears twice in the header");
+        }
     }
     let mut rows = Vec::new();
-    for (i, rec) in reader.records().enumerate() {
-        let line = i + 2;
-        let rec = rec.with_context(|| format!("{name}: malformed row at line {line}"))?;
+    let mut record = csv::StringRecord::new();
+    loop {
+        let more = match reader.read_record(&mut record) {
+            Ok(more) => more,
+            Err(e) => {
+                let line = e.position().map_or(reader.position().line(), |p| p.line());
+                let what = match e.kind() {
+                    csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+                        format!("{len} fields where the header has {expected_len}")
+                    }
+                    csv::ErrorKind::Utf8 { .. } => "the row is not valid UTF-8".to_string(),
+                    csv::ErrorKind::Io(io) => io.to_string(),
+                    _ => e.to_string(),
+                };
+                bail!("{name}: malformed row at line {line}: {what}");
+            }
+        };
+        if !more {
+            break;
+        }
+        let line = record.position().map_or(0, |p| p.line());
+        if rows.len() >= MAX_BATCH_ROWS {
+            bail!("{name}: more than {MAX_BATCH_ROWS} rows; split the batch into several files");
+        }
         let mut v = [0.0; 5];
         for (k, col) in need.iter().enumerate() {
-            let cell = rec.get(idx[k]).unwrap_or("");
+            let cell = record.get(idx[k]).unwrap_or("");
             v[k] = number(cell, &format!("{name} line {line} column {col}"))?;
         }
         rows.push(BatchRow {
@@ -409,38 +477,45 @@ struct Settings<'a> {
     resume: bool,
 }
 
-/// FNV-1a, to identify a batch file's content in a journal header.
-fn fingerprint(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf29ce484222325u64, |h, b| {
-        (h ^ *b as u64).wrapping_mul(0x100000001b3)
-    })
+/// Rows per block: evaluated in parallel, then written in order and dropped.
+const BLOCK: usize = 8192;
+
+/// Writes batch items in one of the output formats, one at a time.
+struct BatchWriter {
+    format: Format,
+    count: usize,
 }
 
-fn render_batch(items: &[BatchItem], format: Format) -> Result<Vec<u8>> {
-    let mut out = Vec::new();
-    match format {
-        Format::Json => {
-            // one array, one compact row per line: large batches stay small and greppable
-            // (rows serialised in parallel: for fast batches the output is a visible share of the time)
-            let rows = items
-                .par_iter()
-                .map(serde_json::to_vec)
-                .collect::<std::result::Result<Vec<_>, _>>()?;
-            out.reserve(rows.iter().map(|r| r.len() + 2).sum::<usize>() + 4);
-            out.extend_from_slice(b"[\n");
-            for (k, row) in rows.iter().enumerate() {
-                out.extend_from_slice(row);
-                out.extend_from_slice(if k + 1 < rows.len() { b",\n" } else { b"\n" });
+impl BatchWriter {
+    /// Writes item `i` (of `count`) from its compact JSON (and the parsed item, if at hand),
+    /// with the header before the first and the footer after the last.
+    fn write(&self, w: &mut dyn Write, i: usize, json: &str, item: Option<&BatchItem>) -> Result<()> {
+        let last = i + 1 == self.count;
+        let parsed;
+        let item = match (self.format, item) {
+            (Format::Json, _) => None,
+            (_, Some(item)) => Some(item),
+            (_, None) => {
+                parsed = serde_json::from_str::<BatchItem>(json).context("corrupt journal entry")?;
+                Some(&parsed)
             }
-            out.extend_from_slice(b"]\n");
-        }
-        Format::Csv => {
-            let mut w = csv::Writer::from_writer(&mut out);
-            let mut header = vec!["row"];
-            header.extend(GAIT_CSV);
-            header.push("error");
-            w.write_record(&header)?;
-            for item in items {
+        };
+        match (self.format, item) {
+            (Format::Json, _) | (_, None) => {
+                if i == 0 {
+                    w.write_all(b"[\n")?;
+                }
+                w.write_all(json.as_bytes())?;
+                w.write_all(if last { b"\n]\n" } else { b",\n" })?;
+            }
+            (Format::Csv, Some(item)) => {
+                let mut cw = csv::WriterBuilder::new().has_headers(false).from_writer(&mut *w);
+                if i == 0 {
+                    let mut header = vec!["row"];
+                    header.extend(GAIT_CSV);
+                    header.push("error");
+                    cw.write_record(&header)?;
+                }
                 let mut row = Vec::new();
                 match item {
                     BatchItem::Done(g) => {
@@ -454,34 +529,63 @@ fn render_batch(items: &[BatchItem], format: Format) -> Result<Vec<u8>> {
                         row.push(error.clone());
                     }
                 }
-                w.write_record(&row)?;
+                cw.write_record(&row)?;
+                cw.flush()?;
             }
-            w.flush()?;
-        }
-        Format::Table => {
-            use std::io::Write as _;
-            writeln!(out, "{:>6} {:>14} {:>14} {:>14}", "row", "x", "y", "θ")?;
-            for item in items {
+            (Format::Table, Some(item)) => {
+                if i == 0 {
+                    writeln!(w, "{:>7} {:>14} {:>14} {:>14}", "row", "x", "y", "θ")?;
+                }
                 match item {
                     BatchItem::Done(g) => writeln!(
-                        out,
-                        "{:>6} {:>14} {:>14} {:>14}",
+                        w,
+                        "{:>7} {:>14} {:>14} {:>14}",
                         g.row.unwrap_or(0),
                         fmt(g.displacement[0]),
                         fmt(g.displacement[1]),
                         fmt(g.displacement[2])
                     )?,
-                    BatchItem::Failed { row, error, .. } => writeln!(out, "{row:>6} error: {error}")?,
+                    BatchItem::Failed { row, error, .. } => writeln!(w, "{row:>7} error: {error}")?,
                 }
             }
         }
+        Ok(())
     }
-    Ok(out)
 }
 
-fn gait_batch(chain: &WheeledChain, file: &std::path::Path, set: Settings<'_>, ui: &Ui) -> Result<ExitCode> {
-    let content = std::fs::read(file).with_context(|| format!("cannot read batch file {}", file.display()))?;
-    let rows = parse_batch(&file.display().to_string(), &content[..])?;
+/// The first failed row and the number of failures.
+#[derive(Default)]
+struct Failures {
+    count: usize,
+    first: Option<(usize, String)>,
+}
+
+impl Failures {
+    fn note(&mut self, item: &BatchItem) {
+        if let BatchItem::Failed { row, error, .. } = item {
+            self.count += 1;
+            if self.first.as_ref().is_none_or(|(r, _)| row < r) {
+                self.first = Some((*row, error.clone()));
+            }
+        }
+    }
+}
+
+fn gait_batch(chain: &WheeledChain, file: &Path, set: Settings<'_>, ui: &Ui) -> Result<ExitCode> {
+    if let Some(out) = set.out {
+        output::check_out_file(out, &[file])?;
+    }
+    if file.is_dir() {
+        bail!("cannot read batch file {}: it is a folder", file.display());
+    }
+    let name = file.display().to_string();
+    let f = std::fs::File::open(file).with_context(|| format!("cannot read batch file {name}"))?;
+    let mut input = Guarded {
+        inner: std::io::BufReader::new(f),
+        hash: 0xcbf29ce484222325,
+        line: 0,
+    };
+    let rows = parse_batch(&name, &mut input)?;
     let gaits: Vec<EllipseGait> = rows
         .iter()
         .enumerate()
@@ -489,180 +593,331 @@ fn gait_batch(chain: &WheeledChain, file: &std::path::Path, set: Settings<'_>, u
             EllipseGait::new(r.center, r.amplitude, r.phase, set.omega).with_context(|| format!("batch row {}", i + 1))
         })
         .collect::<Result<_>>()?;
+    drop(rows);
+    let n = gaits.len();
     let header = format!(
-        "locomech snake gait batch v1 chain={chain:?} omega={} rtol={} format={:?} rows={} batch={:016x}",
-        set.omega,
-        set.rtol,
-        set.format,
-        gaits.len(),
-        fingerprint(&content)
+        "locomech snake gait batch v2 chain={chain:?} omega={} rtol={} format={:?} rows={n} batch={:016x}",
+        set.omega, set.rtol, set.format, input.hash
     );
+    let mut failures = Failures::default();
     let (journal, done) = match set.out {
         Some(path) => {
-            let (j, d) = Journal::open(path, &header, set.resume)?;
+            if set.resume && path.exists() && !crate::journal::journal_path(path).exists() {
+                ui.info(format!(
+                    "{} was completed by an earlier run; nothing to resume (delete it to recompute)",
+                    path.display()
+                ));
+                return Ok(ExitCode::SUCCESS);
+            }
+            // a journal line is kept only if it is this row's result for this row's gait
+            let mut valid = |i: usize, payload: &str| {
+                let Ok(item) = serde_json::from_str::<BatchItem>(payload) else {
+                    return false;
+                };
+                let ok = i < n
+                    && item.row() == Some(i + 1)
+                    && match &item {
+                        BatchItem::Done(g) => g.gait == gaits[i],
+                        BatchItem::Failed { .. } => true,
+                    };
+                if ok {
+                    failures.note(&item);
+                }
+                ok
+            };
+            let (j, d) = Journal::open(path, &header, set.resume, &mut valid)?;
             (Some(j), d)
         }
         None => (None, Default::default()),
     };
-    let mut items: Vec<Option<BatchItem>> = (0..gaits.len()).map(|_| None).collect();
-    for (i, payload) in done {
-        if i < items.len()
-            && let Ok(item) = serde_json::from_str::<BatchItem>(&payload)
-        {
-            items[i] = Some(item);
-        }
-    }
-    let missing: Vec<usize> = (0..gaits.len()).filter(|i| items[*i].is_none()).collect();
+    let missing: Vec<usize> = (0..n).filter(|i| !done.contains(i)).collect();
     if set.resume {
-        ui.info(format!(
-            "resuming: {} of {} rows already done",
-            gaits.len() - missing.len(),
-            gaits.len()
-        ));
+        ui.info(format!("resuming: {} of {n} rows already done", n - missing.len()));
     }
+    let writer = BatchWriter {
+        format: set.format,
+        count: n,
+    };
     let bar = ui.progress(missing.len(), "gaits");
-    let failure: std::sync::Mutex<Option<anyhow::Error>> = std::sync::Mutex::new(None);
-    let computed: Vec<BatchItem> = missing
-        .par_iter()
-        .map(|&i| {
-            let item = match evaluate_gait(chain, &gaits[i], set.rtol) {
-                Ok(mut g) => {
-                    g.row = Some(i + 1);
-                    BatchItem::Done(g)
-                }
-                Err(e) => BatchItem::Failed {
-                    row: i + 1,
-                    error: e.to_string(),
-                    displacement: None,
-                },
-            };
-            if let Some(j) = &journal {
+    let mut stdout = std::io::BufWriter::with_capacity(1 << 20, std::io::stdout().lock());
+    for block in missing.chunks(BLOCK) {
+        let items: Vec<(usize, BatchItem, String)> = block
+            .par_iter()
+            .map(|&i| {
+                let item = match evaluate_gait(chain, &gaits[i], set.rtol) {
+                    Ok(mut g) => {
+                        g.row = Some(i + 1);
+                        BatchItem::Done(Box::new(g))
+                    }
+                    Err(e) => BatchItem::Failed {
+                        row: i + 1,
+                        error: format!("{:#}", anyhow::Error::new(e)),
+                        displacement: None,
+                    },
+                };
                 let line = serde_json::to_string(&item).unwrap_or_default();
-                if let Err(e) = j.record(i, &line)
-                    && let Ok(mut f) = failure.lock()
-                {
-                    f.get_or_insert(e);
-                }
+                bar.inc(1);
+                (i, item, line)
+            })
+            .collect();
+        for (i, item, line) in &items {
+            failures.note(item);
+            match &journal {
+                Some(j) => j.record(*i, line)?,
+                None => writer.write(&mut stdout, *i, line, Some(item))?,
             }
-            bar.inc(1);
-            item
-        })
-        .collect();
+        }
+    }
     bar.finish_and_clear();
-    if let Some(e) = failure.into_inner().ok().flatten() {
-        return Err(e);
+    stdout.flush()?;
+    if let (Some(j), Some(path)) = (journal, set.out) {
+        j.finish(path, n, &mut |w, i, payload| writer.write(w, i, payload, None))?;
+        ui.info(format!("wrote {}", path.display()));
     }
-    for (k, item) in computed.into_iter().enumerate() {
-        items[missing[k]] = Some(item);
-    }
-    let items: Vec<BatchItem> = items.into_iter().map(|i| i.expect("every row computed")).collect();
-    let failures: Vec<(usize, String)> = items
-        .iter()
-        .filter_map(|i| match i {
-            BatchItem::Failed { row, error, .. } => Some((*row, error.clone())),
-            BatchItem::Done(_) => None,
-        })
-        .collect();
-    let bytes = render_batch(&items, set.format)?;
-    match (journal, set.out) {
-        (Some(j), Some(path)) => {
-            j.finish(path, &bytes)?;
-            ui.info(format!("wrote {}", path.display()));
-        }
-        _ => {
-            use std::io::Write as _;
-            let mut stdout = std::io::stdout().lock();
-            stdout.write_all(&bytes)?;
-            stdout.flush()?;
-        }
-    }
-    if let Some((row, msg)) = failures.first() {
+    if let Some((row, msg)) = &failures.first {
         errln!(
-            "error: {} of {} gaits failed (first: row {row}: {msg})",
-            failures.len(),
-            items.len()
+            "error: {} of {n} gaits failed (first: row {row}: {})",
+            failures.count,
+            msg
         );
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
 }
 
+/// Grid points drawn in the figure per axis at most (a finer grid is drawn from a uniform
+/// grid of this size over the same range; its CSV holds every point).
+const FIGURE_GRID: usize = 801;
+
+/// Rows of the grid evaluated and written at a time.
+const ROW_BLOCK: usize = 64;
+
+/// Running extremes of a grid's components.
+struct Extremes {
+    min: [f64; 3],
+    max: [f64; 3],
+    masked: usize,
+}
+
+impl Extremes {
+    fn new() -> Self {
+        Self {
+            min: [f64::INFINITY; 3],
+            max: [f64::NEG_INFINITY; 3],
+            masked: 0,
+        }
+    }
+    fn add(&mut self, v: &Option<[f64; 3]>) {
+        match v {
+            Some(v) => {
+                for ((lo, hi), x) in self.min.iter_mut().zip(self.max.iter_mut()).zip(v) {
+                    *lo = lo.min(*x);
+                    *hi = hi.max(*x);
+                }
+            }
+            None => self.masked += 1,
+        }
+    }
+    /// `[min, max]` of component `k`, `None` when every point is masked.
+    fn range(&self, k: usize) -> Option<[f64; 2]> {
+        (self.min[k] <= self.max[k]).then_some([self.min[k], self.max[k]])
+    }
+}
+
+/// Formats rows of a curvature grid as CSV lines (`alpha1,alpha2,neg_dA_x,neg_dA_y,neg_dA_theta`,
+/// masked components empty), in parallel.
+fn curvature_csv_block(grid: &ShapeGrid, rows: std::ops::Range<usize>, values: &[Option<[f64; 3]>]) -> Vec<u8> {
+    let n = grid.n;
+    let axis = grid.axis();
+    let parts: Vec<Vec<u8>> = rows
+        .clone()
+        .into_par_iter()
+        .zip(values.par_chunks(n))
+        .map(|(i2, row)| {
+            let mut b = Vec::with_capacity(n * 64);
+            for (i1, v) in row.iter().enumerate() {
+                output::push_num(&mut b, axis[i1]);
+                b.push(b',');
+                output::push_num(&mut b, axis[i2]);
+                for k in 0..3 {
+                    b.push(b',');
+                    if let Some(v) = v {
+                        output::push_num(&mut b, v[k]);
+                    }
+                }
+                b.push(b'\n');
+            }
+            b
+        })
+        .collect();
+    parts.concat()
+}
+
 fn curvature(
     grid: &str,
     range: Option<&str>,
-    out: &std::path::Path,
+    out: Option<&Path>,
     robot: &RobotArgs,
     format: Format,
     ui: &Ui,
 ) -> Result<ExitCode> {
     let chain = robot.chain()?;
-    let n: usize = grid
-        .trim()
-        .parse()
-        .map_err(|_| anyhow::anyhow!("invalid --grid '{grid}': expected a whole number of points per axis"))?;
+    let n: usize = grid.trim().parse().map_err(|_| {
+        anyhow::anyhow!(
+            "invalid --grid '{}': expected a whole number of points per axis",
+            output::excerpt(grid)
+        )
+    })?;
     let [lo, hi] = match range {
         Some(r) => numbers::<2>(r, "--range LO,HI")?,
         None => [-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2],
     };
     let grid = ShapeGrid::new(lo, hi, n)?;
-    common::create_dir(out)?;
-    let phase = ui.spinner(&format!("evaluating dA on the {n}×{n} grid"));
-    let field = curvature_field(&chain, &grid);
-    phase.set_message("writing curvature.csv");
-    let table = curvature_table("curvature", &field, &["x", "y", "theta"]);
-    common::write_atomic(&out.join("curvature.csv"), &common::table_csv(&table)?)?;
-    phase.set_message("drawing the figure");
-    let title = format!("links {:?}, frame {}", chain.lengths(), frame_name(chain.frame()));
-    let fig = plots::curvature_figure(&field, &[], &title);
-    common::write_atomic(&out.join("curvature.png"), &locomech_plot::render_png(&fig)?)?;
-    common::write_atomic(&out.join("curvature.svg"), locomech_plot::render_svg(&fig)?.as_bytes())?;
-    phase.finish_and_clear();
-    let comp = |k: usize| {
-        field
-            .values
-            .iter()
-            .flatten()
-            .map(|v| v[k])
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)))
+    let neg_da = |b: [f64; 2]| chain.exterior_derivative(b).map(|d| [-d[0], -d[1], -d[2]]);
+    let mut ext = Extremes::new();
+    let phase = ui.spinner(&format!("evaluating d(−A) on the {n}×{n} grid"));
+    let header = b"alpha1,alpha2,neg_dA_x,neg_dA_y,neg_dA_theta\n";
+    // Without --out the grid goes to stdout (through a spill file, so that a failure prints
+    // nothing); with --out to curvature.csv in a staged folder.
+    let mut staging = out.map(Staging::new).transpose()?;
+    let mut spill = match (&staging, format) {
+        (None, _) => Some(output::Spill::new()?),
+        _ => None,
     };
-    let (xmin, xmax) = comp(0);
-    let (tmin, tmax) = comp(2);
-    let summary = json!({
-        "grid": {"n": n, "lo": lo, "hi": hi},
-        "masked": field.masked(),
-        "neg_dA_x": {"min": xmin, "max": xmax},
-        "neg_dA_theta": {"min": tmin, "max": tmax},
-        "files": ["curvature.csv", "curvature.png", "curvature.svg"],
-    });
+    {
+        let sink: &mut dyn Write = match (&mut staging, &mut spill) {
+            (Some(s), _) => s.create("curvature.csv")?,
+            (None, Some(sp)) => sp,
+            (None, None) => unreachable!("one sink is open"),
+        };
+        let table = out.is_none() && format == Format::Table;
+        let json = out.is_none() && format == Format::Json;
+        if json {
+            sink.write_all(b"{\"points\":[\n")?;
+        } else if table {
+            writeln!(
+                sink,
+                "{:>12} {:>12} {:>14} {:>14} {:>14}",
+                "α1", "α2", "d(−A)_x", "d(−A)_y", "d(−A)_θ"
+            )?;
+        } else {
+            sink.write_all(header)?;
+        }
+        let axis = grid.axis();
+        let mut first = true;
+        for start in (0..n).step_by(ROW_BLOCK) {
+            let rows = start..(start + ROW_BLOCK).min(n);
+            let values = evaluate_rows(&grid, rows.clone(), neg_da);
+            values.iter().for_each(|v| ext.add(v));
+            if table || json {
+                for (k, v) in values.iter().enumerate() {
+                    let (a1, a2) = (axis[k % n], axis[rows.start + k / n]);
+                    if table {
+                        let c = |k: usize| v.map_or("masked".to_string(), |v| fmt(v[k]));
+                        writeln!(
+                            sink,
+                            "{:>12} {:>12} {:>14} {:>14} {:>14}",
+                            fmt(a1),
+                            fmt(a2),
+                            c(0),
+                            c(1),
+                            c(2)
+                        )?;
+                    } else {
+                        if !first {
+                            sink.write_all(b",\n")?;
+                        }
+                        first = false;
+                        serde_json::to_writer(&mut *sink, &json!({"shape": [a1, a2], "neg_dA": v}))?;
+                    }
+                }
+            } else {
+                sink.write_all(&curvature_csv_block(&grid, rows, &values))?;
+            }
+        }
+        if json {
+            let summary = summary_json(&grid, &ext, &[]);
+            write!(sink, "\n],\"summary\":")?;
+            serde_json::to_writer(&mut *sink, &summary)?;
+            sink.write_all(b"}\n")?;
+        }
+    }
+    if let Some(sp) = spill {
+        phase.finish_and_clear();
+        sp.finish()?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let Some(mut staging) = staging else {
+        unreachable!("a staging folder without a spill")
+    };
+    phase.set_message("drawing the figure");
+    let coarse = if n <= FIGURE_GRID {
+        curvature_field(&chain, &grid)
+    } else {
+        curvature_field(&chain, &ShapeGrid::new(lo, hi, FIGURE_GRID)?)
+    };
+    let title = format!("links {:?}, frame {}", chain.lengths(), frame_name(chain.frame()));
+    let fig = plots::curvature_figure(&coarse, &[], &title);
+    staging.write("curvature.png", &locomech_plot::render_png(&fig)?)?;
+    staging.write("curvature.svg", locomech_plot::render_svg(&fig)?.as_bytes())?;
+    let dir = staging.dir().to_path_buf();
+    staging.commit()?;
+    phase.finish_and_clear();
+    let files = ["curvature.csv", "curvature.png", "curvature.svg"];
+    let summary = summary_json(&grid, &ext, &files);
     match format {
         Format::Json => print_json(&summary)?,
-        Format::Csv => print_csv(
-            &[
-                "n",
-                "lo",
-                "hi",
-                "masked",
-                "neg_dA_x_min",
-                "neg_dA_x_max",
-                "neg_dA_theta_min",
-                "neg_dA_theta_max",
-            ],
-            &[[n as f64, lo, hi, field.masked() as f64, xmin, xmax, tmin, tmax]
-                .iter()
-                .map(|v| v.to_string())
-                .collect()],
-        )?,
+        Format::Csv => {
+            let r = |k: usize, j: usize| ext.range(k).map(|r| num(r[j])).unwrap_or_default();
+            print_csv(
+                &[
+                    "n",
+                    "lo",
+                    "hi",
+                    "masked",
+                    "neg_dA_x_min",
+                    "neg_dA_x_max",
+                    "neg_dA_theta_min",
+                    "neg_dA_theta_max",
+                ],
+                &[vec![
+                    n.to_string(),
+                    num(lo),
+                    num(hi),
+                    ext.masked.to_string(),
+                    r(0, 0),
+                    r(0, 1),
+                    r(2, 0),
+                    r(2, 1),
+                ]],
+            )?
+        }
         Format::Table => {
-            outln!(
-                "grid {n}×{n} over [{lo}, {hi}]², {} singular points masked",
-                field.masked()
-            );
-            outln!("d(−A)_x in [{}, {}]", fmt(xmin), fmt(xmax));
-            outln!("d(−A)_θ in [{}, {}]", fmt(tmin), fmt(tmax));
-            outln!("wrote {}", out.join("curvature.{csv,png,svg}").display());
+            outln!("grid {n}×{n} over [{lo}, {hi}]², {} singular points masked", ext.masked);
+            for (k, name) in [(0, "x"), (2, "θ")] {
+                match ext.range(k) {
+                    Some([a, b]) => outln!("d(−A)_{name} in [{}, {}]", fmt(a), fmt(b)),
+                    None => outln!("d(−A)_{name}: every point is masked"),
+                }
+            }
+            outln!("wrote {}", dir.join("curvature.{csv,png,svg}").display());
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn summary_json(grid: &ShapeGrid, ext: &Extremes, files: &[&str]) -> serde_json::Value {
+    let range = |k: usize| ext.range(k).map(|[a, b]| json!({"min": a, "max": b}));
+    let mut v = json!({
+        "grid": {"n": grid.n, "lo": grid.lo, "hi": grid.hi},
+        "masked": ext.masked,
+        "neg_dA_x": range(0),
+        "neg_dA_theta": range(2),
+    });
+    if !files.is_empty() {
+        v["files"] = json!(files);
+    }
+    v
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{f, json};
+use common::{f, json, locomech};
 
 #[test]
 fn connection_reports_a_ext_its_curvature_and_determinant() {
@@ -56,7 +56,8 @@ fn inputs_drive_and_harmonic_balance() {
     assert!(f(&v["mean_velocity"][0]) < -0.2);
     assert!(f(&v["mean_velocity"][1]).abs() < 1e-9);
     assert_eq!(v["series"].as_array().unwrap().len(), 51);
-    let d = json(&[
+    // a drive that stops at a singular shape exits with status 3, its output complete
+    let out = locomech(&[
         "platform",
         "drive",
         "--shape0",
@@ -72,8 +73,11 @@ fn inputs_drive_and_harmonic_balance() {
         "--format",
         "json",
     ]);
+    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    let d: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(f(&d["stopped"]["t"]) < 1.0);
     assert!(d["stopped"]["reason"].as_str().unwrap().contains("A_ext"));
+    assert_eq!(d["stopped"]["cause"]["kind"], "external-singularity");
     assert_eq!(d["final"]["pose"].as_array().unwrap().len(), 3);
     let ok = json(&[
         "platform",

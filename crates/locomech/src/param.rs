@@ -2,7 +2,7 @@
 
 /// A parameter value that a system cannot accept.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("invalid parameter {name} = {value}: {reason}")]
+#[error("invalid parameter {name} = {value:?}: {reason}")]
 pub struct InvalidParameter {
     /// The parameter's name, in the paper's symbols (`R`, `Ml`, `k`, ...).
     pub name: String,
@@ -66,6 +66,6 @@ mod tests {
         assert!(non_negative("J", 0.0).is_ok());
         assert!(non_negative("J", -0.1).is_err());
         let e = positive("Ml", -2.0).unwrap_err();
-        assert_eq!(e.to_string(), "invalid parameter Ml = -2: must be positive");
+        assert_eq!(e.to_string(), "invalid parameter Ml = -2.0: must be positive");
     }
 }

@@ -2,7 +2,7 @@
 //! reversal, the centred `B1 = B2` crossing, slant crossings, Stokes' theorem.
 
 use locomech::connection::{LocalConnection, exterior_derivative, lie_bracket};
-use locomech::gait::{EllipseGait, FourierGait, GaitError, Reversed, reconstruct, stokes};
+use locomech::gait::{EllipseGait, FourierGait, GaitError, Reversed, StokesStatus, reconstruct, stokes};
 use locomech::lie::Pose;
 use locomech::ode::OdeOptions;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
@@ -129,7 +129,8 @@ fn centred_equal_amplitude_gaits_cross_removably_and_do_not_rotate() {
         // and the Stokes integral does not exist: reported, not a number.
         let st = stokes(&s, &gait, &out.crossings, 1e-9);
         assert!(st.plain.is_none() && st.bracket_corrected.is_none());
-        assert!(st.note.contains("finite part"));
+        assert!(matches!(st.status, StokesStatus::CrossesSingularSet { .. }));
+        assert!(st.note().contains("finite part"));
     }
 }
 
@@ -147,14 +148,13 @@ fn centred_counter_clockwise_circle_moves_the_robot_backwards() {
 fn slant_crossings_are_errors_that_name_where() {
     let gait = EllipseGait::new([0.0, 0.0], [1.0, 0.9], FRAC_PI_2, 1.0).unwrap();
     match reconstruct(&snake(), &gait, &tight()) {
-        Err(GaitError::SlantCrossing { t, shape }) => {
+        Err(GaitError::SlantCrossing { t, phase, shape }) => {
             assert!((shape[0] - shape[1]).abs() < 1e-12);
-            let b = [
-                gait.center[0] + gait.amplitude[0] * t.cos(),
-                gait.center[1] + gait.amplitude[1] * (t - gait.phase).cos(),
-            ];
-            assert!((b[0] - shape[0]).abs() < 1e-12);
-            let msg = GaitError::SlantCrossing { t, shape }.to_string();
+            assert_eq!(t, phase, "ω = 1");
+            let (c, a) = (gait.center(), gait.amplitude());
+            let b = [c[0] + a[0] * t.cos(), c[1] + a[1] * (t - gait.phase()).cos()];
+            assert!((b[0] - shape[0]).abs() < 1e-12 && (b[1] - shape[1]).abs() < 1e-12);
+            let msg = GaitError::SlantCrossing { t, phase, shape }.to_string();
             assert!(msg.contains("slant") && msg.contains("α1"), "{msg}");
         }
         other => panic!("{other:?}"),

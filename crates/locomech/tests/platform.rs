@@ -2,7 +2,7 @@
 //! derivation, its invariances, the momentum it encodes, rotated and representative
 //! connections, inversion, drives and harmonic balance.
 
-use locomech::analysis::drive::{DriveOptions, PlatformInputs, drive};
+use locomech::analysis::drive::{DriveOptions, PlatformInputs, StopReason, drive};
 use locomech::analysis::harmonic::{amplitude_phase, harmonic_balance};
 use locomech::connection::rotated::Rotated;
 use locomech::connection::{ConnectionError, LocalConnection, exterior_derivative};
@@ -228,7 +228,7 @@ fn drives_stop_cleanly_before_singular_shapes() {
     };
     let out = drive(&sys, inputs, [-0.6, -0.15], 20.0, &DriveOptions::default()).unwrap();
     let stop = out.stopped.expect("unit inputs reach a singular shape");
-    assert!(stop.t < 1.0 && stop.reason.contains("A_ext"));
+    assert!(stop.t < 1.0 && matches!(stop.reason, StopReason::ExternalSingularity { .. }));
     assert!(
         out.series
             .iter()

@@ -51,6 +51,52 @@ pub struct DriveSample {
     pub input: [f64; 2],
 }
 
+/// What a drive ran into.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum StopReason {
+    /// The normalised singularity measure of `A_int` fell to the margin (the wheel axles meet in
+    /// a point: `α1 = α2` for equal links, or `α = ±π`).
+    InternalSingularity {
+        /// The margin.
+        margin: f64,
+    },
+    /// The normalised determinant of `A_ext` fell to the margin (`α1 = −α2` for equal links,
+    /// where the platform cannot drive the joints in every direction; it also tends to zero at
+    /// `α1 = α2`, where `A_ext` has a pole of rank one).
+    ExternalSingularity {
+        /// The margin.
+        margin: f64,
+    },
+    /// A connection became singular inside an integrator step, before the margin check at the
+    /// step's end: the joint velocity blew up there.
+    SingularWithinStep {
+        /// The singularity measure of `A_int` at the last sample.
+        internal: f64,
+        /// The normalised determinant of `A_ext` at the last sample.
+        external: f64,
+    },
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::InternalSingularity { margin } => write!(
+                f,
+                "approaching a singular shape of A_int (the wheel axles meet in a point: α1 = α2 for equal links, or α = ±π); its normalised measure fell to {margin:e}"
+            ),
+            Self::ExternalSingularity { margin } => write!(
+                f,
+                "approaching a shape where A_ext is not invertible: its normalised determinant fell to {margin:e} (it vanishes on α1 = −α2 for equal links, where the platform cannot drive the joints in every direction, and tends to zero at α1 = α2, where A_ext has a pole of rank one)"
+            ),
+            Self::SingularWithinStep { internal, external } => write!(
+                f,
+                "the joint velocity blew up at a singular shape within one integrator step (at the last sample the A_int measure was {internal:.1e} and the A_ext determinant {external:.1e})"
+            ),
+        }
+    }
+}
+
 /// Why a drive stopped before its final time.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DriveStop {
@@ -59,7 +105,7 @@ pub struct DriveStop {
     /// The shape there.
     pub shape: [f64; 2],
     /// Why.
-    pub reason: String,
+    pub reason: StopReason,
 }
 
 /// The result of a drive.
@@ -67,6 +113,19 @@ pub struct DriveStop {
 pub struct DriveOutcome {
     /// Samples every `sample_dt` (and the final point).
     pub series: Vec<DriveSample>,
+    /// The last state reached.
+    #[serde(rename = "final")]
+    pub last: DriveSample,
+    /// `None` when the drive reached its final time.
+    pub stopped: Option<DriveStop>,
+    /// Integrator counters.
+    #[serde(skip)]
+    pub stats: OdeStats,
+}
+
+/// The end of a streamed drive ([`drive_each`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DriveEnd {
     /// The last state reached.
     #[serde(rename = "final")]
     pub last: DriveSample,
@@ -98,7 +157,16 @@ impl Default for DriveOptions {
     }
 }
 
-/// Why a drive could not start.
+/// The longest drive accepted.
+pub const MAX_T_END: f64 = 1e6;
+
+/// The most output samples a drive produces (`t_end / sample_dt`).
+pub const MAX_SAMPLES: f64 = 1e7;
+
+/// The most forcing cycles (of `ω` and of the phase drift `φ'`) a drive may span.
+pub const MAX_CYCLES: f64 = 1e7;
+
+/// Why a drive could not start or finish.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DriveError {
     /// A value is out of range.
@@ -110,6 +178,10 @@ pub enum DriveError {
     /// The initial shape is singular or too close to a singular set.
     #[error(transparent)]
     Connection(#[from] ConnectionError),
+    /// The integrator could not follow the motion (not a singular shape: a step-size collapse,
+    /// a non-finite state far from the singular sets, or the step budget).
+    #[error("the drive could not be integrated")]
+    Integration(#[source] OdeError<ConnectionError>),
 }
 
 struct Drive<'a, S> {
@@ -143,13 +215,18 @@ fn measures<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(p: &OnPlatform<S, 3>, 
     (s_int, s_ext)
 }
 
-struct Watch<'a, S> {
+/// Singularity measures below this count as "at a singular shape" when a step fails.
+const NEAR_SINGULAR: f64 = 1e-2;
+
+struct Watch<'a, 'e, S> {
     platform: &'a OnPlatform<S, 3>,
     inputs: PlatformInputs,
     margin: f64,
     dt: f64,
     next: f64,
-    series: Vec<DriveSample>,
+    count: u64,
+    each: &'e mut dyn FnMut(&DriveSample),
+    last_sample: Option<DriveSample>,
     stop: Option<DriveStop>,
 }
 
@@ -162,9 +239,9 @@ fn sample(inputs: &PlatformInputs, t: f64, y: &[f64; 5]) -> DriveSample {
     }
 }
 
-impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> Observer<5> for Watch<'_, S> {
+impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> Observer<5> for Watch<'_, '_, S> {
     fn observe(&mut self, step: &mut StepView<'_, 5>) -> Control<5> {
-        let (mut t_stop, mut reason) = (f64::INFINITY, String::new());
+        let (mut t_stop, mut reason) = (f64::INFINITY, None);
         if step.t > step.t_prev {
             let (si, se) = measures(self.platform, &step.y);
             let m = self.margin;
@@ -173,27 +250,27 @@ impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> Observer<5> for Watch<'_, S> 
                 && t < t_stop
             {
                 t_stop = t;
-                reason = format!(
-                    "approaching a singular shape of A_int (the wheel axles meet in a point: α1 = α2 for equal links, or α = ±π); its normalised measure fell to {m:e}"
-                );
+                reason = Some(StopReason::InternalSingularity { margin: m });
             }
             if se < m
                 && let Some((t, _)) = step.locate(|_, y| measures(self.platform, y).1 - m)
                 && t < t_stop
             {
                 t_stop = t;
-                reason = format!(
-                    "approaching a shape where A_ext is not invertible: its normalised determinant fell to {m:e} (it vanishes on α1 = −α2 for equal links, where the platform cannot drive the joints in every direction, and tends to zero at α1 = α2, where A_ext has a pole of rank one)"
-                );
+                reason = Some(StopReason::ExternalSingularity { margin: m });
             }
         }
         let end = step.t.min(t_stop);
-        while self.next <= end + 1e-12 * end.abs().max(1.0) {
+        while self.next <= end + 1e-12 * end.abs() {
             let y = step.at(self.next);
-            self.series.push(sample(&self.inputs, self.next, &y));
-            self.next += self.dt;
+            let s = sample(&self.inputs, self.next, &y);
+            (self.each)(&s);
+            self.last_sample = Some(s);
+            self.count += 1;
+            // t_k = k·dt (no accumulated round-off)
+            self.next = self.count as f64 * self.dt;
         }
-        if t_stop.is_finite() {
+        if let Some(reason) = reason {
             let y = step.at(t_stop);
             self.stop = Some(DriveStop {
                 t: t_stop,
@@ -207,7 +284,11 @@ impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> Observer<5> for Watch<'_, S> 
 }
 
 /// Drives the passive robot from shape `b0` (pose at the origin, at rest) with `inputs` until
-/// `t_end`, or until it comes within `margin` of a singular set.
+/// `t_end`, or until it comes within `margin` of a singular set, collecting the samples.
+///
+/// # Errors
+/// [`DriveError`] for unusable inputs, a singular initial shape, or an integration failure that
+/// is not a singular shape.
 pub fn drive<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(
     platform: &OnPlatform<S, 3>,
     inputs: PlatformInputs,
@@ -215,6 +296,29 @@ pub fn drive<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(
     t_end: f64,
     opts: &DriveOptions,
 ) -> Result<DriveOutcome, DriveError> {
+    let mut series = Vec::new();
+    let end = drive_each(platform, inputs, b0, t_end, opts, &mut |s| series.push(*s))?;
+    Ok(DriveOutcome {
+        series,
+        last: end.last,
+        stopped: end.stopped,
+        stats: end.stats,
+    })
+}
+
+/// [`drive`], passing each sample to `each` as it is produced instead of storing it (any
+/// number of samples runs in constant memory).
+///
+/// # Errors
+/// As [`drive`].
+pub fn drive_each<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(
+    platform: &OnPlatform<S, 3>,
+    inputs: PlatformInputs,
+    b0: [f64; 2],
+    t_end: f64,
+    opts: &DriveOptions,
+    each: &mut dyn FnMut(&DriveSample),
+) -> Result<DriveEnd, DriveError> {
     let invalid = |reason: String| Err(DriveError::Invalid { reason });
     for (name, v) in [
         ("amplitude", inputs.amplitude),
@@ -223,15 +327,26 @@ pub fn drive<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(
         ("phase rate", inputs.phase_rate),
     ] {
         if !v.is_finite() {
-            return invalid(format!("the {name} must be finite, got {v}"));
+            return invalid(format!("the {name} must be finite, got {v:?}"));
         }
     }
-    if !(t_end > 0.0 && t_end <= 1e6) {
-        return invalid(format!("the final time must lie in (0, 1e6], got {t_end}"));
+    if inputs.omega <= 0.0 {
+        return invalid(format!("the frequency must be positive, got {:?}", inputs.omega));
     }
-    if !(opts.sample_dt > 0.0 && opts.sample_dt.is_finite()) || t_end / opts.sample_dt > 1e7 {
+    if !(t_end > 0.0 && t_end <= MAX_T_END) {
+        return invalid(format!("the final time must lie in (0, {MAX_T_END:e}], got {t_end:?}"));
+    }
+    for (name, rate) in [("frequency", inputs.omega), ("phase rate", inputs.phase_rate)] {
+        let cycles = rate.abs() * t_end / std::f64::consts::TAU;
+        if cycles.is_nan() || cycles > MAX_CYCLES {
+            return invalid(format!(
+                "the {name} {rate:e} spans more than {MAX_CYCLES:e} cycles over t-end {t_end:?} (ω t-end / 2π = {cycles:.1e})"
+            ));
+        }
+    }
+    if !(opts.sample_dt > 0.0 && opts.sample_dt.is_finite()) || t_end / opts.sample_dt > MAX_SAMPLES {
         return invalid(format!(
-            "the sampling interval {} is not usable for t-end {t_end}",
+            "the sampling interval {} gives more than {MAX_SAMPLES:e} samples over t-end {t_end}",
             opts.sample_dt
         ));
     }
@@ -254,37 +369,49 @@ pub fn drive<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(
         margin: opts.margin,
         dt: opts.sample_dt,
         next: 0.0,
-        series: Vec::new(),
+        count: 0,
+        each,
+        last_sample: None,
         stop: None,
     };
     let result = integrate(&sys, 0.0, y0, t_end, &opts.ode, &mut watch);
     let (t, y, stats) = match result {
         Ok(sol) => (sol.t, sol.y, sol.stats),
         Err(e) => {
-            // The joint velocity blew up between two checks: stop at the last sample.
-            let (t, why) = match &e {
-                OdeError::System { t, source } => (*t, source.to_string()),
-                OdeError::StepSizeTooSmall { t } | OdeError::NonFinite { t } | OdeError::MaxSteps { t, .. } => {
-                    (*t, format!("the integration failed ({e})"))
-                }
-                OdeError::InvalidRequest { .. } => return invalid(e.to_string()),
-            };
-            let last = watch.series.last().copied().unwrap_or(sample(&inputs, 0.0, &y0));
+            let last = watch.last_sample.unwrap_or(sample(&inputs, 0.0, &y0));
             let y = [last.shape[0], last.shape[1], last.pose[0], last.pose[1], last.pose[2]];
+            let (si, se) = measures(platform, &y);
+            // A connection that failed inside a step is a singular shape; a collapsed step or a
+            // non-finite state counts as one only next to a singular set.
+            let near = si < NEAR_SINGULAR || se < NEAR_SINGULAR;
+            let singular = match &e {
+                OdeError::System { .. } => true,
+                OdeError::StepSizeTooSmall { .. } | OdeError::NonFinite { .. } => near,
+                OdeError::MaxSteps { .. } | OdeError::TooMuchWork { .. } | OdeError::InvalidRequest { .. } => false,
+            };
+            if !singular {
+                return Err(DriveError::Integration(e));
+            }
+            let t_fail = match &e {
+                OdeError::System { t, .. } | OdeError::StepSizeTooSmall { t } | OdeError::NonFinite { t } => *t,
+                _ => last.t,
+            };
             watch.stop = Some(DriveStop {
-                t,
+                t: t_fail,
                 shape: last.shape,
-                reason: format!("the joint velocity blew up near a singular shape: {why}"),
+                reason: StopReason::SingularWithinStep {
+                    internal: si,
+                    external: se,
+                },
             });
             (last.t, y, OdeStats::default())
         }
     };
     let last = sample(&inputs, t, &y);
-    if watch.series.last().is_none_or(|s| s.t < t) {
-        watch.series.push(last);
+    if watch.last_sample.is_none_or(|s| s.t < t) {
+        (watch.each)(&last);
     }
-    Ok(DriveOutcome {
-        series: watch.series,
+    Ok(DriveEnd {
         last,
         stopped: watch.stop,
         stats,

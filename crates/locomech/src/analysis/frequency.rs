@@ -51,9 +51,9 @@ pub struct Sweep {
 
 /// `n` evenly spaced frequencies from `lo` to `hi`, both included.
 pub fn frequencies(lo: f64, hi: f64, n: usize) -> Result<Vec<f64>, SimulationError> {
-    let bad = |reason: String| Err(SimulationError::Times { reason });
+    let bad = |reason: String| Err(SimulationError::Frequencies { reason });
     if !(lo.is_finite() && hi.is_finite()) || lo <= 0.0 {
-        return bad(format!("frequencies must be positive and finite, got {lo}:{hi}"));
+        return bad(format!("frequencies must be positive and finite, got {lo:?}:{hi:?}"));
     }
     if n == 0 || n > 1_000_000 {
         return bad(format!("the number of frequencies must lie in 1..=1000000, got {n}"));
@@ -62,11 +62,11 @@ pub fn frequencies(lo: f64, hi: f64, n: usize) -> Result<Vec<f64>, SimulationErr
         return if lo == hi {
             Ok(vec![lo])
         } else {
-            bad(format!("one frequency needs LO = HI, got {lo}:{hi}"))
+            bad(format!("one frequency needs LO = HI, got {lo:?}:{hi:?}"))
         };
     }
     if hi <= lo {
-        return bad(format!("the frequency range {lo}:{hi} is empty or reversed"));
+        return bad(format!("the frequency range {lo:?}:{hi:?} is empty or reversed"));
     }
     Ok((0..n)
         .map(|k| {
@@ -85,8 +85,8 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
     let period = std::f64::consts::TAU / omega;
     let window = 3.0 * period;
     if !(omega > 0.0 && omega.is_finite()) {
-        return Err(SimulationError::Times {
-            reason: format!("the frequency must be positive and finite, got {omega}"),
+        return Err(SimulationError::Frequencies {
+            reason: format!("the frequency must be positive and finite, got {omega:?}"),
         });
     }
     if window > s.t_end {

@@ -76,15 +76,14 @@ pub fn coefficients(theta: f64, psi: f64, b1: f64, b2: f64, phi: f64) -> Result<
 
 struct Heading<'v, 'a, C, const NB: usize> {
     velocity: &'v GaitVelocity<'a, C, EllipseGait, 3, NB>,
-    omega: f64,
 }
 
-/// State `[θ, ∫θ, ∫θ cos ωt, ∫θ sin ωt, ∫θ²]`.
+/// State `[θ, ∫θ, ∫θ cos s, ∫θ sin s, ∫θ²]` over the phase `s = ωt`.
 impl<C: LocalConnection<3, 2>> OdeSystem<5> for Heading<'_, '_, C, 2> {
     type Error = ConnectionError;
-    fn rhs(&self, t: f64, y: &[f64; 5], dy: &mut [f64; 5]) -> Result<(), ConnectionError> {
-        let xi = self.velocity.eval(t)?;
-        let (s, c) = (self.omega * t).sin_cos();
+    fn rhs(&self, phase: f64, y: &[f64; 5], dy: &mut [f64; 5]) -> Result<(), ConnectionError> {
+        let xi = self.velocity.eval(phase)?;
+        let (s, c) = phase.sin_cos();
         dy[0] = xi[2];
         dy[1] = y[0];
         dy[2] = y[0] * c;
@@ -100,17 +99,14 @@ pub fn harmonic_balance<C: LocalConnection<3, 2>>(
     gait: &EllipseGait,
     opts: &OdeOptions,
 ) -> Result<HarmonicBalance, HarmonicError> {
-    let [b1, b2] = gait.amplitude;
+    let [b1, b2] = gait.amplitude();
     // Fail early on an undetermined fit.
-    coefficients(1.0, 0.0, b1, b2, gait.phase)?;
+    coefficients(1.0, 0.0, b1, b2, gait.phase())?;
     let velocity = GaitVelocity::new(conn, gait, crate::gait::Gait::scan_samples(gait))?;
-    let period = std::f64::consts::TAU / gait.omega;
+    let period = std::f64::consts::TAU;
     let mut o = *opts;
     o.h_max = o.h_max.min(period / 8.0);
-    let sys = Heading {
-        velocity: &velocity,
-        omega: gait.omega,
-    };
+    let sys = Heading { velocity: &velocity };
     let y = integrate(&sys, 0.0, [0.0; 5], period, &o, &mut NoObserver)?.y;
     let c = y[1] / period;
     let a = 2.0 * y[2] / period;
@@ -121,7 +117,7 @@ pub fn harmonic_balance<C: LocalConnection<3, 2>>(
     let residual_rms = (mean_sq - c * c - 0.5 * theta_amplitude * theta_amplitude)
         .max(0.0)
         .sqrt();
-    let (a1, a2) = coefficients(theta_amplitude, psi, b1, b2, gait.phase)?;
+    let (a1, a2) = coefficients(theta_amplitude, psi, b1, b2, gait.phase())?;
     Ok(HarmonicBalance {
         theta_amplitude,
         psi,

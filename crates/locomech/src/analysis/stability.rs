@@ -125,8 +125,73 @@ pub struct Stability {
     pub constants: ReducedConstants,
 }
 
+/// Why the stability analysis cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StabilityError {
+    /// A parameter is out of range.
+    #[error(transparent)]
+    Parameter(#[from] InvalidParameter),
+    /// A quantity of the analysis overflows or underflows double precision.
+    #[error(
+        "the parameters are too extreme for double precision: {quantity} is {value:e} (the mass, length and time ratios of the system span too many orders of magnitude)"
+    )]
+    OutOfRange {
+        /// Which quantity.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// Round-off decides the Routh–Hurwitz test, which the theorem settles (the parameters
+    /// are too extreme for the computed coefficients to carry the sign).
+    #[error(
+        "the Routh–Hurwitz test is decided by round-off at these parameters (c2 c1 − c0 = {computed:e}, while −ν0 ν1 ν3 r_c = {closed_form:e}); the parameters are too extreme for double precision"
+    )]
+    Precision {
+        /// `c2 c1 − c0` as computed.
+        computed: f64,
+        /// Its closed form.
+        closed_form: f64,
+    },
+    /// Round-off puts a computed eigenvalue at or right of zero, which the theorem rules out.
+    #[error(
+        "the eigenvalues are not resolved in double precision at these parameters (a computed real part is {real_part:e}, which the theorem rules out); the spectrum spans too many orders of magnitude"
+    )]
+    EigenvaluePrecision {
+        /// The offending real part.
+        real_part: f64,
+    },
+    /// The eigenvalue iteration did not converge.
+    #[error("the eigenvalues of the linearisation did not converge")]
+    Eigenvalues,
+}
+
+fn in_range(quantity: &'static str, value: f64) -> Result<f64, StabilityError> {
+    if value.is_finite() && (value == 0.0 || value.abs() >= f64::MIN_POSITIVE) {
+        Ok(value)
+    } else {
+        Err(StabilityError::OutOfRange { quantity, value })
+    }
+}
+
+/// `hat · factor` back in the caller's units; an overflow, or an underflow of a non-zero
+/// value, is an error.
+fn convert(quantity: &'static str, hat: f64, factor: f64) -> Result<f64, StabilityError> {
+    let v = hat * factor;
+    if hat != 0.0 && (v == 0.0 || !v.is_normal()) {
+        return Err(StabilityError::OutOfRange { quantity, value: v });
+    }
+    in_range(quantity, v)
+}
+
 /// Analyses the passive system with platform mass `M` and initial rotor angle `φ0 ≠ 0`.
-pub fn stability(p: &BeanieParams, platform_mass: f64, phi0: f64) -> Result<Stability, InvalidParameter> {
+///
+/// The linearisation is computed in the system's own units (mass `m`, length `a`, time
+/// `√(m a²/k)`), where every entry is of moderate size, and converted back; any quantity that
+/// does not fit double precision is an error, never an infinity or a NaN.
+///
+/// # Errors
+/// [`StabilityError`] for invalid parameters or parameters too extreme for double precision.
+pub fn stability(p: &BeanieParams, platform_mass: f64, phi0: f64) -> Result<Stability, StabilityError> {
     let p = BeanieParams::new(p.m, p.b, p.c, p.k, p.a)?;
     positive("M", platform_mass)?;
     finite("phi0", phi0)?;
@@ -135,44 +200,126 @@ pub fn stability(p: &BeanieParams, platform_mass: f64, phi0: f64) -> Result<Stab
             "phi0",
             phi0,
             "must be nonzero: a beanie at rest with an unwound rotor stays at rest",
-        ));
+        )
+        .into());
     }
-    let k = ReducedConstants::new(&p, platform_mass);
-    let (m, mm) = (p.m, platform_mass);
-    let j_lt_inf = phi0.abs() * (p.k * m * mm / (m + mm)).sqrt();
-    let r_c = j_lt_inf / k.d;
+    // the system's units: mass m, length a, time τ = √(m a² / k)
+    let (mu, la) = (p.m, p.a);
+    let tau = in_range("the time unit √(m a²/k)", (p.m / p.k).sqrt() * p.a)?;
+    let ratio = |name: &'static str, v: f64| in_range(name, v);
+    let hat = BeanieParams {
+        m: 1.0,
+        b: ratio("B/(m a²)", p.b / p.m / (la * la))?,
+        c: ratio("C/(m a²)", p.c / p.m / (la * la))?,
+        k: 1.0,
+        a: 1.0,
+    };
+    let mm_hat = ratio("M/m", platform_mass / p.m)?;
+    let kh = ReducedConstants::new(&hat, mm_hat);
+    for (name, v) in [
+        ("d", kh.d),
+        ("D", kh.big_d),
+        ("ν0", kh.nu0),
+        ("ν1", kh.nu1),
+        ("ν3", kh.nu3),
+        ("λ2", kh.lambda2),
+    ] {
+        in_range(name, v)?;
+    }
+    let j_hat = phi0.abs() * (mm_hat / (1.0 + mm_hat)).sqrt();
+    let r_hat = in_range("r_c", j_hat / kh.d)?;
     let l = Matrix3::new(
-        (k.lambda2 - k.nu0 * k.nu3) * r_c,
-        -k.nu0 * k.nu1,
+        (kh.lambda2 - kh.nu0 * kh.nu3) * r_hat,
+        -kh.nu0 * kh.nu1,
         0.0,
         0.0,
         0.0,
         1.0,
-        k.nu3 * r_c,
-        k.nu1,
+        kh.nu3 * r_hat,
+        kh.nu1,
         0.0,
     );
     let c2 = -l.trace();
-    let minors = l[(0, 0)] * l[(1, 1)] - l[(0, 1)] * l[(1, 0)] + l[(0, 0)] * l[(2, 2)] - l[(0, 2)] * l[(2, 0)]
+    let c1 = l[(0, 0)] * l[(1, 1)] - l[(0, 1)] * l[(1, 0)] + l[(0, 0)] * l[(2, 2)] - l[(0, 2)] * l[(2, 0)]
         + l[(1, 1)] * l[(2, 2)]
         - l[(1, 2)] * l[(2, 1)];
-    let c1 = minors;
     let c0 = -l.determinant();
-    let mut eigenvalues: Vec<[f64; 2]> = l.complex_eigenvalues().iter().map(|z| [z.re, z.im]).collect();
+    let hurwitz = c2 * c1 - c0;
+    let closed = -kh.nu0 * kh.nu1 * kh.nu3 * r_hat;
+    for (name, v) in [("c2", c2), ("c1", c1), ("c0", c0), ("c2 c1 − c0", hurwitz)] {
+        in_range(name, v)?;
+    }
+    // The theorem: c2, c1, c0 > 0 and c2 c1 − c0 = −ν0ν1ν3 r_c > 0. Where the computed
+    // coefficients disagree with the closed form's sign, round-off has decided the test.
+    if hurwitz.signum() != closed.signum() || (hurwitz - closed).abs() > 1e-6 * closed.abs() {
+        return Err(StabilityError::Precision {
+            computed: hurwitz / tau.powi(3),
+            closed_form: closed / tau.powi(3),
+        });
+    }
+    let schur = nalgebra::Schur::try_new(l, f64::EPSILON, 10_000).ok_or(StabilityError::Eigenvalues)?;
+    let hats: Vec<_> = schur.complex_eigenvalues().iter().copied().collect();
+    // The theorem puts every eigenvalue in the open left half-plane; a computed real part at
+    // or right of zero means round-off has swamped it (the spectrum spans too many orders).
+    if let Some(z) = hats.iter().find(|z| z.re.is_nan() || z.re >= 0.0 || !z.im.is_finite()) {
+        return Err(StabilityError::EigenvaluePrecision { real_part: z.re / tau });
+    }
+    let mut eigenvalues = hats
+        .iter()
+        .map(|z| {
+            Ok([
+                convert("an eigenvalue", z.re, 1.0 / tau)?,
+                convert("an eigenvalue", z.im, 1.0 / tau)?,
+            ])
+        })
+        .collect::<Result<Vec<[f64; 2]>, StabilityError>>()?;
     eigenvalues.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    let hurwitz_determinant = c2 * c1 - c0;
+    // back to the caller's units: state (w, φ, α) in units (1/(m τ), 1, 1/τ), time in τ
+    let unit = [1.0 / (mu * tau), 1.0, 1.0 / tau];
+    let mut jacobian = [[0.0; 3]; 3];
+    for (i, row) in jacobian.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = convert("a Jacobian entry", l[(i, j)], (unit[i] / unit[j]) / tau)?;
+        }
+    }
+    let constants = ReducedConstants::new(&p, platform_mass);
+    let all = [
+        constants.d,
+        constants.big_d,
+        constants.lambda2,
+        constants.nu0,
+        constants.nu1,
+        constants.nu3,
+        constants.gamma1,
+        constants.gamma2,
+        constants.gamma3,
+        constants.lambda1,
+        constants.mu1,
+        constants.mu2,
+        constants.nu2,
+        constants.nu4,
+        constants.nu5,
+    ];
+    if let Some(v) = all.iter().find(|v| !v.is_finite()) {
+        return Err(StabilityError::OutOfRange {
+            quantity: "a reduced constant (ν, γ, λ, μ, d or D)",
+            value: *v,
+        });
+    }
+    let routh_hurwitz = c2 > 0.0 && c0 > 0.0 && hurwitz > 0.0;
     Ok(Stability {
-        j_lt_inf,
-        r_c,
-        jacobian: [
-            [l[(0, 0)], l[(0, 1)], l[(0, 2)]],
-            [l[(1, 0)], l[(1, 1)], l[(1, 2)]],
-            [l[(2, 0)], l[(2, 1)], l[(2, 2)]],
+        j_lt_inf: convert("J_LT_inf", j_hat, mu * la / tau)?,
+        r_c: convert("r_c", r_hat, 1.0 / (mu * la * tau))?,
+        jacobian,
+        char_poly: [
+            1.0,
+            convert("c2", c2, 1.0 / tau)?,
+            convert("c1", c1, 1.0 / (tau * tau))?,
+            convert("c0", c0, 1.0 / tau.powi(3))?,
         ],
-        char_poly: [1.0, c2, c1, c0],
         eigenvalues,
-        routh_hurwitz: c2 > 0.0 && c0 > 0.0 && hurwitz_determinant > 0.0,
-        hurwitz_determinant,
-        constants: k,
+        routh_hurwitz,
+        hurwitz_determinant: convert("c2 c1 − c0", hurwitz, 1.0 / tau.powi(3))?,
+        constants,
     })
 }

@@ -31,12 +31,17 @@ impl ShapeGrid {
     pub fn new(lo: f64, hi: f64, n: usize) -> Result<Self, GridError> {
         if !(lo.is_finite() && hi.is_finite()) {
             return Err(GridError {
-                reason: format!("the range {lo},{hi} must be finite"),
+                reason: format!("the range {lo:?},{hi:?} must be finite"),
             });
         }
         if lo >= hi {
             return Err(GridError {
-                reason: format!("the range {lo},{hi} is empty or reversed (need LO < HI)"),
+                reason: format!("the range {lo:?},{hi:?} is empty or reversed (need LO < HI)"),
+            });
+        }
+        if !(hi - lo).is_finite() {
+            return Err(GridError {
+                reason: format!("the range {lo:?},{hi:?} is wider than double precision can span"),
             });
         }
         if !(2..=MAX_GRID).contains(&n) {
@@ -101,18 +106,35 @@ impl<const K: usize> GridField<K> {
     }
 }
 
-/// Evaluates `f` at every point of `grid`, rows in parallel; errors become masked points.
+/// Evaluates `f` at every point of `grid`, rows in parallel; errors (and non-finite values)
+/// become masked points.
 pub fn evaluate<const K: usize, F>(grid: &ShapeGrid, f: F) -> GridField<K>
+where
+    F: Fn([f64; 2]) -> Result<[f64; K], ConnectionError> + Sync,
+{
+    GridField {
+        grid: *grid,
+        values: evaluate_rows(grid, 0..grid.n, f),
+    }
+}
+
+/// Evaluates `f` on the rows `rows` (values of α2) of `grid`, rows in parallel, row-major;
+/// errors and non-finite values become masked points. Streams a large grid in blocks of rows.
+pub fn evaluate_rows<const K: usize, F>(grid: &ShapeGrid, rows: std::ops::Range<usize>, f: F) -> Vec<Option<[f64; K]>>
 where
     F: Fn([f64; 2]) -> Result<[f64; K], ConnectionError> + Sync,
 {
     let n = grid.n;
     let axis = grid.axis();
-    let mut values = vec![None; n * n];
-    values.par_chunks_mut(n).zip(axis.par_iter()).for_each(|(row, &a2)| {
-        for (v, &a1) in row.iter_mut().zip(&axis) {
-            *v = f([a1, a2]).ok();
-        }
-    });
-    GridField { grid: *grid, values }
+    let rows = rows.start.min(n)..rows.end.min(n);
+    let mut values = vec![None; n * rows.len()];
+    values
+        .par_chunks_mut(n)
+        .zip(axis[rows].par_iter())
+        .for_each(|(row, &a2)| {
+            for (v, &a1) in row.iter_mut().zip(&axis) {
+                *v = f([a1, a2]).ok().filter(|x| x.iter().all(|c| c.is_finite()));
+            }
+        });
+    values
 }

@@ -29,6 +29,12 @@ pub enum ConnectionError {
         /// What degenerates there.
         reason: String,
     },
+    /// The connection's value overflows double precision at this shape (an extreme scale).
+    #[error("the connection at shape {} is not representable in double precision (overflow)", fmt_shape(.shape))]
+    NotRepresentable {
+        /// The shape.
+        shape: Vec<f64>,
+    },
     /// A shape coordinate is NaN or infinite.
     #[error("shape {} is not finite", fmt_shape(.shape))]
     NonFiniteShape {
@@ -40,7 +46,7 @@ pub enum ConnectionError {
 /// Formats a shape as `(α1, α2, …) = (…)`.
 pub fn fmt_shape(shape: &[f64]) -> String {
     let names: Vec<String> = (1..=shape.len()).map(|i| format!("α{i}")).collect();
-    let vals: Vec<String> = shape.iter().map(|v| format!("{v}")).collect();
+    let vals: Vec<String> = shape.iter().map(|v| format!("{v:?}")).collect();
     format!("({}) = ({})", names.join(", "), vals.join(", "))
 }
 

@@ -4,6 +4,12 @@
 //! dimensions can be written `ω_ξ(b) ξ + ω_b(b) ḃ = 0` with `ω_ξ` square; then
 //! `ξ = −ω_ξ⁻¹ ω_b ḃ`, so `A = ω_ξ⁻¹ ω_b`. Where `ω_ξ` loses rank the constraints no longer
 //! determine `ξ`: those shapes are reported as [`ConnectionError::SingularShape`].
+//!
+//! **Units.** A system states its constraints in units of its own length scale `L`
+//! ([`PfaffianSystem::length_scale`]): `ω_ξ` acts on `(ξx/L, ξy/L, ξθ)`, so every entry is
+//! dimensionless and the singularity test does not depend on the robot's size. The engine
+//! restores the units (`A_lin = L Â_lin`): a robot `10⁻¹⁵⁰` or `10¹⁵⁰` times the paper's size
+//! has exactly the paper's singular set and a connection scaled by `L`.
 
 use super::{ConnectionError, Jacobian, LocalConnection, check_finite};
 use crate::Scalar;
@@ -15,8 +21,15 @@ pub const SINGULAR_TOLERANCE: f64 = 1e-12;
 
 /// A kinematic system given by its reduced Pfaffian constraints on an SE(2) fiber.
 pub trait PfaffianSystem<const NB: usize>: Sync {
-    /// `(ω_ξ(b), ω_b(b))`, one row per constraint.
+    /// `(ω_ξ(b), ω_b(b))`, one row per constraint, with lengths in units of
+    /// [`Self::length_scale`].
     fn pfaffian<T: Scalar>(&self, b: &SVector<T, NB>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, NB>);
+
+    /// The length `L` in whose units [`Self::pfaffian`] is written (positive, finite). The
+    /// default, 1, means the constraints are in the caller's units.
+    fn length_scale(&self) -> f64 {
+        1.0
+    }
 
     /// What degenerates where `ω_ξ` is singular (used in error messages).
     fn singularity_reason(&self) -> &'static str {
@@ -76,10 +89,40 @@ fn regular(det: f64, m: &SMatrix<f64, 3, 3>) -> bool {
     det * det >= SINGULAR_TOLERANCE * SINGULAR_TOLERANCE * rows
 }
 
+fn values<T: Scalar, const NB: usize>(b: &SVector<T, NB>) -> Vec<f64> {
+    b.iter().map(|v| v.value()).collect()
+}
+
 fn singular<S: PfaffianSystem<NB> + ?Sized, const NB: usize, T: Scalar>(s: &S, b: &SVector<T, NB>) -> ConnectionError {
     ConnectionError::SingularShape {
         shape: b.iter().map(|v| v.value()).collect(),
         reason: s.singularity_reason().to_string(),
+    }
+}
+
+/// `A_lin = L Â_lin`: restores the units of the translational rows.
+#[inline(always)]
+fn with_units<T: Scalar, const C: usize>(mut m: SMatrix<T, 3, C>, l: f64) -> SMatrix<T, 3, C> {
+    if l != 1.0 {
+        let l = T::cst(l);
+        for c in 0..C {
+            m[(0, c)] *= l;
+            m[(1, c)] *= l;
+        }
+    }
+    m
+}
+
+/// Rejects a connection value that is not representable (overflow at extreme scales).
+#[inline(always)]
+fn representable<T: Scalar, const R: usize, const C: usize>(
+    b: &[f64],
+    m: SMatrix<T, R, C>,
+) -> Result<SMatrix<T, R, C>, ConnectionError> {
+    if m.iter().all(|v| v.value().is_finite()) {
+        Ok(m)
+    } else {
+        Err(ConnectionError::NotRepresentable { shape: b.to_vec() })
     }
 }
 
@@ -106,7 +149,8 @@ fn solvable<S: PfaffianSystem<NB> + ?Sized, const NB: usize, T: Scalar>(
 impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
     fn connection<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<SMatrix<T, 3, NB>, ConnectionError> {
         let (adj, det, wb) = solvable(self, b)?;
-        Ok(adj * wb / det)
+        let a = with_units(adj * wb * (T::one() / det), self.length_scale());
+        representable(&values(b), a)
     }
 
     /// `ξ = −adj(ω_ξ) (ω_b ḃ) / det ω_ξ`.
@@ -116,13 +160,15 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
         b_dot: &SVector<T, NB>,
     ) -> Result<SVector<T, 3>, ConnectionError> {
         let (adj, det, wb) = solvable(self, b)?;
-        Ok(adj * (wb * b_dot) * (-T::one() / det))
+        let v = with_units(adj * (wb * b_dot) * (-T::one() / det), self.length_scale());
+        representable(&values(b), v)
     }
 
     fn fraction<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<(SMatrix<T, 3, NB>, T), ConnectionError> {
         let (wx, wb) = self.pfaffian(b);
-        let scale = row_norm_product(&wx);
-        Ok((adjugate3(&wx) * wb / scale, det3(&wx) / scale))
+        let inv_scale = T::one() / row_norm_product(&wx);
+        let n = with_units(adjugate3(&wx) * wb * inv_scale, self.length_scale());
+        Ok((representable(&values(b), n)?, det3(&wx) * inv_scale))
     }
 
     fn singularity_measure<T: Scalar>(&self, b: &SVector<T, NB>) -> T {
@@ -134,12 +180,13 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
     /// `∂A = ω_ξ⁻¹ (∂ω_b − ∂ω_ξ A)`.
     fn jacobian(&self, b: [f64; NB]) -> Result<Jacobian<3, NB>, ConnectionError> {
         let d = DualPfaffian::new(self, b)?;
+        let l = self.length_scale();
         let mut partials = [SMatrix::<f64, 3, NB>::zeros(); NB];
         for (k, p) in partials.iter_mut().enumerate() {
-            *p = d.inv * (d.dwb[k] - d.dwx[k] * d.value);
+            *p = representable(&b, with_units(d.inv * (d.dwb[k] - d.dwx[k] * d.value), l))?;
         }
         Ok(Jacobian {
-            value: d.value,
+            value: representable(&b, with_units(d.value, l))?,
             partials,
         })
     }
@@ -152,7 +199,7 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
         let d = DualPfaffian::new(self, b)?;
         let rhs =
             d.dwb[0].column(1) - d.dwb[1].column(0) - (d.dwx[0] * d.value.column(1) - d.dwx[1] * d.value.column(0));
-        Ok(d.inv * rhs)
+        representable(&b, with_units(d.inv * rhs, self.length_scale()))
     }
 }
 

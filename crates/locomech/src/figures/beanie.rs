@@ -5,16 +5,10 @@ use crate::analysis::frequency::{Sweep, SweepPoint, frequencies, sweep};
 use crate::analysis::stability::{Stability, stability};
 use crate::ode::OdeOptions;
 use crate::system::beanie::{
-    BeanieParams, Beanies, PlatformDrive, PlatformLaw, Request, Sample, SimulationError, simulate_one, simulate_two,
+    BeanieParams, Beanies, PlatformDrive, PlatformLaw, Request, Sample, simulate_one, simulate_two,
 };
 use nalgebra::SVector;
 use std::f64::consts::{FRAC_PI_4, PI};
-
-impl From<SimulationError> for FigureError {
-    fn from(e: SimulationError) -> Self {
-        FigureError::Drive(e.to_string())
-    }
-}
 
 fn opts() -> OdeOptions {
     OdeOptions::with_tolerances(1e-10, 1e-12)

@@ -31,11 +31,25 @@ pub enum FigureError {
     #[error(transparent)]
     Connection(#[from] ConnectionError),
     /// A drive could not be run.
-    #[error("{0}")]
-    Drive(String),
+    #[error(transparent)]
+    Drive(#[from] crate::analysis::drive::DriveError),
+    /// A stability analysis could not be made.
+    #[error(transparent)]
+    Stability(#[from] crate::analysis::stability::StabilityError),
+    /// A simulation could not be run.
+    #[error(transparent)]
+    Simulation(#[from] crate::system::beanie::SimulationError),
+    /// No gait of the family reaches the heading amplitude a figure asks for.
+    #[error("no gait up to B = {max_amplitude:?} reaches the heading amplitude Θ = {target:?}")]
+    Unreachable {
+        /// The largest amplitude tried.
+        max_amplitude: f64,
+        /// The heading amplitude asked for.
+        target: f64,
+    },
     /// A harmonic balance could not be made.
-    #[error("{0}")]
-    Harmonic(String),
+    #[error(transparent)]
+    Harmonic(#[from] crate::analysis::harmonic::HarmonicError),
 }
 
 /// A table of numbers (a figure's data), `None` for masked entries.

@@ -49,12 +49,7 @@ impl PlatformParams {
 /// The gait of Figs. platform-curv and bodyPlatformControl: the centred clockwise unit circle
 /// (`B1 = B2 = 1`, `φ = −π/2`), which moves the robot forward without net rotation.
 pub fn forward_gait() -> EllipseGait {
-    EllipseGait {
-        center: [0.0, 0.0],
-        amplitude: [1.0, 1.0],
-        phase: -FRAC_PI_2,
-        omega: 1.0,
-    }
+    EllipseGait::from_valid_parts([0.0, 0.0], [1.0, 1.0], -FRAC_PI_2, 1.0)
 }
 
 fn default_grid() -> ShapeGrid {
@@ -189,7 +184,7 @@ impl PlatformCurv {
                         " — though not on the whole torus: {v} of {n} points of [−π, π]² break it, e.g. ({:.3}, {:.3})",
                         b[0], b[1]
                     ),
-                    (v, n, None) => format!(" ({v} of {n} torus points break it)"),
+                    (v, n, None) => format!(" ({v:?} of {n} torus points break it)"),
                 },
                 self.ratio.0,
                 self.ratio.1,
@@ -268,8 +263,8 @@ impl BodyPlatformControl {
             claim: "Pushing the gait of Fig. platform-curv through the platform connection gives the required platform inputs; they contain a constant nonzero offset in u̇_p, so the platform has to travel with the robot.".into(),
             finding: format!(
                 "Gait B1 = B2 = {}, φ = {:.4} (centred, clockwise): per cycle the robot's link-1 frame moves by (x, y) = ({:.5}, {:.5}) in its initial frame ({:.1}° from the link-1 axis) with net rotation {:.1e}, so it advances steadily without reorienting ({} cycles shown). Required inputs over one period: mean (u̇_p, v̇_p) = ({:.5}, {:.1e}) against peak magnitudes ({:.4}, {:.4}); the u̇_p offset is nonzero and backwards (the platform recoils while the robot advances), v̇_p averages to zero — as the paper states. The inputs stay finite at the two removable crossings of α1 = α2.",
-                self.gait.amplitude[0],
-                self.gait.phase,
+                self.gait.amplitude()[0],
+                self.gait.phase(),
                 last.x / cycles,
                 last.y / cycles,
                 last.y.atan2(last.x).to_degrees(),
@@ -327,10 +322,7 @@ pub fn uv_platform_feedback(p: &PlatformParams) -> Result<UvPlatformFeedback, Fi
         phase_rate: PI / 100.0,
     };
     let run = |label: String, inputs: PlatformInputs| -> Result<DriveRun, FigureError> {
-        let outcome = drive(&sys, inputs, b0, 100.0, &opts).map_err(|e| match e {
-            crate::analysis::drive::DriveError::Connection(c) => FigureError::Connection(c),
-            other => FigureError::Drive(other.to_string()),
-        })?;
+        let outcome = drive(&sys, inputs, b0, 100.0, &opts)?;
         Ok(DriveRun {
             label,
             shape0: b0,
@@ -572,15 +564,16 @@ fn gait_for_amplitude<C: crate::connection::LocalConnection<3, 2>>(
 ) -> Result<(EllipseGait, HarmonicBalance), FigureError> {
     let make = |b: f64| EllipseGait::new([0.0, 0.0], [b, b], -FRAC_PI_2, 1.0);
     let theta = |b: f64| -> Result<(f64, HarmonicBalance), FigureError> {
-        let hb = harmonic_balance(conn, &make(b)?, opts).map_err(|e| FigureError::Harmonic(e.to_string()))?;
+        let hb = harmonic_balance(conn, &make(b)?, opts)?;
         Ok((hb.theta_amplitude, hb))
     };
     let (mut lo, mut hi) = (0.05, 1.5);
     let (t_hi, _) = theta(hi)?;
     if t_hi < target {
-        return Err(FigureError::Harmonic(format!(
-            "no gait up to B = {hi} reaches Θ = {target}"
-        )));
+        return Err(FigureError::Unreachable {
+            max_amplitude: hi,
+            target,
+        });
     }
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
@@ -614,7 +607,7 @@ pub fn average_platform_curv(p: &PlatformParams) -> Result<AveragePlatformCurv, 
         let rep = ShapeRotated {
             inner: &sys,
             coefficients: [balance.a1, balance.a2],
-            center: gait.center,
+            center: gait.center(),
             offset,
         };
         let field = curvature_field(&rep, &grid);
@@ -700,7 +693,7 @@ impl AveragePlatformCurv {
                 "θ ∈ [{:.4}, {:.4}]: gait B1 = B2 = {:.4}, φ = −π/2 gives Θ = {:.4}, ψ = {:.4}, a1 = {:.4}, a2 = {:.4} (harmonic residual {:.1e} rad rms); median relative difference of d(−A_rep) from the fixed-heading plots at {:.0}°: x_p {:.3} inside |α| ≤ π/4 vs {:.3} outside, y_p {:.3} vs {:.3}",
                 r.range.0,
                 r.range.1,
-                r.gait.amplitude[0],
+                r.gait.amplitude()[0],
                 r.balance.theta_amplitude,
                 r.balance.psi,
                 r.balance.a1,

@@ -29,12 +29,7 @@ impl Default for TlEdParams {
                 hi: FRAC_PI_2,
                 n: 201,
             },
-            gait: EllipseGait {
-                center: [0.0, 0.0],
-                amplitude: [1.0, 1.0],
-                phase: -FRAC_PI_2,
-                omega: 1.0,
-            },
+            gait: EllipseGait::from_valid_parts([0.0, 0.0], [1.0, 1.0], -FRAC_PI_2, 1.0),
         }
     }
 }
@@ -75,7 +70,7 @@ pub struct TlEd {
 pub fn tl_ed(p: &TlEdParams) -> Result<TlEd, FigureError> {
     let snake = WheeledChain::three_link(p.r, BodyFrame::Link1)?;
     let grid = ShapeGrid::new(p.grid.lo, p.grid.hi, p.grid.n)?;
-    let gait = EllipseGait::new(p.gait.center, p.gait.amplitude, p.gait.phase, p.gait.omega)?;
+    let gait = p.gait;
     let field = curvature_field(&snake, &grid);
     let n = grid.n;
     let mut min_x = (f64::INFINITY, [0.0; 2]);
@@ -158,8 +153,8 @@ impl TlEd {
                 anti = c.antisymmetry_error,
                 my = c.max_abs_y,
                 masked = c.masked,
-                b1 = g.amplitude[0],
-                ph = g.phase,
+                b1 = g.amplitude()[0],
+                ph = g.phase(),
                 nc = self.outcome.crossings.len(),
                 dx = d.x,
                 dy = d.y,

@@ -6,7 +6,7 @@ use super::Gait;
 use super::velocity::{GaitError, GaitVelocity};
 use crate::connection::{ConnectionError, LocalConnection};
 use crate::ode::{NoObserver, OdeOptions, OdeSystem, integrate};
-use nalgebra::SVector;
+use std::f64::consts::TAU;
 
 /// The fiber velocity along one period of a gait.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,15 +25,63 @@ impl<C: LocalConnection<NG, NB>, G: Gait<NB>, const NG: usize, const NB: usize> 
     for Quadrature<'_, '_, C, G, NG, NB>
 {
     type Error = ConnectionError;
-    fn rhs(&self, t: f64, _y: &[f64; NG], dy: &mut [f64; NG]) -> Result<(), ConnectionError> {
-        let v = self.velocity.eval(t)?;
+    fn rhs(&self, s: f64, _y: &[f64; NG], dy: &mut [f64; NG]) -> Result<(), ConnectionError> {
+        let v = self.velocity.eval(s)?;
         dy.copy_from_slice(v.as_slice());
         Ok(())
     }
 }
 
-/// Samples `−A(b(t)) ḃ(t)` at `samples` evenly spaced times of one period and integrates its
-/// mean exactly (to the tolerance of `opts`).
+/// `(t, b(t), −A(b(t)) ḃ(t))` at `samples + 1` evenly spaced times of one period (both ends),
+/// passed to `each` in order; returns the exact mean over the period (to the tolerance of
+/// `opts`). Nothing is stored: any number of samples runs in constant memory.
+///
+/// # Errors
+/// [`GaitError`] when the gait cannot be executed or the integration fails.
+pub fn push_each<C, G, const NG: usize, const NB: usize>(
+    conn: &C,
+    gait: &G,
+    samples: usize,
+    opts: &OdeOptions,
+    each: &mut dyn FnMut(f64, [f64; NB], [f64; NG]),
+) -> Result<[f64; NG], GaitError>
+where
+    C: LocalConnection<NG, NB>,
+    G: Gait<NB>,
+{
+    let velocity = GaitVelocity::new(conn, gait, gait.scan_samples())?;
+    let omega = gait.omega();
+    let period = gait.period();
+    let n = samples.max(2);
+    for k in 0..=n {
+        let s = if k == n { TAU } else { TAU * k as f64 / n as f64 };
+        let t = if k == n { period } else { period * k as f64 / n as f64 };
+        let b = gait.shape_at_phase(s);
+        let v = velocity.eval(s)? * omega;
+        let mut bb = [0.0; NB];
+        bb.copy_from_slice(b.as_slice());
+        let mut vv = [0.0; NG];
+        vv.copy_from_slice(v.as_slice());
+        each(t, bb, vv);
+    }
+    let mut o = *opts;
+    o.h_max = o.h_max.min(TAU / 8.0);
+    let sol = integrate(
+        &Quadrature { velocity: &velocity },
+        0.0,
+        [0.0; NG],
+        TAU,
+        &o,
+        &mut NoObserver,
+    )?;
+    // (1/T) ∫ v dt = (ω/2π) ∫ (−A b') ds
+    Ok(sol.y.map(|v| v * (omega / TAU)))
+}
+
+/// [`push_each`] collecting the samples.
+///
+/// # Errors
+/// [`GaitError`] when the gait cannot be executed or the integration fails.
 pub fn push<C, G, const NG: usize, const NB: usize>(
     conn: &C,
     gait: &G,
@@ -44,32 +92,7 @@ where
     C: LocalConnection<NG, NB>,
     G: Gait<NB>,
 {
-    let velocity = GaitVelocity::new(conn, gait, gait.scan_samples())?;
-    let period = gait.period();
-    let n = samples.max(2);
-    let mut series = Vec::with_capacity(n + 1);
-    for k in 0..=n {
-        let t = period * k as f64 / n as f64;
-        let b = gait.shape(t);
-        let v = velocity.eval(t)?;
-        let mut bb = [0.0; NB];
-        bb.copy_from_slice(b.as_slice());
-        let mut vv = [0.0; NG];
-        vv.copy_from_slice(v.as_slice());
-        series.push((t, bb, vv));
-    }
-    let mut o = *opts;
-    o.h_max = o.h_max.min(period / 8.0);
-    let sol = integrate(
-        &Quadrature { velocity: &velocity },
-        0.0,
-        [0.0; NG],
-        period,
-        &o,
-        &mut NoObserver,
-    )?;
-    let mean = SVector::<f64, NG>::from(sol.y) / period;
-    let mut m = [0.0; NG];
-    m.copy_from_slice(mean.as_slice());
-    Ok(Pushed { series, mean: m })
+    let mut series = Vec::with_capacity(samples.max(2) + 1);
+    let mean = push_each(conn, gait, samples, opts, &mut |t, b, v| series.push((t, b, v)))?;
+    Ok(Pushed { series, mean })
 }

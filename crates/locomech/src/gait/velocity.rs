@@ -1,12 +1,14 @@
-//! The fiber velocity `−A(b(t)) ḃ(t)` along a gait.
+//! The fiber velocity per unit phase, `−A(b(s)) b'(s)`, along a gait.
 //!
-//! A gait may cross the singular set of its connection. Writing `A = N/s` (see
-//! [`LocalConnection::fraction`]), a crossing at `t_c` is *removable* when the numerator
-//! `N(b(t_c)) ḃ(t_c)` vanishes too (e.g. a centred `B1 = B2` ellipse crossing `α1 = α2` at
-//! right angles): the velocity is then analytic through `t_c` and is evaluated there from
-//! third-order Taylor expansions of numerator and denominator (dual numbers in `t`), avoiding
+//! A gait may cross the singular set of its connection. Writing `A = N/σ` (see
+//! [`LocalConnection::fraction`]), a crossing at phase `s_c` is *removable* when the numerator
+//! `N(b(s_c)) b'(s_c)` vanishes too (e.g. a centred `B1 = B2` ellipse crossing `α1 = α2` at
+//! right angles): the velocity is then analytic through `s_c` and is evaluated there from
+//! third-order Taylor expansions of numerator and denominator (dual numbers in `s`), avoiding
 //! the cancellation of `0/0`. Otherwise the crossing is a pole of the velocity (the gait is not
 //! executable) and is reported as [`GaitError::SlantCrossing`] with its time and shape.
+//!
+//! Everything here is in phase `s = ωt` (period `2π`), so no threshold depends on `ω`.
 
 use super::Gait;
 use crate::connection::{ConnectionError, LocalConnection, fmt_shape};
@@ -14,18 +16,22 @@ use crate::ode::OdeError;
 use nalgebra::SVector;
 use num_dual::Dual3_64;
 use serde::Serialize;
+use std::f64::consts::TAU;
 
-/// Relative size of `N ḃ` at a crossing below which the crossing counts as removable.
+/// Relative size of `N b'` at a crossing below which the crossing counts as removable.
 const REMOVABLE_TOLERANCE: f64 = 1e-7;
 
-/// Half-width of the Taylor window around a removable crossing, in units of `T/2π`.
+/// Half-width of the Taylor window around a removable crossing, in radians of phase.
 const WINDOW: f64 = 1e-4;
 
 /// A removable crossing of the singular set.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Crossing {
-    /// Time within the period.
+    /// Time within the period (`phase / ω`).
     pub t: f64,
+    /// Phase within the cycle, in `[0, 2π)`.
+    #[serde(default)]
+    pub phase: f64,
     /// Shape at the crossing.
     pub shape: Vec<f64>,
 }
@@ -41,6 +47,8 @@ pub enum GaitError {
     SlantCrossing {
         /// Time within the period.
         t: f64,
+        /// Phase within the cycle.
+        phase: f64,
         /// Shape at the crossing.
         shape: Vec<f64>,
     },
@@ -49,6 +57,8 @@ pub enum GaitError {
     Tangency {
         /// Time within the period.
         t: f64,
+        /// Phase within the cycle.
+        phase: f64,
         /// Shape at the contact.
         shape: Vec<f64>,
     },
@@ -59,24 +69,22 @@ pub enum GaitError {
     #[error(transparent)]
     Connection(#[from] ConnectionError),
     /// The integration failed.
-    #[error("integration along the gait failed: {0}")]
+    #[error("integration along the gait failed")]
     Integration(#[from] OdeError<ConnectionError>),
 }
 
 struct Patch<const NG: usize> {
-    t_c: f64,
+    s_c: f64,
     num: [SVector<f64, NG>; 3],
     den: [f64; 3],
 }
 
-/// `t ↦ −A(b(t)) ḃ(t)` for one gait and connection, singular-set crossings resolved.
+/// `s ↦ −A(b(s)) b'(s)` for one gait and connection, singular-set crossings resolved.
 pub struct GaitVelocity<'a, C, G, const NG: usize, const NB: usize> {
     conn: &'a C,
     gait: &'a G,
-    period: f64,
-    window: f64,
     patches: Vec<Patch<NG>>,
-    /// The removable crossings found, in time order.
+    /// The removable crossings found, in phase order.
     pub crossings: Vec<Crossing>,
 }
 
@@ -85,52 +93,56 @@ where
     C: LocalConnection<NG, NB>,
     G: Gait<NB>,
 {
-    /// Scans the gait (`samples` points per period) and prepares its velocity.
+    /// Scans the gait (`samples` points per cycle) and prepares its velocity.
     ///
     /// Sign changes of the singularity measure between samples are roots; local minima of its
     /// magnitude are refined, so that a pair of close roots or a tangential contact between two
     /// samples is not missed.
+    ///
+    /// # Errors
+    /// [`GaitError::SlantCrossing`], [`GaitError::Tangency`] and [`GaitError::OnSingularSet`]
+    /// for gaits that cannot be executed; [`GaitError::Connection`] for non-finite shapes.
     pub fn new(conn: &'a C, gait: &'a G, samples: usize) -> Result<Self, GaitError> {
-        let period = gait.period();
         let m = samples.max(16);
-        let h = period / m as f64;
-        let times: Vec<f64> = (0..m).map(|k| h * k as f64).collect();
-        let measure = |t: f64| conn.singularity_measure(&gait.shape(t));
-        let mut s = Vec::with_capacity(m);
-        for &t in &times {
-            let b = gait.shape(t);
+        let h = TAU / m as f64;
+        let phases: Vec<f64> = (0..m).map(|k| h * k as f64).collect();
+        let measure = |s: f64| conn.singularity_measure(&gait.shape_at_phase(s));
+        let mut sig = Vec::with_capacity(m);
+        for &s in &phases {
+            let b = gait.shape_at_phase(s);
             if b.iter().any(|v| !v.is_finite()) {
                 return Err(ConnectionError::NonFiniteShape {
                     shape: b.iter().copied().collect(),
                 }
                 .into());
             }
-            s.push(conn.singularity_measure(&b));
+            sig.push(conn.singularity_measure(&b));
         }
-        if s.iter().all(|v| v.abs() < 1e-9) {
+        if sig.iter().all(|v| v.abs() < 1e-9) {
             return Err(GaitError::OnSingularSet);
         }
-        let shape_at = |t: f64| -> Vec<f64> { gait.shape(t).iter().copied().collect() };
+        let omega = gait.omega();
+        let shape_at = |s: f64| -> Vec<f64> { gait.shape_at_phase(s).iter().copied().collect() };
 
         let mut roots = Vec::new();
         for k in 0..m {
-            let (t0, s0) = (times[k], s[k]);
-            let (t1, s1) = if k + 1 < m {
-                (times[k + 1], s[k + 1])
+            let (s0, v0) = (phases[k], sig[k]);
+            let (s1, v1) = if k + 1 < m {
+                (phases[k + 1], sig[k + 1])
             } else {
-                (period, s[0])
+                (TAU, sig[0])
             };
-            if s0 == 0.0 {
-                roots.push(t0);
-            } else if s1 != 0.0 && s0.signum() != s1.signum() {
-                roots.push(refine_root(&measure, t0, t1, s0, s1));
+            if v0 == 0.0 {
+                roots.push(s0);
+            } else if v1 != 0.0 && v0.signum() != v1.signum() {
+                roots.push(refine_root(&measure, s0, s1, v0, v1));
             }
         }
-        // Local minima of |s| without a sign change at the samples: where the parabola through
-        // the three samples dips to (or through) zero, refine; a sign change at the minimum
-        // means two close roots, a vanishing minimum a tangential contact.
+        // Local minima of |σ| without a sign change at the samples: where the parabola through
+        // the three samples dips to (or through) zero, minimise the measure signed towards
+        // zero; a minimum beyond zero means two close roots, one at zero a tangential contact.
         for k in 0..m {
-            let (prev, here, next) = (s[(k + m - 1) % m], s[k], s[(k + 1) % m]);
+            let (prev, here, next) = (sig[(k + m - 1) % m], sig[k], sig[(k + 1) % m]);
             let same = prev.signum() == here.signum() && next.signum() == here.signum();
             if here == 0.0 || !same || here.abs() > prev.abs() || here.abs() > next.abs() {
                 continue;
@@ -145,92 +157,108 @@ where
             if dip.abs() > 0.25 * here.abs() && dip.signum() == here.signum() {
                 continue;
             }
-            let (tm, _) = golden_min(&|t| measure(t).abs(), times[k] - h, times[k] + h);
-            let sm = measure(tm);
-            if sm.abs() < 1e-12 {
-                let tm = tm.rem_euclid(period);
+            let sign = here.signum();
+            let (sm, _) = golden_min(&|s| sign * measure(s), phases[k] - h, phases[k] + h);
+            let vm = measure(sm);
+            if vm.signum() != sign && vm != 0.0 {
+                roots.push(refine_root(&measure, phases[k] - h, sm, prev, vm).rem_euclid(TAU));
+                roots.push(refine_root(&measure, sm, phases[k] + h, vm, next).rem_euclid(TAU));
+            } else if vm.abs() < 1e-12 {
+                let sm = sm.rem_euclid(TAU);
                 return Err(GaitError::Tangency {
-                    t: tm,
-                    shape: shape_at(tm),
+                    t: sm / omega,
+                    phase: sm,
+                    shape: shape_at(sm),
                 });
-            }
-            if sm.signum() != here.signum() {
-                roots.push(refine_root(&measure, times[k] - h, tm, prev, sm).rem_euclid(period));
-                roots.push(refine_root(&measure, tm, times[k] + h, sm, next).rem_euclid(period));
             }
         }
         roots.sort_by(f64::total_cmp);
 
         let mut patches = Vec::with_capacity(roots.len());
         let mut crossings = Vec::with_capacity(roots.len());
-        for &t_c in &roots {
-            let td = Dual3_64::from_re(t_c).derivative();
-            let (b, bd) = gait.state(td);
+        for &s_c in &roots {
+            let sd = Dual3_64::from_re(s_c).derivative();
+            let (b, bd) = gait.at_phase(sd);
             let (n, den) = conn.fraction(&b)?;
             let num: SVector<Dual3_64, NG> = -(n * bd);
             let n0 = num.map(|v| v.re).norm();
-            // the size of the terms whose cancellation makes N ḃ vanish at a removable crossing
+            // the size of the terms whose cancellation makes N b' vanish at a removable crossing
             let nscale = n.map(|v| v.re).norm() * bd.map(|v| v.re).norm();
             if n0 > REMOVABLE_TOLERANCE * nscale.max(f64::MIN_POSITIVE) {
                 return Err(GaitError::SlantCrossing {
-                    t: t_c,
-                    shape: shape_at(t_c),
+                    t: s_c / omega,
+                    phase: s_c,
+                    shape: shape_at(s_c),
                 });
             }
-            let time_scale = period / std::f64::consts::TAU;
-            if den.v1.abs() * time_scale < 1e-9 {
+            if den.v1.abs() < 1e-9 {
                 return Err(GaitError::Tangency {
-                    t: t_c,
-                    shape: shape_at(t_c),
+                    t: s_c / omega,
+                    phase: s_c,
+                    shape: shape_at(s_c),
                 });
             }
             patches.push(Patch {
-                t_c,
+                s_c,
                 num: [num.map(|v| v.v1), num.map(|v| v.v2 / 2.0), num.map(|v| v.v3 / 6.0)],
                 den: [den.v1, den.v2 / 2.0, den.v3 / 6.0],
             });
             crossings.push(Crossing {
-                t: t_c,
-                shape: shape_at(t_c),
+                t: s_c / omega,
+                phase: s_c,
+                shape: shape_at(s_c),
             });
         }
         Ok(Self {
             conn,
             gait,
-            period,
-            window: WINDOW * period / std::f64::consts::TAU,
             patches,
             crossings,
         })
     }
 
-    /// The gait's period.
-    pub fn period(&self) -> f64 {
-        self.period
+    /// The gait.
+    pub fn gait(&self) -> &G {
+        self.gait
     }
 
-    /// `−A(b(t)) ḃ(t)` (any `t`: the gait is periodic).
-    pub fn eval(&self, t: f64) -> Result<SVector<f64, NG>, ConnectionError> {
-        let tw = if (0.0..=self.period).contains(&t) {
-            t
-        } else {
-            t.rem_euclid(self.period)
-        };
+    /// `−A(b(s)) b'(s)` at phase `s` (any `s`: the gait is periodic).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] where the connection cannot be evaluated.
+    pub fn eval(&self, s: f64) -> Result<SVector<f64, NG>, ConnectionError> {
+        let sw = if (0.0..=TAU).contains(&s) { s } else { s.rem_euclid(TAU) };
         for p in &self.patches {
-            let mut tau = tw - p.t_c;
-            if tau > 0.5 * self.period {
-                tau -= self.period;
-            } else if tau < -0.5 * self.period {
-                tau += self.period;
+            let mut tau = sw - p.s_c;
+            if tau > 0.5 * TAU {
+                tau -= TAU;
+            } else if tau < -0.5 * TAU {
+                tau += TAU;
             }
-            if tau.abs() < self.window {
+            if tau.abs() < WINDOW {
                 let num = p.num[0] + (p.num[1] + p.num[2] * tau) * tau;
                 let den = p.den[0] + (p.den[1] + p.den[2] * tau) * tau;
                 return Ok(num / den);
             }
         }
-        let (b, bd) = self.gait.state(t);
+        let (b, bd) = self.gait.at_phase(s);
         self.conn.velocity(&b, &bd)
+    }
+
+    /// The largest `|−A b'|` per component over `samples` phases of one cycle: the scale of
+    /// the motion the gait produces (for tolerances that scale with the problem).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] where the connection cannot be evaluated.
+    pub fn magnitude(&self, samples: usize) -> Result<SVector<f64, NG>, ConnectionError> {
+        let mut m = SVector::<f64, NG>::zeros();
+        for k in 0..samples.max(1) {
+            let v = self.eval(TAU * k as f64 / samples.max(1) as f64)?;
+            for i in 0..NG {
+                m[i] = m[i].max(v[i].abs());
+            }
+        }
+        Ok(m)
     }
 }
 

@@ -237,9 +237,10 @@ pub(crate) enum StepFailure<E> {
 
 /// Tolerances and step limits of a [`Dop853`] run.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Settings {
+pub(crate) struct Settings<const N: usize> {
     pub rtol: f64,
-    pub atol: f64,
+    /// Absolute tolerance per component.
+    pub atol: [f64; N],
     pub h_max: f64,
     /// A fixed step size (error control off).
     pub fixed: Option<f64>,
@@ -257,7 +258,7 @@ pub(crate) struct Dop853<const N: usize> {
     k: [[f64; N]; 16],
     cont: Option<[[f64; N]; 8]>,
     rtol: f64,
-    atol: f64,
+    atol: [f64; N],
     h_max: f64,
     fixed: bool,
     facold: f64,
@@ -285,7 +286,7 @@ impl<const N: usize> Dop853<N> {
         t0: f64,
         y0: [f64; N],
         t1: f64,
-        settings: Settings,
+        settings: Settings<N>,
     ) -> Result<Self, StepFailure<S::Error>> {
         let Settings {
             rtol,
@@ -323,20 +324,23 @@ impl<const N: usize> Dop853<N> {
         Ok(s)
     }
 
+    /// Hairer's starting step, made invariant under rescaling time: the derivative estimates
+    /// are measured in units of the problem's own time scale `τ = ‖y‖ / ‖f‖`.
     fn initial_step<S: OdeSystem<N>>(&mut self, sys: &S, t1: f64) -> Result<f64, StepFailure<S::Error>> {
-        let sk = |v: f64| self.atol + self.rtol * v.abs();
+        let span = t1 - self.t;
+        let sk = |i: usize, v: f64| self.atol[i] + self.rtol * v.abs();
         let (mut dnf, mut dny) = (0.0, 0.0);
         for i in 0..N {
-            let s = sk(self.y[i]);
+            let s = sk(i, self.y[i]);
             dnf += (self.f[i] / s).powi(2);
             dny += (self.y[i] / s).powi(2);
         }
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-            1e-6
-        } else {
-            (dny / dnf).sqrt() * 0.01
-        };
-        h = h.min(self.h_max).min(t1 - self.t);
+        let fallback = (1e-6 * span).min(self.h_max);
+        if !(dnf > 1e-10 && dny > 1e-10 && dnf.is_finite() && dny.is_finite()) {
+            return Ok(fallback);
+        }
+        let tau = (dny / dnf).sqrt();
+        let h = (0.01 * tau).min(self.h_max).min(span);
         let mut y1 = self.y;
         for i in 0..N {
             y1[i] += h * self.f[i];
@@ -347,21 +351,19 @@ impl<const N: usize> Dop853<N> {
         self.evals += 1;
         let mut der2 = 0.0;
         for i in 0..N {
-            der2 += ((f1[i] - self.f[i]) / sk(self.y[i])).powi(2);
+            der2 += ((f1[i] - self.f[i]) / sk(i, self.y[i])).powi(2);
         }
-        let der2 = der2.sqrt() / h;
-        let der12 = der2.abs().max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 {
-            (h * 1e-3).max(1e-6)
+        // second and first derivative sizes in units of τ
+        let d2 = der2.sqrt() / h * tau * tau;
+        let d1 = dnf.sqrt() * tau;
+        let d12 = d2.abs().max(d1);
+        let h1 = if d12 <= 1e-15 {
+            (h * 1e-3).max(1e-6 * tau)
         } else {
-            (0.01 / der12).powf(1.0 / 8.0)
+            tau * (0.01 / d12).powf(1.0 / 8.0)
         };
         let h = (100.0 * h).min(h1).min(self.h_max);
-        if h.is_finite() && h > 0.0 {
-            Ok(h)
-        } else {
-            Ok(1e-6f64.min(self.h_max))
-        }
+        if h.is_finite() && h > 0.0 { Ok(h) } else { Ok(fallback) }
     }
 
     /// The step size the next attempt will use.
@@ -416,7 +418,7 @@ impl<const N: usize> Dop853<N> {
         } else {
             let (mut err, mut err2) = (0.0, 0.0);
             for i in 0..N {
-                let sk = self.atol + self.rtol * self.y[i].abs().max(y_new[i].abs());
+                let sk = self.atol[i] + self.rtol * self.y[i].abs().max(y_new[i].abs());
                 let e2 = incr[i] - BHH[0] * self.k[0][i] - BHH[1] * self.k[8][i] - BHH[2] * self.k[11][i];
                 err2 += (e2 / sk).powi(2);
                 let mut e = 0.0;

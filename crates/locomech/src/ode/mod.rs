@@ -22,6 +22,13 @@ pub trait OdeSystem<const N: usize> {
     fn project(&self, _t: f64, _y: &mut [f64; N]) -> Result<bool, Self::Error> {
         Ok(false)
     }
+
+    /// The typical magnitude of each component (positive): the absolute tolerance of
+    /// component `i` is `atol · tolerance_scale()[i]`, so that a problem whose solution is tiny
+    /// (or huge) is solved to the same relative accuracy. The default is 1 for every component.
+    fn tolerance_scale(&self) -> [f64; N] {
+        [1.0; N]
+    }
 }
 
 /// Accuracy and budget of an integration.
@@ -66,7 +73,7 @@ impl OdeOptions {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OdeError<E> {
     /// The right-hand side reported an error.
-    #[error("{source} (at t = {t})")]
+    #[error("the right-hand side failed at t = {t:?}")]
     System {
         /// Time of the failed evaluation.
         t: f64,
@@ -74,22 +81,39 @@ pub enum OdeError<E> {
         source: E,
     },
     /// The right-hand side returned a non-finite value.
-    #[error("the right-hand side is not finite at t = {t}")]
+    #[error("the right-hand side is not finite at t = {t:?}")]
     NonFinite {
         /// Time of the evaluation.
         t: f64,
     },
     /// The step size collapsed (a singularity or stiffness).
-    #[error("step size too small at t = {t}")]
+    #[error("step size too small at t = {t:?}")]
     StepSizeTooSmall {
         /// Time reached.
         t: f64,
     },
     /// The step budget was exhausted.
-    #[error("step limit of {max_steps} reached at t = {t}")]
+    #[error("step limit of {max_steps} reached at t = {t:?}")]
     MaxSteps {
         /// Time reached.
         t: f64,
+        /// The budget.
+        max_steps: usize,
+    },
+    /// The steps taken so far project a total far beyond the budget: the run stops early
+    /// instead of exhausting it.
+    #[error(
+        "the integration would need about {estimated:.1e} steps to reach t = {t_end:?} (the limit is {max_steps}): {steps} steps reached only t = {t:?}"
+    )]
+    TooMuchWork {
+        /// Time reached.
+        t: f64,
+        /// The requested final time.
+        t_end: f64,
+        /// Steps taken.
+        steps: usize,
+        /// Projected total steps.
+        estimated: f64,
         /// The budget.
         max_steps: usize,
     },
@@ -290,7 +314,46 @@ pub struct Solution<const N: usize> {
     pub stats: OdeStats,
 }
 
+/// `n ≥ 2` evenly spaced values from `lo` to `hi` with both ends exact (no round-off pushes the
+/// last value past `hi`); `n = 1` gives `[lo]`, `n = 0` nothing.
+///
+/// ```
+/// let t = locomech::ode::linspace(0.0, 0.123, 101);
+/// assert_eq!(t[100], 0.123);
+/// assert!(t.windows(2).all(|w| w[0] < w[1]));
+/// ```
+pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    let last = n.saturating_sub(1);
+    (0..n)
+        .map(|k| {
+            if k == 0 {
+                lo
+            } else if k == last {
+                hi
+            } else {
+                // no overflow for ranges wider than f64::MAX
+                let f = k as f64 / last as f64;
+                lo * (1.0 - f) + hi * f
+            }
+        })
+        .collect()
+}
+
+/// Steps after which (and after each doubling of which) the projected total is checked.
+const WORK_CHECK: usize = 10_000;
+
+/// A run stops early when its projected total exceeds the budget by this factor.
+const WORK_MARGIN: f64 = 2.0;
+
 /// Integrates `sys` from `(t0, y0)` to `t1 > t0`, reporting every accepted step to `observer`.
+///
+/// The run is invariant under rescaling time (no absolute time thresholds). A run whose first
+/// steps project a total beyond twice `opts.max_steps` stops early with
+/// [`OdeError::TooMuchWork`] instead of exhausting its budget.
+///
+/// # Errors
+/// [`OdeError`]: a failed right-hand side, a non-finite state, a collapsed step size, the step
+/// budget, or an unusable request.
 ///
 /// ```
 /// use locomech::ode::{integrate, NoObserver, OdeOptions, OdeSystem};
@@ -317,9 +380,15 @@ pub fn integrate<const N: usize, S: OdeSystem<N>, O: Observer<N>>(
     let span = t1 - t0;
     let h_max = opts.h_max.min(span);
     let fixed = opts.fixed_step.map(|h| h.min(span));
+    let scale = sys.tolerance_scale();
+    if scale.iter().any(|s| !(*s > 0.0 && s.is_finite())) {
+        return Err(OdeError::InvalidRequest {
+            reason: "the tolerance scales must be positive and finite".into(),
+        });
+    }
     let settings = Settings {
         rtol: opts.rtol,
-        atol: opts.atol,
+        atol: scale.map(|s| opts.atol * s),
         h_max: fixed.unwrap_or(h_max),
         fixed,
     };
@@ -343,13 +412,29 @@ pub fn integrate<const N: usize, S: OdeSystem<N>, O: Observer<N>>(
             });
         }
     }
-    let tiny = 16.0 * f64::EPSILON * t0.abs().max(t1.abs()).max(1.0);
+    // Relative to the times themselves: the integration is invariant under rescaling time.
+    let tiny = 16.0 * f64::EPSILON * t0.abs().max(t1.abs());
+    let mut checkpoint = WORK_CHECK;
     while t1 - stepper.t > tiny {
-        if stats.accepted + stats.rejected >= opts.max_steps {
+        let steps = stats.accepted + stats.rejected;
+        if steps >= opts.max_steps {
             return Err(OdeError::MaxSteps {
                 t: stepper.t,
                 max_steps: opts.max_steps,
             });
+        }
+        if steps >= checkpoint {
+            checkpoint = checkpoint.saturating_mul(2);
+            let estimated = steps as f64 * span / (stepper.t - t0).max(f64::MIN_POSITIVE);
+            if estimated > WORK_MARGIN * opts.max_steps as f64 {
+                return Err(OdeError::TooMuchWork {
+                    t: stepper.t,
+                    t_end: t1,
+                    steps,
+                    estimated,
+                    max_steps: opts.max_steps,
+                });
+            }
         }
         let remaining = t1 - stepper.t;
         if stepper.h() >= remaining || remaining - stepper.h() < tiny {

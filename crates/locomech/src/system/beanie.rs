@@ -454,8 +454,28 @@ pub enum SimulationError {
         /// What is wrong.
         reason: String,
     },
+    /// The initial state is not finite, or so large that its energy overflows.
+    #[error("the initial state is not usable: {reason}")]
+    InitialState {
+        /// What is wrong.
+        reason: String,
+    },
+    /// Frequencies of a sweep are unusable.
+    #[error("invalid frequencies: {reason}")]
+    Frequencies {
+        /// What is wrong.
+        reason: String,
+    },
+    /// A reported quantity (state, momentum or energy) overflows double precision.
+    #[error("the {quantity} overflows double precision at t = {t:?}")]
+    NotRepresentable {
+        /// Which quantity.
+        quantity: &'static str,
+        /// When.
+        t: f64,
+    },
     /// The integration failed.
-    #[error("the simulation failed: {0}")]
+    #[error("the simulation failed")]
     Integration(#[from] crate::ode::OdeError<crate::dynamics::DynamicsError>),
 }
 
@@ -506,17 +526,23 @@ where
     use crate::dynamics::{Dynamics, Free};
     if !(req.t_end > 0.0 && req.t_end <= MAX_T_END) {
         return Err(SimulationError::Times {
-            reason: format!("the final time must lie in (0, {MAX_T_END:e}], got {}", req.t_end),
+            reason: format!("the final time must lie in (0, {MAX_T_END:e}], got {:?}", req.t_end),
         });
     }
     if req.times.iter().any(|t| !(*t >= 0.0 && *t <= req.t_end)) || req.times.windows(2).any(|w| w[1] < w[0]) {
         return Err(SimulationError::Times {
-            reason: format!("output times must be increasing and lie in [0, {}]", req.t_end),
+            reason: format!("output times must be increasing and lie in [0, {:?}]", req.t_end),
         });
     }
     if req.q0.iter().chain(req.q_dot0.iter()).any(|v| !v.is_finite()) {
-        return Err(SimulationError::Times {
-            reason: "the initial state must be finite".into(),
+        return Err(SimulationError::InitialState {
+            reason: "every entry must be finite".into(),
+        });
+    }
+    let e0 = sys.energy(&req.q0, &req.q_dot0);
+    if !e0.is_finite() {
+        return Err(SimulationError::InitialState {
+            reason: format!("its energy ({e0}) overflows double precision"),
         });
     }
     let mut q0 = req.q0;
@@ -578,13 +604,29 @@ where
     };
     let samples = states
         .into_iter()
-        .map(|(t, q, qd)| Sample {
-            t,
-            state: q.iter().chain(qd.iter()).copied().collect(),
-            momenta: (0..K).map(|i| sys.momenta(i, &q, &qd)).collect(),
-            energy: sys.energy(&q, &qd),
+        .map(|(t, q, qd)| {
+            let s = Sample {
+                t,
+                state: q.iter().chain(qd.iter()).copied().collect(),
+                momenta: (0..K).map(|i| sys.momenta(i, &q, &qd)).collect(),
+                energy: sys.energy(&q, &qd),
+            };
+            let bad = |quantity| Err(SimulationError::NotRepresentable { quantity, t });
+            if s.state.iter().any(|v| !v.is_finite()) {
+                return bad("state");
+            }
+            if s.momenta
+                .iter()
+                .any(|m| ![m.j_lt, m.j_rw, m.j_x, m.j_y].iter().all(|v| v.is_finite()))
+            {
+                return bad("momentum");
+            }
+            if !s.energy.is_finite() {
+                return bad("energy");
+            }
+            Ok(s)
         })
-        .collect();
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(Simulation { samples, stats })
 }
 

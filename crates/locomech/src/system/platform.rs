@@ -34,6 +34,9 @@ pub struct OnPlatform<S, const NK: usize> {
     masses: [f64; NK],
     inertias: [f64; NK],
     platform_mass: f64,
+    /// `m_k / M`: `A_ext` depends on the masses only through these (no overflow at extreme
+    /// masses, no division of dual numbers).
+    fractions: [f64; NK],
 }
 
 impl OnPlatform<WheeledChain, 3> {
@@ -67,11 +70,16 @@ impl<S, const NK: usize> OnPlatform<S, NK> {
             non_negative(&format!("J{}", k + 1), *i)?;
         }
         positive("Mp", platform_mass)?;
+        // M = M_p + Σ m_k, summed scaled so that masses near f64::MAX do not overflow
+        let big = masses.iter().fold(platform_mass, |m, v| m.max(*v));
+        let total_scaled = masses.iter().fold(platform_mass / big, |acc, m| acc + m / big);
+        let fractions = masses.map(|m| (m / big) / total_scaled);
         Ok(Self {
             robot,
             masses,
             inertias,
             platform_mass,
+            fractions,
         })
     }
 
@@ -92,7 +100,8 @@ impl<S, const NK: usize> OnPlatform<S, NK> {
 }
 
 impl<S, const NK: usize> OnPlatform<S, NK> {
-    /// `Σ_k m_k (∂p_k − A_lin − perp(p_k) A_θ)` for a given `A_int` (the unnormalised `M A_ext`).
+    /// `Σ_k (m_k/M) (s ∂p_k − A_lin − perp(p_k) A_θ)` for a given `A_int` (`A_ext` when
+    /// `s = 1`).
     fn weighted<T: Scalar, const NB: usize>(
         &self,
         b: &SVector<T, NB>,
@@ -104,7 +113,7 @@ impl<S, const NK: usize> OnPlatform<S, NK> {
     {
         let bodies = self.robot.bodies(b);
         let mut out = SMatrix::<T, 2, NB>::zeros();
-        for (body, &m) in bodies.iter().zip(&self.masses) {
+        for (body, &m) in bodies.iter().zip(&self.fractions) {
             let m = T::cst(m);
             let p = body.position;
             for j in 0..NB {
@@ -124,7 +133,12 @@ impl<S, const NK: usize> OnPlatform<S, NK> {
         S: LocalConnection<3, NB> + RigidBodies<NK, NB>,
     {
         let a = self.robot.connection(b)?;
-        let ext = self.weighted(b, &a, T::one()) / T::cst(self.total_mass());
+        let ext = self.weighted(b, &a, T::one());
+        if ext.iter().any(|v| !v.value().is_finite()) {
+            return Err(ConnectionError::NotRepresentable {
+                shape: b.iter().map(|v| v.value()).collect(),
+            });
+        }
         Ok((a, ext))
     }
 
@@ -209,7 +223,7 @@ where
     /// With `A_int = N/s`: `A_ext = [(1/M) Σ m_k (s ∂p_k − N_lin − perp(p_k) N_θ)] / s`.
     fn fraction<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<(SMatrix<T, 2, NB>, T), ConnectionError> {
         let (n, s) = self.robot.fraction(b)?;
-        Ok((self.weighted(b, &n, s) / T::cst(self.total_mass()), s))
+        Ok((self.weighted(b, &n, s), s))
     }
 
     fn singularity_measure<T: Scalar>(&self, b: &SVector<T, NB>) -> T {

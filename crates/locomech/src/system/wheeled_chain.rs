@@ -37,10 +37,13 @@ pub enum BodyFrame {
 /// assert_eq!(snake.lengths(), [1.0, 1.5, 1.0]);
 /// assert!(WheeledChain::three_link(-1.0, BodyFrame::Link1).is_err());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WheeledChain {
     lengths: [f64; 3],
     frame: BodyFrame,
+    /// The length scale `L` (the longest link) in whose units the constraints are written.
+    #[serde(skip)]
+    scale: f64,
 }
 
 impl WheeledChain {
@@ -49,7 +52,8 @@ impl WheeledChain {
         for (i, r) in lengths.iter().enumerate() {
             positive(&format!("R{}", i + 1), *r)?;
         }
-        Ok(Self { lengths, frame })
+        let scale = lengths.iter().fold(0.0f64, |m, r| m.max(*r));
+        Ok(Self { lengths, frame, scale })
     }
 
     /// The paper's robot: three links of length `R`.
@@ -154,7 +158,7 @@ impl PfaffianSystem<2> for WheeledChain {
     /// [`change_frame`](crate::connection::pfaffian::change_frame).
     #[inline]
     fn pfaffian<T: Scalar>(&self, b: &SVector<T, 2>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
-        let [r1, r2, r3] = self.lengths.map(|r| T::cst(r));
+        let [r1, r2, r3] = self.lengths.map(|r| T::cst(r / self.scale));
         let half = T::cst(0.5);
         let (s1, c1) = b[0].sincos();
         let (s2, c2) = b[1].sincos();
@@ -175,6 +179,10 @@ impl PfaffianSystem<2> for WheeledChain {
                 crate::connection::pfaffian::change_frame(&wx, &wb, &crate::lie::Pose::new(p2[0], p2[1], b[0]), &jh)
             }
         }
+    }
+
+    fn length_scale(&self) -> f64 {
+        self.scale
     }
 
     fn singularity_reason(&self) -> &'static str {
