@@ -201,7 +201,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                         "--frequency",
                     )?;
                     if omega <= 0.0 {
-                        bail!("invalid --frequency '{omega}': must be positive");
+                        bail!("invalid --frequency '{omega:?}': must be positive");
                     }
                     PlatformLaw::Driven(match driven {
                         Platform::RotatedSine => PlatformDrive::RotatedSine {
@@ -226,7 +226,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                         .map(|x| number(x, "--times"))
                         .collect::<Result<Vec<f64>>>()?;
                     if v.iter().any(|x| *x < 0.0 || *x > t_end) || v.windows(2).any(|w| w[1] < w[0]) {
-                        bail!("invalid --times '{t}': times must be increasing and lie in [0, {t_end}]");
+                        bail!("invalid --times '{t}': times must be increasing and lie in [0, {t_end:?}]");
                     }
                     v
                 }
@@ -340,7 +340,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
             };
             // every frequency must fit three periods before T
             if let Some(w) = omegas.iter().find(|w| 3.0 * std::f64::consts::TAU / **w > t_end) {
-                bail!("invalid --t-end {t_end}: shorter than three forcing periods at ω = {w}");
+                bail!("invalid --t-end {t_end:?}: shorter than three forcing periods at ω = {w:?}");
             }
             // the run's identity, for resuming: every setting that changes the numbers
             let header = format!(
@@ -440,7 +440,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 )?,
                 Format::Table => {
                     outln!(
-                        "ω_nat = {}, ω_mod = {}, T = {t_end}",
+                        "ω_nat = {}, ω_mod = {}, T = {t_end:?}",
                         fmt(beanie.omega_nat()),
                         fmt(beanie.omega_mod())
                     );

@@ -148,6 +148,17 @@ enum PlatformCommand {
     },
 }
 
+/// `det` of a 2×2 matrix without overflow in the products when the determinant itself is
+/// representable (entries near 10¹⁵⁵ and beyond).
+fn det2(m: &SMatrix<f64, 2, 2>) -> f64 {
+    let s = m.amax();
+    if s == 0.0 || !s.is_finite() {
+        return m.determinant();
+    }
+    let u = m / s;
+    (u.determinant() * s) * s
+}
+
 fn rows(m: &SMatrix<f64, 2, 2>) -> [[f64; 2]; 2] {
     [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]]
 }
@@ -175,7 +186,7 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
                 }
                 None => (sys.connection_at(b)?, sys.exterior_derivative(b)?),
             };
-            let det = a.determinant();
+            let det = det2(&a);
             if !det.is_finite() {
                 bail!("det A_ext = {det} overflows double precision at these parameters");
             }
@@ -221,7 +232,12 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
                     } else {
                         ("u_p", "v_p")
                     };
-                    outln!("shape (α1, α2) = ({}, {}), M = {}", b[0], b[1], sys.total_mass());
+                    outln!(
+                        "shape (α1, α2) = ({}, {}), M = {}",
+                        num(b[0]),
+                        num(b[1]),
+                        num(sys.total_mass())
+                    );
                     outln!("A_ext:        column α1      column α2");
                     outln!("  {r0}  {:>14} {:>14}", fmt(a[(0, 0)]), fmt(a[(0, 1)]));
                     outln!("  {r1}  {:>14} {:>14}", fmt(a[(1, 0)]), fmt(a[(1, 1)]));
@@ -341,11 +357,11 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             }
             let t_end = number(&t_end, "--t-end")?;
             if !(t_end > 0.0 && t_end <= MAX_T_END) {
-                bail!("invalid --t-end '{t_end}': must lie in (0, {MAX_T_END:e}]");
+                bail!("invalid --t-end '{t_end:?}': must lie in (0, {MAX_T_END:e}]");
             }
             let dt = number(&dt, "--dt")?;
             if dt <= 0.0 || t_end / dt > MAX_SAMPLES {
-                bail!("invalid --dt '{dt}': must be positive and give at most {MAX_SAMPLES:e} samples");
+                bail!("invalid --dt '{dt:?}': must be positive and give at most {MAX_SAMPLES:e} samples");
             }
             let mut spill = Spill::new()?;
             let mut first = true;
@@ -427,7 +443,7 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             spill.finish()?;
             if let Some(s) = &end.stopped {
                 ui.info(format!(
-                    "note: the drive stopped at t = {} before t-end {t_end} (exit status {STOPPED_EARLY}): {}",
+                    "note: the drive stopped at t = {} before t-end {t_end:?} (exit status {STOPPED_EARLY}): {}",
                     fmt(s.t),
                     s.reason
                 ));

@@ -162,7 +162,7 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
             let omega = number(&frequency, "--frequency")?;
             let rtol = number(&rtol, "--rtol")?;
             if !(1e-14..=1e-2).contains(&rtol) {
-                bail!("invalid --rtol '{rtol}': must lie in [1e-14, 1e-2]");
+                bail!("invalid --rtol '{rtol:?}': must lie in [1e-14, 1e-2]");
             }
             match batch {
                 Some(file) => gait_batch(
@@ -224,12 +224,13 @@ fn connection(shape: &str, robot: &RobotArgs, format: Format) -> Result<ExitCode
             print_csv(&header, &[row.iter().map(|v| num(*v)).collect()])?;
         }
         Format::Table => {
+            let links: Vec<String> = chain.lengths().iter().map(|r| num(*r)).collect();
             outln!(
-                "shape (α1, α2) = ({}, {})   frame {}   links {:?}",
-                b[0],
-                b[1],
+                "shape (α1, α2) = ({}, {})   frame {}   links [{}]",
+                num(b[0]),
+                num(b[1]),
                 frame_name(chain.frame()),
-                chain.lengths()
+                links.join(", ")
             );
             outln!("A (ξ = −A ḃ):       column α1      column α2");
             for (name, row) in ["x", "y", "θ"].iter().zip(&a_rows) {
@@ -407,9 +408,32 @@ impl<R: std::io::Read> std::io::Read for Guarded<R> {
     }
 }
 
+/// The physical line (1-based) of the first content at or after byte `offset` of the bytes
+/// `input` yields (a record's offset may point at blank lines skipped before it), counting
+/// every newline (blank lines and newlines inside quoted cells included).
+fn physical_line(input: impl std::io::Read, offset: u64) -> usize {
+    use std::io::Read;
+    let mut lines = 1;
+    for (i, b) in std::io::BufReader::new(input).bytes().enumerate() {
+        let Ok(b) = b else { break };
+        if i as u64 >= offset && b != b'\n' && b != b'\r' {
+            break;
+        }
+        if b == b'\n' {
+            lines += 1;
+        }
+    }
+    lines
+}
+
+/// [`physical_line`] in a file.
+fn line_at(file: &Path) -> impl Fn(u64) -> usize + '_ {
+    move |offset| std::fs::File::open(file).map_or(0, |f| physical_line(f, offset))
+}
+
 /// Parses a batch CSV (columns B1,B2,phase,c1,c2), naming the file, line and column of any
-/// bad cell.
-fn parse_batch<R: std::io::Read>(name: &str, input: R) -> Result<Vec<BatchRow>> {
+/// bad cell; `line_of` maps a byte offset of the input to its physical line.
+fn parse_batch<R: std::io::Read>(name: &str, input: R, line_of: &dyn Fn(u64) -> usize) -> Result<Vec<BatchRow>> {
     let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(input);
     let headers = reader
         .headers()
@@ -432,7 +456,7 @@ fn parse_batch<R: std::io::Read>(name: &str, input: R) -> Result<Vec<BatchRow>> 
         let more = match reader.read_record(&mut record) {
             Ok(more) => more,
             Err(e) => {
-                let line = e.position().map_or(reader.position().line(), |p| p.line());
+                let line = line_of(e.position().map_or(reader.position().byte(), |p| p.byte()));
                 let what = match e.kind() {
                     csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
                         format!("{len} fields where the header has {expected_len}")
@@ -447,14 +471,18 @@ fn parse_batch<R: std::io::Read>(name: &str, input: R) -> Result<Vec<BatchRow>> 
         if !more {
             break;
         }
-        let line = record.position().map_or(0, |p| p.line());
+        let byte = record.position().map_or(0, |p| p.byte());
         if rows.len() >= MAX_BATCH_ROWS {
             bail!("{name}: more than {MAX_BATCH_ROWS} rows; split the batch into several files");
         }
         let mut v = [0.0; 5];
         for (k, col) in need.iter().enumerate() {
             let cell = record.get(idx[k]).unwrap_or("");
-            v[k] = number(cell, &format!("{name} line {line} column {col}"))?;
+            v[k] = match cell.trim().parse::<f64>() {
+                Ok(x) if x.is_finite() => x,
+                // the line is found (by rereading the input) only for the error message
+                _ => number(cell, &format!("{name} line {} column {col}", line_of(byte)))?,
+            };
         }
         rows.push(BatchRow {
             amplitude: [v[0], v[1]],
@@ -585,7 +613,7 @@ fn gait_batch(chain: &WheeledChain, file: &Path, set: Settings<'_>, ui: &Ui) -> 
         hash: 0xcbf29ce484222325,
         line: 0,
     };
-    let rows = parse_batch(&name, &mut input)?;
+    let rows = parse_batch(&name, &mut input, &line_at(file))?;
     let gaits: Vec<EllipseGait> = rows
         .iter()
         .enumerate()
@@ -893,7 +921,12 @@ fn curvature(
             )?
         }
         Format::Table => {
-            outln!("grid {n}×{n} over [{lo}, {hi}]², {} singular points masked", ext.masked);
+            outln!(
+                "grid {n}×{n} over [{}, {}]², {} singular points masked",
+                num(lo),
+                num(hi),
+                ext.masked
+            );
             for (k, name) in [(0, "x"), (2, "θ")] {
                 match ext.range(k) {
                     Some([a, b]) => outln!("d(−A)_{name} in [{}, {}]", fmt(a), fmt(b)),
@@ -925,6 +958,10 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    fn lines_of(bytes: &[u8]) -> impl Fn(u64) -> usize + '_ {
+        move |offset| physical_line(bytes, offset)
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(4000))]
         /// Random bytes never panic the batch parser: they parse or give an error.
@@ -932,17 +969,17 @@ mod tests {
         fn batch_parser_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
             let mut input = b"B1,B2,phase,c1,c2\n".to_vec();
             input.extend(&bytes);
-            if let Ok(rows) = parse_batch("fuzz.csv", &input[..]) {
+            if let Ok(rows) = parse_batch("fuzz.csv", &input[..], &lines_of(&input)) {
                 prop_assert!(rows.iter().all(|r| r.amplitude.iter().chain(r.center.iter()).all(|v| v.is_finite()) && r.phase.is_finite()));
             }
-            let _ = parse_batch("fuzz.csv", &bytes[..]);
+            let _ = parse_batch("fuzz.csv", &bytes[..], &lines_of(&bytes));
         }
 
         /// Random cell text in a well-formed table: parsed values are always finite.
         #[test]
         fn batch_cells_are_validated(cells in proptest::collection::vec("[-+0-9.eEinfatyNI]{0,8}", 5)) {
             let input = format!("B1,B2,phase,c1,c2\n{}\n", cells.join(","));
-            match parse_batch("fuzz.csv", input.as_bytes()) {
+            match parse_batch("fuzz.csv", input.as_bytes(), &lines_of(input.as_bytes())) {
                 Ok(rows) => prop_assert!(rows.iter().all(|r| r.phase.is_finite() && r.amplitude[0].is_finite())),
                 Err(e) => prop_assert!(e.to_string().contains("fuzz.csv")),
             }
