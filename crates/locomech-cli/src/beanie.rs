@@ -10,7 +10,7 @@ use locomech::analysis::frequency::{Sweep, SweepPoint, frequencies, sweep};
 use locomech::analysis::stability::stability;
 use locomech::ode::OdeOptions;
 use locomech::system::beanie::{
-    BeanieParams, Beanies, MAX_T_END, PlatformDrive, PlatformLaw, Request, simulate_one_with_progress,
+    BeanieParams, Beanies, DriveLaw, MAX_T_END, PlatformDrive, PlatformLaw, Request, simulate_one_with_progress,
 };
 use nalgebra::SVector;
 use serde_json::json;
@@ -203,19 +203,12 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                     if omega <= 0.0 {
                         bail!("invalid --frequency '{omega:?}': must be positive");
                     }
-                    PlatformLaw::Driven(match driven {
-                        Platform::RotatedSine => PlatformDrive::RotatedSine {
-                            amplitude,
-                            omega,
-                            leader: 0,
-                        },
-                        Platform::RotatedSineVelocity => PlatformDrive::RotatedSineVelocity {
-                            amplitude,
-                            omega,
-                            leader: 0,
-                        },
-                        _ => PlatformDrive::FixedSine { amplitude, omega },
-                    })
+                    let law = match driven {
+                        Platform::RotatedSine => DriveLaw::RotatedSine,
+                        Platform::RotatedSineVelocity => DriveLaw::RotatedSineVelocity,
+                        _ => DriveLaw::FixedSine,
+                    };
+                    PlatformLaw::Driven(PlatformDrive::new(law, amplitude, omega, 0)?)
                 }
             };
             let y0 = initial_state(&initial)?;

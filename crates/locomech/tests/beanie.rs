@@ -5,7 +5,7 @@ use locomech::analysis::frequency::{Sweep, frequencies, mean_forward_momentum, s
 use locomech::analysis::stability::stability;
 use locomech::ode::OdeOptions;
 use locomech::system::beanie::{
-    BeanieParams, Beanies, PlatformDrive, PlatformLaw, Request, SimulationError, simulate_one, simulate_two,
+    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, SimulationError, simulate_one, simulate_two,
 };
 use nalgebra::SVector;
 use std::f64::consts::PI;
@@ -178,25 +178,17 @@ fn simulated_decay_matches_the_linearisation() {
     assert!((slope - slowest).abs() < 0.03 * slowest.abs(), "{slope} vs {slowest}");
 }
 
-fn driven(omega: f64, law: fn(f64, f64) -> PlatformDrive, rtol: f64) -> locomech::system::beanie::Simulation {
+fn driven(omega: f64, law: fn(f64, f64) -> PlatformDrive<1>, rtol: f64) -> locomech::system::beanie::Simulation {
     let r = req([0.0, 0.0, 0.4, 0.0, 0.0, 0.0], [0.0; 6], 60.0, rtol);
     simulate_one(&unit(), &PlatformLaw::Driven(law(1.0, omega)), &r).unwrap()
 }
 
-fn rotated(a: f64, w: f64) -> PlatformDrive {
-    PlatformDrive::RotatedSine {
-        amplitude: a,
-        omega: w,
-        leader: 0,
-    }
+fn rotated(a: f64, w: f64) -> PlatformDrive<1> {
+    PlatformDrive::new(DriveLaw::RotatedSine, a, w, 0).unwrap()
 }
 
-fn rotated_velocity(a: f64, w: f64) -> PlatformDrive {
-    PlatformDrive::RotatedSineVelocity {
-        amplitude: a,
-        omega: w,
-        leader: 0,
-    }
+fn rotated_velocity(a: f64, w: f64) -> PlatformDrive<1> {
+    PlatformDrive::new(DriveLaw::RotatedSineVelocity, a, w, 0).unwrap()
 }
 
 #[test]
@@ -247,7 +239,7 @@ fn a_follower_does_not_change_the_leader() {
     q0[2] = 0.4;
     q0[4] = 3.0;
     q0[6] = 1.5;
-    let law = PlatformLaw::Driven(rotated(1.0, 0.7));
+    let law = PlatformLaw::Driven(PlatformDrive::<2>::new(DriveLaw::RotatedSine, 1.0, 0.7, 0).unwrap());
     let r2 = Request {
         q0,
         q_dot0: SVector::zeros(),
@@ -258,7 +250,7 @@ fn a_follower_does_not_change_the_leader() {
     let both = simulate_two(&two, &law, &r2).unwrap();
     let alone = simulate_one(
         &unit(),
-        &law,
+        &PlatformLaw::Driven(rotated(1.0, 0.7)),
         &req([0.0, 0.0, 0.4, 0.0, 0.0, 0.0], [0.0; 6], 60.0, 1e-12),
     )
     .unwrap();
@@ -271,13 +263,9 @@ fn a_follower_does_not_change_the_leader() {
     // and the follower is a different beanie with its own motion
     let l = both.samples.last().unwrap();
     assert!((l.state[6] - l.state[2]).abs() > 1e-3);
-    // a leader that does not exist is an error
-    let bad = PlatformLaw::Driven(PlatformDrive::RotatedSine {
-        amplitude: 1.0,
-        omega: 0.7,
-        leader: 2,
-    });
-    assert!(simulate_two(&two, &bad, &r2).is_err());
+    // a leader that does not exist cannot be built
+    let bad = PlatformDrive::<2>::new(DriveLaw::RotatedSine, 1.0, 0.7, 2).unwrap_err();
+    assert_eq!(bad.name, "leader");
 }
 
 #[test]
@@ -320,8 +308,11 @@ fn bad_requests_are_typed_errors() {
         assert!(bad.is_err());
     }
     assert!(Beanies::new([BeanieParams::default()], 0.0).is_err());
-    assert!(simulate_one(&sys, &PlatformLaw::Driven(rotated(1.0, 0.0)), &ok).is_err());
-    assert!(simulate_one(&sys, &PlatformLaw::Driven(rotated(f64::NAN, 1.0)), &ok).is_err());
+    // unusable drives cannot be built
+    for (a, w, name) in [(1.0, 0.0, "omega"), (f64::NAN, 1.0, "A"), (1.0, 1e-320, "omega")] {
+        let e = PlatformDrive::<1>::new(DriveLaw::RotatedSine, a, w, 0).unwrap_err();
+        assert_eq!(e.name, name);
+    }
 }
 
 fn sweep_settings() -> Sweep {

@@ -58,7 +58,7 @@ fn accelerations_multipliers_and_momenta_match_the_oracle() {
             assert!(close(acc.q_ddot[i], want[i], 1e-12), "{c}: q̈ {}", acc.q_ddot);
         }
         assert!(close(acc.lambda[0], c["lambda"].as_f64().unwrap(), 1e-12));
-        let j = sys.momenta(0, &q, &qd);
+        let j = sys.momenta(0, &q, &qd).unwrap();
         for (got, want) in as_array(&j).iter().zip(momenta_of(&c["momenta"])) {
             assert!(close(*got, want, 1e-13));
         }
@@ -116,7 +116,7 @@ fn corrected_evolution_equations_follow_from_the_full_dynamics() {
             // ẏ from the wheel constraint −ẋ sinθ + ẏ cosθ − aθ̇ = 0 (cosθ ≠ 0 here)
             let yd = (a * thd + xd * s) / cth;
             let qd = SVector::<f64, 6>::from_column_slice(&[xd, yd, thd, -0.4 + 0.1 * f, 0.2, 0.15 - 0.03 * f]);
-            let j = sys.momenta(0, &q, &qd);
+            let j = sys.momenta(0, &q, &qd).unwrap();
             let truth = momentum_rates_from_dynamics(&sys, &q, &qd);
             let corrected = as_array(&p.evolution(mm, &j, qd[3], q[3]).momenta);
             let printed = as_array(&p.printed_evolution(mm, &j, qd[3]).momenta);

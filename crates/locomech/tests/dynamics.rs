@@ -5,7 +5,7 @@
 
 use locomech::Scalar;
 use locomech::connection::LocalConnection;
-use locomech::dynamics::{ConstrainedLagrangian, Dynamics, ServoLaw, kkt};
+use locomech::dynamics::{ConstrainedLagrangian, Dynamics, Free, ServoLaw, kkt};
 use locomech::ode::{OdeOptions, Sampler, integrate};
 use locomech::system::RigidBodies;
 use locomech::system::beanie::{BeanieParams, Beanies};
@@ -240,5 +240,33 @@ fn servoed_snake_on_a_free_platform_reproduces_the_mechanical_connection() {
         for k in 0..3 {
             assert!((xi_body[k] - want[k]).abs() < 1e-8, "t = {t}");
         }
+    }
+}
+
+#[test]
+fn scaling_every_mass_inertia_and_stiffness_leaves_the_accelerations_unchanged() {
+    // m, B, C, M and k all multiplied by 10^e is the same system in other mass units: q̈ must
+    // not change, λ scales with the masses. The KKT solve must not call it singular.
+    let base = BeanieParams::new(1.3, 0.6, 0.9, 2.1, 0.7).unwrap();
+    let q = SVector::<f64, 6>::from_column_slice(&[0.3, -0.2, 0.7, -0.4, 0.5, -0.4]);
+    let mut qd = SVector::<f64, 6>::from_column_slice(&[0.4, -0.3, 0.8, -1.1, 0.2, 0.3]);
+    // on the constraint: −ẋ sin θ + ẏ cos θ − a θ̇ = 0
+    let (s, c) = q[2].sin_cos();
+    qd[1] = (qd[0] * s + base.a * qd[2]) / c;
+    let accelerations = |scale: f64| {
+        let p = BeanieParams::new(base.m * scale, base.b * scale, base.c * scale, base.k * scale, base.a).unwrap();
+        let sys = Beanies::new([p], 2.5 * scale).unwrap();
+        Dynamics::<'_, _, _, 6, 1, 0, 7>::new(&sys, &Free)
+            .accelerations(0.0, &q, &qd)
+            .unwrap_or_else(|e| panic!("scale {scale:e}: {e}"))
+    };
+    let reference = accelerations(1.0);
+    for e in -6..=8 {
+        let scale = 10f64.powi(e);
+        let a = accelerations(scale);
+        let rel = (a.q_ddot - reference.q_ddot).norm() / reference.q_ddot.norm();
+        assert!(rel <= 1e-12, "10^{e}: {rel:e}");
+        let rel_l = (a.lambda / scale - reference.lambda).norm() / reference.lambda.norm();
+        assert!(rel_l <= 1e-12, "10^{e}: λ {rel_l:e}");
     }
 }

@@ -9,7 +9,7 @@
 
 use crate::ode::OdeOptions;
 use crate::system::beanie::{
-    BeanieParams, Beanies, PlatformDrive, PlatformLaw, Request, SimulationError, simulate_one,
+    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, SimulationError, simulate_one,
 };
 use nalgebra::SVector;
 use rayon::prelude::*;
@@ -111,19 +111,12 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
     let mut q0 = SVector::<f64, 6>::zeros();
     q0[2] = s.initial.0;
     q0[3] = s.initial.1;
-    let drive = if s.velocity_law {
-        PlatformDrive::RotatedSineVelocity {
-            amplitude: s.amplitude,
-            omega,
-            leader: 0,
-        }
+    let law = if s.velocity_law {
+        DriveLaw::RotatedSineVelocity
     } else {
-        PlatformDrive::RotatedSine {
-            amplitude: s.amplitude,
-            omega,
-            leader: 0,
-        }
+        DriveLaw::RotatedSine
     };
+    let drive = PlatformDrive::<1>::new(law, s.amplitude, omega, 0)?;
     let req = Request {
         q0,
         q_dot0: SVector::zeros(),

@@ -5,7 +5,7 @@ use crate::analysis::frequency::{Sweep, SweepPoint, frequencies, sweep};
 use crate::analysis::stability::{Stability, stability};
 use crate::ode::OdeOptions;
 use crate::system::beanie::{
-    BeanieParams, Beanies, PlatformDrive, PlatformLaw, Request, Sample, simulate_one, simulate_two,
+    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, Sample, simulate_one, simulate_two,
 };
 use nalgebra::SVector;
 use std::f64::consts::{FRAC_PI_4, PI};
@@ -357,11 +357,7 @@ fn driven_run(params: BeanieParams, omega: f64, t_end: f64) -> Result<HeadingRun
         times: grid_times(t_end, 0.05),
         ode: opts(),
     };
-    let law = PlatformLaw::Driven(PlatformDrive::RotatedSine {
-        amplitude: 1.0,
-        omega,
-        leader: 0,
-    });
+    let law = PlatformLaw::Driven(PlatformDrive::new(DriveLaw::RotatedSine, 1.0, omega, 0)?);
     let sim = simulate_one(&sys, &law, &req)?;
     Ok(summarise(&sim.samples, 0, omega, t_end))
 }
@@ -569,11 +565,7 @@ pub fn two_beanies() -> Result<TwoBeanies, FigureError> {
         times: grid_times(SWEEP_T, 0.05),
         ode: opts(),
     };
-    let law = PlatformLaw::Driven(PlatformDrive::RotatedSine {
-        amplitude: 1.0,
-        omega,
-        leader: 0,
-    });
+    let law = PlatformLaw::Driven(PlatformDrive::new(DriveLaw::RotatedSine, 1.0, omega, 0)?);
     let sim = simulate_two(&sys, &law, &req)?;
     let mut second = summarise(&sim.samples, 1, omega, SWEEP_T);
     let start = (3.0, 0.0);

@@ -121,27 +121,34 @@ impl<const K: usize> Beanies<K> {
     /// Index of the platform's `x_p` coordinate.
     pub const PLATFORM: usize = 4 * K;
 
-    /// The momenta of beanie `i` (with the platform mass `M`, as in the paper for one beanie).
-    pub fn momenta<const N: usize>(&self, i: usize, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> Momenta {
-        let p = &self.beanies[i];
+    /// The momenta of beanie `i` (with the platform mass `M`, as in the paper for one beanie);
+    /// `None` when there is no beanie `i`. The state size `N` is tied to `K` by the bound.
+    pub fn momenta<const N: usize>(&self, i: usize, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> Option<Momenta>
+    where
+        Self: ConstrainedLagrangian<N, K>,
+    {
+        let p = self.beanies.get(i)?;
         let o = 4 * i;
-        let (s, c) = q[o + 2].sin_cos();
+        let (s, c) = q[o + 2].sincos();
         let (xd, yd) = (
             q_dot[o] + q_dot[Self::PLATFORM],
             q_dot[o + 1] + q_dot[Self::PLATFORM + 1],
         );
         let (xpd, ypd) = (q_dot[Self::PLATFORM], q_dot[Self::PLATFORM + 1]);
         let mm = self.platform_mass;
-        Momenta {
+        Some(Momenta {
             j_lt: p.m * (xd * c + yd * s),
             j_rw: p.m * p.a * (-xd * s + yd * c) + (p.b + p.c) * q_dot[o + 2] + p.b * q_dot[o + 3],
             j_x: p.m * (xd * c + yd * s) + mm * (xpd * c + ypd * s),
             j_y: p.m * (-xd * s + yd * c) + mm * (-xpd * s + ypd * c),
-        }
+        })
     }
 
     /// Total linear momentum of beanies and platform (inertial frame).
-    pub fn linear_momentum<const N: usize>(&self, q_dot: &SVector<f64, N>) -> [f64; 2] {
+    pub fn linear_momentum<const N: usize>(&self, q_dot: &SVector<f64, N>) -> [f64; 2]
+    where
+        Self: ConstrainedLagrangian<N, K>,
+    {
         let (xpd, ypd) = (q_dot[Self::PLATFORM], q_dot[Self::PLATFORM + 1]);
         let mut p = [self.platform_mass * xpd, self.platform_mass * ypd];
         for (i, b) in self.beanies.iter().enumerate() {
@@ -149,6 +156,31 @@ impl<const K: usize> Beanies<K> {
             p[1] += b.m * (q_dot[4 * i + 1] + ypd);
         }
         p
+    }
+}
+
+impl<const K: usize> Beanies<K> {
+    /// The wheel constraints `W` (one row per beanie: `−ẋ sin θ + ẏ cos θ − a θ̇ = 0`) and, given
+    /// `q̇`, their drift `Ẇ q̇ = −θ̇ (ẋ cos θ + ẏ sin θ)`: the single source of both, so the
+    /// projection and the right-hand side use the same bits.
+    fn wheel_rows<T: Scalar, const N: usize>(
+        &self,
+        q: &SVector<T, N>,
+        q_dot: Option<&SVector<T, N>>,
+    ) -> (SMatrix<T, K, N>, SVector<T, K>) {
+        let mut w = SMatrix::<T, K, N>::zeros();
+        let mut d = SVector::<T, K>::zeros();
+        for (i, b) in self.beanies.iter().enumerate() {
+            let o = 4 * i;
+            let (s, c) = q[o + 2].sincos();
+            w[(i, o)] = -s;
+            w[(i, o + 1)] = c;
+            w[(i, o + 2)] = T::cst(-b.a);
+            if let Some(v) = q_dot {
+                d[i] = -v[o + 2] * (v[o] * c + v[o + 1] * s);
+            }
+        }
+        (w, d)
     }
 }
 
@@ -186,14 +218,7 @@ macro_rules! beanies_lagrangian {
             }
 
             fn constraints<T: Scalar>(&self, q: &SVector<T, $n>) -> SMatrix<T, $k, $n> {
-                let mut w = SMatrix::<T, $k, $n>::zeros();
-                for (i, b) in self.beanies.iter().enumerate() {
-                    let (s, c) = q[4 * i + 2].sin_cos();
-                    w[(i, 4 * i)] = -s;
-                    w[(i, 4 * i + 1)] = c;
-                    w[(i, 4 * i + 2)] = T::cst(-b.a);
-                }
-                w
+                self.wheel_rows(q, None).0
             }
 
             fn potential_gradient(&self, q: &SVector<f64, $n>) -> SVector<f64, $n> {
@@ -210,24 +235,11 @@ macro_rules! beanies_lagrangian {
             }
 
             fn constraints_and_drift(&self, q: &SVector<f64, $n>, q_dot: &SVector<f64, $n>) -> (SMatrix<f64, $k, $n>, SVector<f64, $k>) {
-                let mut w = SMatrix::<f64, $k, $n>::zeros();
-                let mut d = SVector::<f64, $k>::zeros();
-                for (i, b) in self.beanies.iter().enumerate() {
-                    let (s, c) = crate::fastmath::sin_cos(q[4 * i + 2]);
-                    w[(i, 4 * i)] = -s;
-                    w[(i, 4 * i + 1)] = c;
-                    w[(i, 4 * i + 2)] = -b.a;
-                    d[i] = -q_dot[4 * i + 2] * (q_dot[4 * i] * c + q_dot[4 * i + 1] * s);
-                }
-                (w, d)
+                self.wheel_rows(q, Some(q_dot))
             }
 
-            /// `Ẇ q̇ = −θ̇ (ẋ cos θ + ẏ sin θ)` per beanie.
             fn constraint_drift(&self, q: &SVector<f64, $n>, q_dot: &SVector<f64, $n>) -> SVector<f64, $k> {
-                SVector::<f64, $k>::from_fn(|i, _| {
-                    let (s, c) = q[4 * i + 2].sin_cos();
-                    -q_dot[4 * i + 2] * (q_dot[4 * i] * c + q_dot[4 * i + 1] * s)
-                })
+                self.wheel_rows(q, Some(q_dot)).1
             }
         }
     )*};
@@ -235,83 +247,84 @@ macro_rules! beanies_lagrangian {
 
 beanies_lagrangian!(1 => 6, 2 => 10, 3 => 14, 4 => 18);
 
-/// How the platform moves.
+/// How the platform moves, for `K` beanies.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum PlatformLaw {
+pub enum PlatformLaw<const K: usize> {
     /// A free platform of mass `M`.
     Passive,
     /// A prescribed (servo) platform.
-    Driven(PlatformDrive),
+    Driven(PlatformDrive<K>),
 }
 
-/// A prescribed platform motion (a servo: its force acts on the platform only).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "law", rename_all = "kebab-case")]
-pub enum PlatformDrive {
+/// The form of a prescribed platform motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DriveLaw {
     /// The paper's Eq. controlrotated read as a position law:
     /// `(x_p, y_p) = Rot(θ_leader)(0, A sin ωt)`; its acceleration contains `θ̈_leader`.
-    RotatedSine {
-        /// Amplitude `A`.
-        amplitude: f64,
-        /// Angular frequency `ω`.
-        omega: f64,
-        /// The beanie whose heading the platform follows.
-        leader: usize,
-    },
+    RotatedSine,
     /// The velocity reading: `(ẋ_p, ẏ_p) = Rot(θ_leader)(0, A ω cos ωt)`.
-    RotatedSineVelocity {
-        /// Amplitude `A`.
-        amplitude: f64,
-        /// Angular frequency `ω`.
-        omega: f64,
-        /// The beanie whose heading the platform follows.
-        leader: usize,
-    },
+    RotatedSineVelocity,
     /// Fixed-axis actuation `(x_p, y_p) = (0, A sin ωt)`.
-    FixedSine {
-        /// Amplitude `A`.
-        amplitude: f64,
-        /// Angular frequency `ω`.
-        omega: f64,
-    },
+    FixedSine,
 }
 
-impl PlatformDrive {
-    /// Checks amplitude, frequency and leader index.
-    pub fn validate(&self, beanies: usize) -> Result<(), InvalidParameter> {
-        let (a, w, leader) = match *self {
-            PlatformDrive::RotatedSine {
-                amplitude,
-                omega,
-                leader,
-            }
-            | PlatformDrive::RotatedSineVelocity {
-                amplitude,
-                omega,
-                leader,
-            } => (amplitude, omega, leader),
-            PlatformDrive::FixedSine { amplitude, omega } => (amplitude, omega, 0),
-        };
-        finite("A", a)?;
-        positive("omega", w)?;
-        if leader >= beanies {
+/// A prescribed platform motion (a servo: its force acts on the platform only) for a platform
+/// carrying `K` beanies. Built only through [`PlatformDrive::new`], so its amplitude is finite,
+/// its frequency positive and its leader one of the `K` beanies.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlatformDrive<const K: usize> {
+    law: DriveLaw,
+    amplitude: f64,
+    omega: f64,
+    leader: usize,
+}
+
+impl<const K: usize> PlatformDrive<K> {
+    /// A drive of amplitude `A` and frequency `ω` whose heading follows beanie `leader`
+    /// (ignored by [`DriveLaw::FixedSine`]).
+    ///
+    /// # Errors
+    /// [`InvalidParameter`] for a non-finite amplitude, a frequency that is not positive with a
+    /// finite period, or a leader that is not one of the `K` beanies.
+    pub fn new(law: DriveLaw, amplitude: f64, omega: f64, leader: usize) -> Result<Self, InvalidParameter> {
+        finite("A", amplitude)?;
+        positive("omega", omega)?;
+        if !(std::f64::consts::TAU / omega).is_finite() {
+            return Err(InvalidParameter::new("omega", omega, "its period 2π/ω overflows"));
+        }
+        if leader >= K {
             return Err(InvalidParameter::new("leader", leader as f64, "no such beanie"));
         }
-        Ok(())
+        Ok(Self {
+            law,
+            amplitude,
+            omega,
+            leader,
+        })
+    }
+
+    /// The law.
+    pub fn law(&self) -> DriveLaw {
+        self.law
+    }
+
+    /// The amplitude `A`.
+    pub fn amplitude(&self) -> f64 {
+        self.amplitude
     }
 
     /// The forcing frequency `ω`.
     pub fn omega(&self) -> f64 {
-        match *self {
-            PlatformDrive::RotatedSine { omega, .. }
-            | PlatformDrive::RotatedSineVelocity { omega, .. }
-            | PlatformDrive::FixedSine { omega, .. } => omega,
-        }
+        self.omega
     }
-}
 
-impl PlatformDrive {
+    /// The beanie whose heading the platform follows.
+    pub fn leader(&self) -> usize {
+        self.leader
+    }
+
     /// Velocities `q̇_s` and `(J, γ)` with `q̈_s = J q̈ + γ`, sharing the trigonometry.
     fn kinematics<const N: usize>(
         &self,
@@ -320,18 +333,16 @@ impl PlatformDrive {
         q_dot: &SVector<f64, N>,
     ) -> (SVector<f64, 2>, SMatrix<f64, 2, N>, SVector<f64, 2>) {
         let mut j = SMatrix::<f64, 2, N>::zeros();
-        match *self {
-            PlatformDrive::RotatedSine {
-                amplitude: a,
-                omega: w,
-                leader,
-            } => {
+        let (a, w) = (self.amplitude, self.omega);
+        let (sw, cw) = crate::fastmath::sin_cos(w * t);
+        // the leader's heading: in range, since N = 4K + 2 and leader < K
+        let i = 4 * self.leader + 2;
+        match self.law {
+            DriveLaw::RotatedSine => {
                 // h = A sin ωt (−sin θ, cos θ):
                 // q̇_s = h_t + h_θ θ̇,  q̈_s = h_θ θ̈ + h_tt + 2 h_tθ θ̇ + h_θθ θ̇²
-                let i = 4 * leader + 2;
                 let (s, c) = crate::fastmath::sin_cos(q[i]);
                 let th_d = q_dot[i];
-                let (sw, cw) = crate::fastmath::sin_cos(w * t);
                 let v = SVector::<f64, 2>::new(-a * w * cw * s - th_d * a * sw * c, a * w * cw * c - th_d * a * sw * s);
                 j[(0, i)] = -a * sw * c;
                 j[(1, i)] = -a * sw * s;
@@ -341,16 +352,10 @@ impl PlatformDrive {
                 let g = SVector::<f64, 2>::from_fn(|r, _| h_tt[r] + 2.0 * h_tth[r] * th_d + h_thth[r] * th_d * th_d);
                 (v, j, g)
             }
-            PlatformDrive::RotatedSineVelocity {
-                amplitude: a,
-                omega: w,
-                leader,
-            } => {
+            DriveLaw::RotatedSineVelocity => {
                 // q̇_s = Rot(θ)(0, Aω cos ωt),  q̈_s = its time derivative (no θ̈ term)
-                let i = 4 * leader + 2;
                 let (s, c) = crate::fastmath::sin_cos(q[i]);
                 let th_d = q_dot[i];
-                let (sw, cw) = crate::fastmath::sin_cos(w * t);
                 let v = SVector::<f64, 2>::new(-a * w * cw * s, a * w * cw * c);
                 let g = SVector::<f64, 2>::new(
                     a * w * w * sw * s - a * w * cw * c * th_d,
@@ -358,19 +363,21 @@ impl PlatformDrive {
                 );
                 (v, j, g)
             }
-            PlatformDrive::FixedSine { amplitude: a, omega: w } => {
-                let (sw, cw) = crate::fastmath::sin_cos(w * t);
-                (
-                    SVector::<f64, 2>::new(0.0, a * w * cw),
-                    j,
-                    SVector::<f64, 2>::new(0.0, -a * w * w * sw),
-                )
-            }
+            DriveLaw::FixedSine => (
+                SVector::<f64, 2>::new(0.0, a * w * cw),
+                j,
+                SVector::<f64, 2>::new(0.0, -a * w * w * sw),
+            ),
         }
     }
 }
 
-impl<const N: usize> ServoLaw<N, 2> for PlatformDrive {
+/// The platform law of `K` beanies drives the last two of their `N = 4K + 2` coordinates (the
+/// bound ties `N` to `K`, so the leader's heading is always in range).
+impl<const N: usize, const K: usize> ServoLaw<N, 2> for PlatformDrive<K>
+where
+    Beanies<K>: ConstrainedLagrangian<N, K>,
+{
     fn velocities(&self, t: f64, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> SVector<f64, 2> {
         self.kinematics(t, q, q_dot).0
     }
@@ -395,18 +402,15 @@ impl<const N: usize> ServoLaw<N, 2> for PlatformDrive {
     }
 
     fn positions(&self, t: f64, q: &SVector<f64, N>) -> Option<SVector<f64, 2>> {
-        match *self {
-            PlatformDrive::RotatedSine {
-                amplitude: a,
-                omega: w,
-                leader,
-            } => {
-                let (s, c) = q[4 * leader + 2].sin_cos();
-                let sw = (w * t).sin();
+        let (a, w) = (self.amplitude, self.omega);
+        let sw = crate::fastmath::sin_cos(w * t).0;
+        match self.law {
+            DriveLaw::RotatedSine => {
+                let (s, c) = crate::fastmath::sin_cos(q[4 * self.leader + 2]);
                 Some(SVector::<f64, 2>::new(-a * sw * s, a * sw * c))
             }
-            PlatformDrive::FixedSine { amplitude: a, omega: w } => Some(SVector::<f64, 2>::new(0.0, a * (w * t).sin())),
-            PlatformDrive::RotatedSineVelocity { .. } => None,
+            DriveLaw::FixedSine => Some(SVector::<f64, 2>::new(0.0, a * sw)),
+            DriveLaw::RotatedSineVelocity => None,
         }
     }
 }
@@ -516,7 +520,7 @@ pub struct Request<const N: usize> {
 /// [`simulate_two`]. `progress` is called with the time reached after every integrator step.
 pub fn simulate<const K: usize, const N: usize, const DF: usize, const DD: usize, const S: usize>(
     sys: &Beanies<K>,
-    law: &PlatformLaw,
+    law: &PlatformLaw<K>,
     req: &Request<N>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Simulation, SimulationError>
@@ -548,7 +552,6 @@ where
     let mut q0 = req.q0;
     let mut qd0 = req.q_dot0;
     if let PlatformLaw::Driven(d) = law {
-        d.validate(K)?;
         let v = ServoLaw::<N, 2>::velocities(d, 0.0, &q0, &qd0);
         qd0[N - 2] = v[0];
         qd0[N - 1] = v[1];
@@ -597,7 +600,7 @@ where
             (stats, report(&dyn_sys, &observer.0.samples)?)
         }
         PlatformLaw::Driven(d) => {
-            let dyn_sys: Dynamics<'_, Beanies<K>, PlatformDrive, N, K, 2, DD> = Dynamics::new(sys, d);
+            let dyn_sys: Dynamics<'_, Beanies<K>, PlatformDrive<K>, N, K, 2, DD> = Dynamics::new(sys, d);
             let stats = crate::ode::integrate(&dyn_sys, 0.0, y0, req.t_end, &req.ode, &mut observer)?.stats;
             (stats, report(&dyn_sys, &observer.0.samples)?)
         }
@@ -608,7 +611,7 @@ where
             let s = Sample {
                 t,
                 state: q.iter().chain(qd.iter()).copied().collect(),
-                momenta: (0..K).map(|i| sys.momenta(i, &q, &qd)).collect(),
+                momenta: (0..K).filter_map(|i| sys.momenta(i, &q, &qd)).collect(),
                 energy: sys.energy(&q, &qd),
             };
             let bad = |quantity| Err(SimulationError::NotRepresentable { quantity, t });
@@ -668,14 +671,14 @@ pub struct Simulation {
 }
 
 /// [`simulate`] for one beanie.
-pub fn simulate_one(sys: &Beanies<1>, law: &PlatformLaw, req: &Request<6>) -> Result<Simulation, SimulationError> {
+pub fn simulate_one(sys: &Beanies<1>, law: &PlatformLaw<1>, req: &Request<6>) -> Result<Simulation, SimulationError> {
     simulate_one_with_progress(sys, law, req, &mut |_| {})
 }
 
 /// [`simulate_one`], calling `progress` with the time reached after every integrator step.
 pub fn simulate_one_with_progress(
     sys: &Beanies<1>,
-    law: &PlatformLaw,
+    law: &PlatformLaw<1>,
     req: &Request<6>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Simulation, SimulationError> {
@@ -683,7 +686,7 @@ pub fn simulate_one_with_progress(
 }
 
 /// [`simulate`] for two beanies on one platform.
-pub fn simulate_two(sys: &Beanies<2>, law: &PlatformLaw, req: &Request<10>) -> Result<Simulation, SimulationError> {
+pub fn simulate_two(sys: &Beanies<2>, law: &PlatformLaw<2>, req: &Request<10>) -> Result<Simulation, SimulationError> {
     simulate::<2, 10, 12, 10, 20>(sys, law, req, &mut |_| {})
 }
 
