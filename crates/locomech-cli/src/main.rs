@@ -4,6 +4,8 @@
 //! default or one JSON document with `--format json`, and reports errors as one line on stderr
 //! with a non-zero exit code.
 
+#![forbid(unsafe_code)]
+
 /// `println!` that returns write errors (a closed pipe) to the caller instead of panicking.
 macro_rules! outln {
     ($($arg:tt)*) => {{

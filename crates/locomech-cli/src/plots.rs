@@ -52,7 +52,7 @@ pub fn auto_transform(values: &[Option<f64>]) -> (ColorScale, Transform) {
 
 /// The x and θ components of `d(−A)` with the singular line and optional gait curves.
 pub fn curvature_figure(field: &GridField<3>, gaits: &[Curve], subtitle: &str) -> Figure {
-    let (lo, hi) = (field.grid.lo, field.grid.hi);
+    let (lo, hi) = (field.grid.lo(), field.grid.hi());
     let mut panels = Vec::new();
     for (k, name) in [(0, "x"), (2, "θ")] {
         let (scale, transform) = auto_transform(&field.component(k));
@@ -88,7 +88,7 @@ pub fn antidiagonal(lo: f64, hi: f64) -> Curve {
 
 /// Heat maps of the components of a planar (R²-valued) curvature field.
 fn planar_panels(field: &GridField<2>, names: [&str; 2], subtitle: &str, overlays: &[Curve]) -> Vec<Panel> {
-    let (lo, hi) = (field.grid.lo, field.grid.hi);
+    let (lo, hi) = (field.grid.lo(), field.grid.hi());
     (0..2)
         .map(|k| {
             let (scale, transform) = auto_transform(&field.component(k));
@@ -103,7 +103,7 @@ fn planar_panels(field: &GridField<2>, names: [&str; 2], subtitle: &str, overlay
 
 /// Fig. platform-curv.
 pub fn platform_curv(f: &PlatformCurv) -> Figure {
-    let (lo, hi) = (f.external.grid.lo, f.external.grid.hi);
+    let (lo, hi) = (f.external.grid.lo(), f.external.grid.hi());
     let gait = gait_curve(&f.path, "gait B1 = B2 = 1, φ = −π/2");
     let mut panels = planar_panels(
         &f.external,

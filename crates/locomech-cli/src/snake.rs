@@ -755,7 +755,7 @@ impl Extremes {
 /// Formats rows of a curvature grid as CSV lines (`alpha1,alpha2,neg_dA_x,neg_dA_y,neg_dA_theta`,
 /// masked components empty), in parallel.
 fn curvature_csv_block(grid: &ShapeGrid, rows: std::ops::Range<usize>, values: &[Option<[f64; 3]>]) -> Vec<u8> {
-    let n = grid.n;
+    let n = grid.n();
     let axis = grid.axis();
     let parts: Vec<Vec<u8>> = rows
         .clone()
@@ -942,7 +942,7 @@ fn curvature(
 fn summary_json(grid: &ShapeGrid, ext: &Extremes, files: &[&str]) -> serde_json::Value {
     let range = |k: usize| ext.range(k).map(|[a, b]| json!({"min": a, "max": b}));
     let mut v = json!({
-        "grid": {"n": grid.n, "lo": grid.lo, "hi": grid.hi},
+        "grid": {"n": grid.n(), "lo": grid.lo(), "hi": grid.hi()},
         "masked": ext.masked,
         "neg_dA_x": range(0),
         "neg_dA_theta": range(2),

@@ -1,5 +1,7 @@
 //! The `locomech platform` commands, run as real processes.
 
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
 mod common;
 
 use common::{f, json, locomech};

@@ -2,6 +2,8 @@
 //! commands print nothing there (unless asked to with `--verbose`), and `--quiet` silences
 //! informational messages too.
 
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
 mod common;
 
 use common::locomech;

@@ -16,6 +16,8 @@
 //! assert_eq!(&png[1..4], b"PNG");
 //! ```
 
+#![forbid(unsafe_code)]
+
 mod chart;
 mod colors;
 mod heatmap;
@@ -210,6 +212,9 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
 }
 
 /// Renders a figure as PNG bytes.
+///
+/// # Errors
+/// [`PlotError`] when the data cannot be drawn or the backend fails.
 pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
     register_font();
     let (w, h) = fig.size();
@@ -228,6 +233,9 @@ pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
 use image::ImageEncoder;
 
 /// Renders a figure as an SVG document (heat-map rasters are embedded as PNG images).
+///
+/// # Errors
+/// [`PlotError`] when the data cannot be drawn or the backend fails.
 pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     register_font();
     let mut out = String::new();

@@ -1,6 +1,8 @@
 //! Benchmarks of the robot-on-platform workloads: the mechanical connection, its exact
 //! exterior-derivative grid, and a drive of a passive robot.
 
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use locomech::analysis::drive::{DriveOptions, PlatformInputs, drive};
 use locomech::connection::LocalConnection;

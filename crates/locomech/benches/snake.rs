@@ -1,6 +1,8 @@
 //! Benchmarks of the three-link snake workloads: connection evaluation, the 201×201 exact
 //! exterior-derivative grid, one gait, and the 1000-gait batch (in process, both cores).
 
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use locomech::connection::grid::ShapeGrid;
 use locomech::connection::{LocalConnection, exterior_derivative};

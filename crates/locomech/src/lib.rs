@@ -26,6 +26,9 @@
 //! assert!(a[(1, 0)].abs() < 1e-15 && a[(1, 1)].abs() < 1e-15);
 //! ```
 
+#![forbid(unsafe_code)]
+#![warn(clippy::indexing_slicing)]
+
 pub mod analysis;
 pub mod connection;
 pub mod dynamics;

@@ -24,6 +24,9 @@ impl InvalidParameter {
 }
 
 /// Accepts a finite value.
+///
+/// # Errors
+/// [`InvalidParameter`] for NaN or an infinity.
 pub fn finite(name: &str, value: f64) -> Result<f64, InvalidParameter> {
     if value.is_finite() {
         Ok(value)
@@ -33,6 +36,9 @@ pub fn finite(name: &str, value: f64) -> Result<f64, InvalidParameter> {
 }
 
 /// Accepts a finite, strictly positive value.
+///
+/// # Errors
+/// [`InvalidParameter`] for a value that is not finite and positive.
 pub fn positive(name: &str, value: f64) -> Result<f64, InvalidParameter> {
     finite(name, value)?;
     if value > 0.0 {
@@ -43,6 +49,9 @@ pub fn positive(name: &str, value: f64) -> Result<f64, InvalidParameter> {
 }
 
 /// Accepts a finite, non-negative value.
+///
+/// # Errors
+/// [`InvalidParameter`] for a value that is not finite and non-negative.
 pub fn non_negative(name: &str, value: f64) -> Result<f64, InvalidParameter> {
     finite(name, value)?;
     if value >= 0.0 {

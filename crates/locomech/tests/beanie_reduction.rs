@@ -2,6 +2,8 @@
 //! derivation and against the full Lagrange–d'Alembert dynamics — including which of the
 //! paper's printed equations are right.
 
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
 // Component-wise comparisons read best with indices.
 #![allow(clippy::needless_range_loop)]
 

@@ -1,6 +1,8 @@
 //! Gaits: exact reconstruction against a high-precision oracle, small-loop asymptotics,
 //! reversal, the centred `B1 = B2` crossing, slant crossings, Stokes' theorem.
 
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
 use locomech::connection::{LocalConnection, exterior_derivative, lie_bracket};
 use locomech::gait::{EllipseGait, FourierGait, GaitError, Reversed, StokesStatus, reconstruct, stokes};
 use locomech::lie::Pose;

@@ -1,5 +1,7 @@
 //! The integrator layer: convergence order, accuracy against closed forms, events, errors.
 
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
 use locomech::ode::{Control, NoObserver, Observer, OdeError, OdeOptions, OdeSystem, Sampler, StepView, integrate};
 
 /// `ẏ = cos(t) y`, `y = exp(sin t)`: time-dependent, so a wrong `c` node would show.

@@ -2,6 +2,8 @@
 //! derivation, its invariances, the momentum it encodes, rotated and representative
 //! connections, inversion, drives and harmonic balance.
 
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
 use locomech::analysis::drive::{DriveOptions, PlatformInputs, StopReason, drive};
 use locomech::analysis::harmonic::{amplitude_phase, harmonic_balance};
 use locomech::connection::rotated::Rotated;

@@ -2,6 +2,8 @@
 //! checked against the paper's closed form, a SymPy oracle, finite differences, and the claims
 //! the paper makes about Fig. TL-ED.
 
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
 use locomech::connection::grid::{ShapeGrid, evaluate};
 use locomech::connection::{ConnectionError, LocalConnection, exterior_derivative, lie_bracket};
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
@@ -205,7 +207,7 @@ fn fig_tl_ed_claims_hold_on_the_plotted_range() {
         let field = evaluate(&grid, |b| exterior_derivative(&snake, b).map(|d| [-d[0], -d[1], -d[2]]));
         // The diagonal α1 = α2 is singular and masked (not NaN-poisoned).
         assert_eq!(field.masked(), 101);
-        let n = grid.n;
+        let n = grid.n();
         let mut min_x = f64::INFINITY;
         for i2 in 0..n {
             for i1 in 0..n {

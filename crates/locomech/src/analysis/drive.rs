@@ -7,6 +7,9 @@
 //! which the joint velocity blows up. The integration stops cleanly before either (when a
 //! normalised singularity measure falls to `margin`), and says where and why.
 
+// Indexing cannot panic here: the fixed five-component drive state and 2-vectors.
+#![allow(clippy::indexing_slicing)]
+
 use crate::connection::{ConnectionError, LocalConnection};
 use crate::ode::{Control, Observer, OdeError, OdeOptions, OdeStats, OdeSystem, StepView, integrate};
 use crate::system::RigidBodies;

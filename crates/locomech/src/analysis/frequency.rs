@@ -50,6 +50,9 @@ pub struct Sweep {
 }
 
 /// `n` evenly spaced frequencies from `lo` to `hi`, both included.
+///
+/// # Errors
+/// [`SimulationError::Frequencies`] for a non-finite, non-positive or empty range, or `n` outside `1..=1000000`.
 pub fn frequencies(lo: f64, hi: f64, n: usize) -> Result<Vec<f64>, SimulationError> {
     let bad = |reason: String| Err(SimulationError::Frequencies { reason });
     if !(lo.is_finite() && hi.is_finite()) || lo <= 0.0 {
@@ -80,6 +83,9 @@ pub fn frequencies(lo: f64, hi: f64, n: usize) -> Result<Vec<f64>, SimulationErr
 }
 
 /// The mean `J_LT` over `[T − 3·2π/ω, T]` for one platform frequency.
+///
+/// # Errors
+/// [`SimulationError`] for invalid parameters, a `T` shorter than three forcing periods, or a failed simulation.
 pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, SimulationError> {
     let sys = Beanies::new([s.beanie], s.platform_mass)?;
     let period = std::f64::consts::TAU / omega;
@@ -99,18 +105,8 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
     }
     let n = 3 * WINDOW_SAMPLES_PER_PERIOD;
     let t0 = s.t_end - window;
-    let times: Vec<f64> = (0..=n)
-        .map(|k| {
-            if k == n {
-                s.t_end
-            } else {
-                t0 + window * k as f64 / n as f64
-            }
-        })
-        .collect();
-    let mut q0 = SVector::<f64, 6>::zeros();
-    q0[2] = s.initial.0;
-    q0[3] = s.initial.1;
+    let times = crate::ode::linspace(t0, s.t_end, n + 1);
+    let q0 = SVector::<f64, 6>::new(0.0, 0.0, s.initial.0, s.initial.1, 0.0, 0.0);
     let law = if s.velocity_law {
         DriveLaw::RotatedSineVelocity
     } else {
@@ -125,12 +121,27 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
         ode: s.ode,
     };
     let sim = simulate_one(&sys, &PlatformLaw::Driven(drive), &req)?;
-    let j: Vec<f64> = sim.samples.iter().map(|x| x.momenta[0].j_lt).collect();
-    // Simpson's rule on n (even) intervals
+    // Simpson's rule on the n (even) intervals of the n + 1 samples
     let h = window / n as f64;
-    let mut acc = j[0] + j[n];
-    for (k, v) in j.iter().enumerate().take(n).skip(1) {
-        acc += if k % 2 == 1 { 4.0 * v } else { 2.0 * v };
+    let mut acc = 0.0;
+    let mut count = 0;
+    for (k, x) in sim.samples.iter().enumerate() {
+        let j = x.momenta.first().map_or(f64::NAN, |m| m.j_lt);
+        let weight = if k == 0 || k == n {
+            1.0
+        } else if k % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        acc += weight * j;
+        count += 1;
+    }
+    if count != n + 1 || !acc.is_finite() {
+        return Err(SimulationError::NotRepresentable {
+            quantity: "mean forward momentum",
+            t: s.t_end,
+        });
     }
     Ok(SweepPoint {
         omega,

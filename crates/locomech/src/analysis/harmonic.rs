@@ -7,6 +7,9 @@
 //! `±` is `+`, the only sign consistent with its `atan2` for ψ):
 //! `(a1, a2) = (Θ sin(φ − ψ) / (B1 sin φ), Θ sin ψ / (B2 sin φ))`.
 
+// Indexing cannot panic here: the fixed five-component quadrature state.
+#![allow(clippy::indexing_slicing)]
+
 use crate::connection::{ConnectionError, LocalConnection};
 use crate::gait::{EllipseGait, GaitError, GaitVelocity};
 use crate::ode::{NoObserver, OdeOptions, OdeSystem, integrate};
@@ -62,6 +65,9 @@ pub fn amplitude_phase(a1: f64, a2: f64, b1: f64, b2: f64, phi: f64) -> (f64, f6
 }
 
 /// `(a1, a2)` from `(Θ, ψ)` (the paper's Eq. coeff with the `+` sign).
+///
+/// # Errors
+/// [`HarmonicError::Degenerate`] when the gait is a segment (`sin φ = 0` or a zero amplitude).
 pub fn coefficients(theta: f64, psi: f64, b1: f64, b2: f64, phi: f64) -> Result<(f64, f64), HarmonicError> {
     let s = phi.sin();
     if s.abs() < 1e-12 || b1 == 0.0 || b2 == 0.0 {
@@ -94,6 +100,9 @@ impl<C: LocalConnection<3, 2>> OdeSystem<5> for Heading<'_, '_, C, 2> {
 }
 
 /// Harmonic balance of `θ(t)` along `gait` for the connection `conn`.
+///
+/// # Errors
+/// [`HarmonicError`] when the gait cannot be executed or the fit is undetermined.
 pub fn harmonic_balance<C: LocalConnection<3, 2>>(
     conn: &C,
     gait: &EllipseGait,

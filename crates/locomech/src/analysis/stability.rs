@@ -15,6 +15,9 @@
 //! that its roots have negative real parts, Routh–Hurwitz does: `c2, c1, c0 > 0` and
 //! `c2 c1 − c0 = −ν0 ν1 ν3 r_c > 0`.
 
+// Indexing cannot panic here: fixed 3×3 matrices and six-component reduced states.
+#![allow(clippy::indexing_slicing)]
+
 use crate::param::{InvalidParameter, finite, positive};
 use crate::system::beanie::BeanieParams;
 use nalgebra::Matrix3;

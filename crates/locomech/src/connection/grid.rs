@@ -1,18 +1,19 @@
 //! Values over a square grid of shapes, evaluated in parallel, singular points masked.
 
+// Indexing cannot panic here: row ranges are clamped to the grid before slicing.
+#![allow(clippy::indexing_slicing)]
+
 use super::ConnectionError;
 use rayon::prelude::*;
 use serde::Serialize;
 
-/// A square grid `[lo, hi]²` with `n` points per axis (endpoints included).
+/// A square grid `[lo, hi]²` with `n` points per axis (endpoints included). Built only by
+/// [`ShapeGrid::new`]: the range is finite, non-empty and representable, `2 ≤ n ≤ MAX_GRID`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ShapeGrid {
-    /// Lower end of both axes.
-    pub lo: f64,
-    /// Upper end of both axes.
-    pub hi: f64,
-    /// Points per axis.
-    pub n: usize,
+    lo: f64,
+    hi: f64,
+    n: usize,
 }
 
 /// A grid that cannot be built.
@@ -28,6 +29,9 @@ pub const MAX_GRID: usize = 4001;
 
 impl ShapeGrid {
     /// A grid over `[lo, hi]²` with `n ≥ 2` points per axis.
+    ///
+    /// # Errors
+    /// [`GridError`] for a non-finite, empty, reversed or unrepresentable range, or `n` outside `2..=MAX_GRID`.
     pub fn new(lo: f64, hi: f64, n: usize) -> Result<Self, GridError> {
         if !(lo.is_finite() && hi.is_finite()) {
             return Err(GridError {
@@ -52,9 +56,29 @@ impl ShapeGrid {
         Ok(Self { lo, hi, n })
     }
 
-    /// The `i`-th axis value.
+    /// A grid from constants known to be valid (the paper's grids).
+    pub(crate) const fn from_valid_parts(lo: f64, hi: f64, n: usize) -> Self {
+        Self { lo, hi, n }
+    }
+
+    /// Lower end of both axes.
+    pub fn lo(&self) -> f64 {
+        self.lo
+    }
+
+    /// Upper end of both axes.
+    pub fn hi(&self) -> f64 {
+        self.hi
+    }
+
+    /// Points per axis.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// The `i`-th axis value (`i` is clamped to the last point).
     pub fn coordinate(&self, i: usize) -> f64 {
-        if i + 1 == self.n {
+        if i + 1 >= self.n {
             self.hi
         } else {
             self.lo + (self.hi - self.lo) * i as f64 / (self.n - 1) as f64
@@ -82,14 +106,18 @@ pub struct GridField<const K: usize> {
 }
 
 impl<const K: usize> GridField<K> {
-    /// The value at column `i1`, row `i2`.
+    /// The value at column `i1`, row `i2`; `None` where masked or outside the grid.
     pub fn get(&self, i1: usize, i2: usize) -> Option<[f64; K]> {
-        self.values[i2 * self.grid.n + i1]
+        let n = self.grid.n;
+        if i1 >= n || i2 >= n {
+            return None;
+        }
+        self.values.get(i2 * n + i1).copied().flatten()
     }
 
-    /// Component `k` over the grid (`None` where masked).
+    /// Component `k` over the grid (`None` where masked, everywhere for `k ≥ K`).
     pub fn component(&self, k: usize) -> Vec<Option<f64>> {
-        self.values.iter().map(|v| v.map(|a| a[k])).collect()
+        self.values.iter().map(|v| v.and_then(|a| a.get(k).copied())).collect()
     }
 
     /// Number of masked points.

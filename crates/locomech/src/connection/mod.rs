@@ -7,6 +7,9 @@
 //!   `ω_ξ(b) ξ + ω_b(b) ḃ = 0`, i.e. `A = ω_ξ⁻¹ ω_b`, with singular shapes reported as errors.
 //! * [`grid`]: values over a square shape grid, singular points masked.
 
+// Indexing cannot panic here: fixed-size matrices indexed below their const dimensions.
+#![allow(clippy::indexing_slicing)]
+
 pub mod grid;
 pub mod pfaffian;
 pub mod rotated;
@@ -54,11 +57,17 @@ pub fn fmt_shape(shape: &[f64]) -> String {
 /// (dimension `NB`) by `ξ = −A(b) ḃ`.
 pub trait LocalConnection<const NG: usize, const NB: usize>: Sync {
     /// `A(b)` for any scalar (values with `f64`, derivatives with dual numbers).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes, or where the value overflows.
     fn connection<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<SMatrix<T, NG, NB>, ConnectionError>;
 
     /// `A(b)` written as `N(b) / s(b)` with `N` and `s` analytic through the singular set
     /// (`s = 0` there). Gaits use it to pass removable singularities exactly. The default
     /// (`s = 1`) declares a connection without singularities.
+    ///
+    /// # Errors
+    /// [`ConnectionError`] where the constraints cannot be evaluated.
     fn fraction<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<(SMatrix<T, NG, NB>, T), ConnectionError> {
         Ok((self.connection(b)?, T::one()))
     }
@@ -70,6 +79,9 @@ pub trait LocalConnection<const NG: usize, const NB: usize>: Sync {
     }
 
     /// The fiber velocity `ξ = −A(b) ḃ`.
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes.
     fn velocity<T: Scalar>(
         &self,
         b: &SVector<T, NB>,
@@ -79,12 +91,18 @@ pub trait LocalConnection<const NG: usize, const NB: usize>: Sync {
     }
 
     /// `A(b)` at a numeric shape.
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes.
     fn connection_at(&self, b: [f64; NB]) -> Result<SMatrix<f64, NG, NB>, ConnectionError> {
         check_finite(&b)?;
         self.connection(&SVector::from(b))
     }
 
     /// `A(b)` and its partial derivatives `∂A/∂b_k`, exact (automatic differentiation).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes.
     fn jacobian(&self, b: [f64; NB]) -> Result<Jacobian<NG, NB>, ConnectionError> {
         check_finite(&b)?;
         let bd: SVector<DualSVec64<NB>, NB> = SVector::from_fn(|i, _| DualSVec64::<NB>::from_re(b[i]).derivative(i));
@@ -96,6 +114,9 @@ pub trait LocalConnection<const NG: usize, const NB: usize>: Sync {
 
     /// The `(α1, α2)` component of the exterior derivative,
     /// `dA_i = ∂A_{i,2}/∂α1 − ∂A_{i,1}/∂α2` (the whole 2-form when `NB = 2`), exact.
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes.
     fn exterior_derivative(&self, b: [f64; NB]) -> Result<SVector<f64, NG>, ConnectionError> {
         if NB < 2 {
             return Ok(SVector::zeros());
@@ -115,6 +136,9 @@ pub struct Jacobian<const NG: usize, const NB: usize> {
 }
 
 /// Rejects NaN or infinite shapes.
+///
+/// # Errors
+/// [`ConnectionError::NonFiniteShape`] when a coordinate is NaN or infinite.
 pub fn check_finite<const NB: usize>(b: &[f64; NB]) -> Result<(), ConnectionError> {
     if b.iter().all(|v| v.is_finite()) {
         Ok(())
@@ -125,6 +149,9 @@ pub fn check_finite<const NB: usize>(b: &[f64; NB]) -> Result<(), ConnectionErro
 
 /// The exterior derivative of a connection over a 2-D shape space,
 /// `dA_i = ∂A_{i,2}/∂α1 − ∂A_{i,1}/∂α2`, exact.
+///
+/// # Errors
+/// [`ConnectionError`] at singular or non-finite shapes.
 pub fn exterior_derivative<const NG: usize, C: LocalConnection<NG, 2> + ?Sized>(
     c: &C,
     b: [f64; 2],
@@ -152,6 +179,9 @@ pub struct ConnectionReport<const NG: usize> {
 }
 
 /// `A`, `dA` at one shape.
+///
+/// # Errors
+/// [`ConnectionError`] at singular or non-finite shapes.
 pub fn report<const NG: usize, C: LocalConnection<NG, 2> + ?Sized>(
     c: &C,
     b: [f64; 2],

@@ -11,6 +11,9 @@
 //! restores the units (`A_lin = L Â_lin`): a robot `10⁻¹⁵⁰` or `10¹⁵⁰` times the paper's size
 //! has exactly the paper's singular set and a connection scaled by `L`.
 
+// Indexing cannot panic here: fixed 3×3 and 3×NB matrices indexed below their const dimensions.
+#![allow(clippy::indexing_slicing)]
+
 use super::{ConnectionError, Jacobian, LocalConnection, check_finite};
 use crate::Scalar;
 use nalgebra::{SMatrix, SVector};

@@ -2,6 +2,9 @@
 //! the representative connection `Rot(θ(b)) A(b)` where the heading is itself a function of the
 //! shape (harmonic balance: `θ = a·(b − c) + C`).
 
+// Indexing cannot panic here: shape vectors indexed below their const dimension NB.
+#![allow(clippy::indexing_slicing)]
+
 use super::{ConnectionError, LocalConnection};
 use crate::Scalar;
 use crate::lie::rot;

@@ -11,6 +11,9 @@
 //! columns: a KKT matrix whose masses and inertias are all `10⁷` times larger (and whose
 //! multipliers are therefore `10⁷` times larger too) is the same system.
 
+// Indexing cannot panic here: fixed-size D×D arrays indexed by loop counters below D.
+#![allow(clippy::indexing_slicing)]
+
 /// Pivots below this, in the equilibrated system, mean a singular system.
 const PIVOT_TOLERANCE: f64 = 1e-13;
 
@@ -39,7 +42,7 @@ pub fn solve_rows<const D: usize>(mut a: [[f64; D]; D], mut b: [f64; D]) -> Opti
     let mut col_scale = [1.0; D];
     for (c, scale) in col_scale.iter_mut().enumerate() {
         let m = a.iter().fold(0.0f64, |m, row| m.max(row[c].abs()));
-        if !(m > 0.0) {
+        if m.is_nan() || m <= 0.0 {
             return None;
         }
         *scale = pow2_near(m);
@@ -90,7 +93,10 @@ pub fn solve_rows<const D: usize>(mut a: [[f64; D]; D], mut b: [f64; D]) -> Opti
 }
 
 /// Solves `A x = b`; `None` when `A` is singular (to working precision).
-pub fn solve<const D: usize>(a: nalgebra::SMatrix<f64, D, D>, b: nalgebra::SVector<f64, D>) -> Option<nalgebra::SVector<f64, D>> {
+pub fn solve<const D: usize>(
+    a: nalgebra::SMatrix<f64, D, D>,
+    b: nalgebra::SVector<f64, D>,
+) -> Option<nalgebra::SVector<f64, D>> {
     let rows: [[f64; D]; D] = std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)]));
     solve_rows(rows, b.into()).map(nalgebra::SVector::from)
 }

@@ -21,6 +21,9 @@
 //! onto the constraints (`M`-orthogonally, servo velocities fixed), so constraint residuals stay
 //! at round-off.
 
+// Indexing cannot panic here: fixed-size vectors and matrices indexed below their const dimensions N, K, NS, D.
+#![allow(clippy::indexing_slicing)]
+
 pub mod kkt;
 
 use crate::Scalar;
@@ -267,6 +270,9 @@ where
 
     /// The full velocity and the accelerations and multipliers at `(t, q, q̇)` (servo
     /// velocities taken from the law).
+    ///
+    /// # Errors
+    /// [`DynamicsError`] for a non-finite state or a singular KKT system.
     pub fn evaluate(
         &self,
         t: f64,
@@ -310,6 +316,9 @@ where
     }
 
     /// `q̈` and `λ` at time `t` and state `(q, q̇)` (servo velocities taken from the law).
+    ///
+    /// # Errors
+    /// [`DynamicsError`] for a non-finite state or a singular KKT system.
     pub fn accelerations(
         &self,
         t: f64,
@@ -321,6 +330,9 @@ where
 
     /// The velocity closest to `q̇` (in the kinetic metric, servo velocities fixed) that
     /// satisfies the constraints.
+    ///
+    /// # Errors
+    /// [`DynamicsError`] for a non-finite state or a singular KKT system.
     pub fn project_velocity(
         &self,
         t: f64,

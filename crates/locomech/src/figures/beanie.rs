@@ -1,5 +1,8 @@
 //! Figures of the Chaplygin beanie on a platform.
 
+// Indexing cannot panic here: the runs and samples this module builds have the fixed sizes it indexes (one or two beanies, N = 6 or 10).
+#![allow(clippy::indexing_slicing)]
+
 use super::{Caption, FigureError, Table, columns_table};
 use crate::analysis::frequency::{Sweep, SweepPoint, frequencies, sweep};
 use crate::analysis::stability::{Stability, stability};
@@ -41,6 +44,9 @@ pub struct PassiveRun {
 }
 
 /// The passive beanie started at rest at `θ0 = −π/4` with `φ0 = π` (the paper's run), for 60 s.
+///
+/// # Errors
+/// [`FigureError`] when the simulation or the stability analysis fails.
 pub fn passive_run() -> Result<PassiveRun, FigureError> {
     let params = BeanieParams::default();
     let sys = Beanies::new([params], 1.0)?;
@@ -274,6 +280,9 @@ pub struct FrequencyResponses {
 }
 
 /// Fig. frequencyresponse: unit parameters.
+///
+/// # Errors
+/// [`FigureError`] when a simulation fails.
 pub fn frequency_response() -> Result<FrequencyResponses, FigureError> {
     Ok(FrequencyResponses {
         responses: vec![response("m = B = C = k = a = 1", BeanieParams::default(), 2.0)?],
@@ -282,6 +291,9 @@ pub fn frequency_response() -> Result<FrequencyResponses, FigureError> {
 
 /// Fig. frequencyresponse2: the variations `C = 0.5`, `k = 2` and `B = 0.5` (others 1), swept
 /// over `[0.3, 2.5]` so that every band is inside the range.
+///
+/// # Errors
+/// [`FigureError`] when a simulation fails.
 pub fn frequency_response2() -> Result<FrequencyResponses, FigureError> {
     let base = BeanieParams::default();
     Ok(FrequencyResponses {
@@ -417,6 +429,9 @@ pub struct HeadingAnalysis {
 }
 
 /// Computes Fig. headinganalysis (unit parameters, T = 300).
+///
+/// # Errors
+/// [`FigureError`] when a simulation fails.
 pub fn heading_analysis() -> Result<HeadingAnalysis, FigureError> {
     let p = BeanieParams::default();
     let (lo, hi) = (p.omega_nat(), p.omega_mod());
@@ -494,6 +509,9 @@ pub struct Trajectories {
 }
 
 /// Computes Fig. trajectories (ω = 1.2 inside, ω = 0.7 outside; T = 300).
+///
+/// # Errors
+/// [`FigureError`] when a simulation fails.
 pub fn trajectories() -> Result<Trajectories, FigureError> {
     let p = BeanieParams::default();
     Ok(Trajectories {
@@ -550,6 +568,9 @@ pub struct TwoBeanies {
 
 /// Computes Fig. twoBeaniesOnAPlatform: two unit beanies, beanie 2 starting at heading π/2,
 /// platform following beanie 1 at ω = 0.7 < ω_nat, T = 300.
+///
+/// # Errors
+/// [`FigureError`] when a simulation fails.
 pub fn two_beanies() -> Result<TwoBeanies, FigureError> {
     let p = BeanieParams::default();
     let sys = Beanies::new([p, p], 1.0)?;
@@ -617,6 +638,9 @@ pub struct AboveModal {
 }
 
 /// Computes Fig. trajectoryabovemodal: `C = 0.5`, `m = B = k = 1`, ω = 0.98, T = 500.
+///
+/// # Errors
+/// [`FigureError`] when a simulation fails.
 pub fn above_modal() -> Result<AboveModal, FigureError> {
     let p = BeanieParams {
         c: 0.5,

@@ -1,6 +1,9 @@
 //! Every figure of the paper as a named, pure function from parameters to data, with the
 //! numbers that check the paper's claim about it. Plotting and files are layers on top.
 
+// Indexing cannot panic here: grid values are indexed below the grid size and K.
+#![allow(clippy::indexing_slicing)]
+
 pub mod beanie;
 pub mod platform;
 pub mod snake;
@@ -85,7 +88,7 @@ pub fn curvature_field<const NG: usize, C: LocalConnection<NG, 2>>(conn: &C, gri
 
 /// The CSV table of a curvature field: `alpha1, alpha2, neg_dA_<name>…` (empty where masked).
 pub fn curvature_table<const NG: usize>(name: &str, field: &GridField<NG>, components: &[&str; NG]) -> Table {
-    let n = field.grid.n;
+    let n = field.grid.n();
     let mut rows = Vec::with_capacity(n * n);
     for i2 in 0..n {
         for i1 in 0..n {

@@ -1,5 +1,8 @@
 //! Figures of the three-link robot on a movable platform.
 
+// Indexing cannot panic here: the runs and grids this module builds have the fixed sizes it indexes.
+#![allow(clippy::indexing_slicing)]
+
 use super::{Caption, FigureError, Table, columns_table, curvature_field, curvature_table, gait_path};
 use crate::analysis::drive::{DriveOptions, DriveOutcome, PlatformInputs, drive};
 use crate::analysis::harmonic::{HarmonicBalance, harmonic_balance};
@@ -40,6 +43,9 @@ impl Default for PlatformParams {
 
 impl PlatformParams {
     /// The system these parameters describe.
+    ///
+    /// # Errors
+    /// [`InvalidParameter`] for non-positive lengths or masses or a negative inertia.
     pub fn system(&self) -> Result<OnPlatform<WheeledChain, 3>, InvalidParameter> {
         let chain = WheeledChain::three_link(self.r, BodyFrame::Link1)?;
         OnPlatform::wheeled_chain(chain, self.ml, self.j, self.mp)
@@ -53,11 +59,7 @@ pub fn forward_gait() -> EllipseGait {
 }
 
 fn default_grid() -> ShapeGrid {
-    ShapeGrid {
-        lo: -FRAC_PI_2,
-        hi: FRAC_PI_2,
-        n: 151,
-    }
+    ShapeGrid::from_valid_parts(-FRAC_PI_2, FRAC_PI_2, 151)
 }
 
 /// Fig. platform-curv: `d(−A_ext)` (u_p and v_p) compared with the robot's `d(−A)`.
@@ -97,12 +99,15 @@ fn correlation(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Computes Fig. platform-curv.
+///
+/// # Errors
+/// [`FigureError`] for invalid parameters or a gait that cannot be executed.
 pub fn platform_curv(p: &PlatformParams) -> Result<PlatformCurv, FigureError> {
     let sys = p.system()?;
     let grid = default_grid();
     let external = curvature_field(&sys, &grid);
     let internal = curvature_field(sys.robot(), &grid);
-    let n = grid.n;
+    let n = grid.n();
     let (mut violations, mut compared) = (0, 0);
     let mut ratio = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut va, mut vb) = (Vec::new(), Vec::new());
@@ -130,7 +135,9 @@ pub fn platform_curv(p: &PlatformParams) -> Result<PlatformCurv, FigureError> {
             torus_violations.1 += 1;
             if i[0] > 0.0 && e[0] >= 0.0 {
                 torus_violations.0 += 1;
-                torus_violations.2.get_or_insert(torus.shape(k % torus.n, k / torus.n));
+                torus_violations
+                    .2
+                    .get_or_insert(torus.shape(k % torus.n(), k / torus.n()));
             }
         }
     }
@@ -209,6 +216,9 @@ pub struct BodyPlatformControl {
 }
 
 /// Computes Fig. bodyPlatformControl (4 gait cycles).
+///
+/// # Errors
+/// [`FigureError`] for invalid parameters or a gait that cannot be pushed through the connection.
 pub fn body_platform_control(p: &PlatformParams) -> Result<BodyPlatformControl, FigureError> {
     let sys = p.system()?;
     let gait = forward_gait();
@@ -306,6 +316,9 @@ pub struct UvPlatformFeedback {
 }
 
 /// Computes Fig. UVPlatformFeedback.
+///
+/// # Errors
+/// [`FigureError`] for invalid parameters or a drive that cannot start.
 pub fn uv_platform_feedback(p: &PlatformParams) -> Result<UvPlatformFeedback, FigureError> {
     let sys = p.system()?;
     let opts = DriveOptions {
@@ -456,6 +469,9 @@ pub struct RotationPlatformCurv {
 }
 
 /// Computes Fig. rotationPlatformCurv (θ = 45°, 90°, 180°).
+///
+/// # Errors
+/// [`FigureError`] for invalid parameters.
 pub fn rotation_platform_curv(p: &PlatformParams) -> Result<RotationPlatformCurv, FigureError> {
     let sys = p.system()?;
     let grid = default_grid();
@@ -596,6 +612,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// Computes Fig. averagePlatformCurv for θ in `[π/2, 2π/3]` and `[π, 7π/6]`.
+///
+/// # Errors
+/// [`FigureError`] for invalid parameters or a harmonic balance that cannot be made.
 pub fn average_platform_curv(p: &PlatformParams) -> Result<AveragePlatformCurv, FigureError> {
     let sys = p.system()?;
     let grid = default_grid();
@@ -618,9 +637,9 @@ pub fn average_platform_curv(p: &PlatformParams) -> Result<AveragePlatformCurv, 
             },
             &grid,
         );
-        let half = 0.5 * (grid.hi - grid.lo) * 0.5;
+        let half = 0.5 * (grid.hi() - grid.lo()) * 0.5;
         let (mut inner, mut edge) = ([Vec::new(), Vec::new()], [Vec::new(), Vec::new()]);
-        let n = grid.n;
+        let n = grid.n();
         let scale: Vec<f64> = (0..2)
             .map(|k| median(reference.values.iter().flatten().map(|v| v[k].abs()).collect()))
             .collect();

@@ -24,11 +24,7 @@ impl Default for TlEdParams {
     fn default() -> Self {
         Self {
             r: 1.0,
-            grid: ShapeGrid {
-                lo: -FRAC_PI_2,
-                hi: FRAC_PI_2,
-                n: 201,
-            },
+            grid: ShapeGrid::from_valid_parts(-FRAC_PI_2, FRAC_PI_2, 201),
             gait: EllipseGait::from_valid_parts([0.0, 0.0], [1.0, 1.0], -FRAC_PI_2, 1.0),
         }
     }
@@ -67,12 +63,15 @@ pub struct TlEd {
 }
 
 /// Computes Fig. TL-ED.
+///
+/// # Errors
+/// [`FigureError`] when the gait cannot be executed.
 pub fn tl_ed(p: &TlEdParams) -> Result<TlEd, FigureError> {
     let snake = WheeledChain::three_link(p.r, BodyFrame::Link1)?;
-    let grid = ShapeGrid::new(p.grid.lo, p.grid.hi, p.grid.n)?;
+    let grid = p.grid;
     let gait = p.gait;
     let field = curvature_field(&snake, &grid);
-    let n = grid.n;
+    let n = grid.n();
     let mut min_x = (f64::INFINITY, [0.0; 2]);
     let (mut sym, mut anti, mut max_y) = (0.0f64, 0.0f64, 0.0f64);
     let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1.0);
@@ -87,7 +86,7 @@ pub fn tl_ed(p: &TlEdParams) -> Result<TlEd, FigureError> {
                 sym = sym.max(rel(v[0], t[0])).max(rel(v[2], t[2]));
             }
             // (α1, α2) → (−α2, −α1) is a grid point when the range is symmetric
-            if (grid.lo + grid.hi).abs() < 1e-12
+            if (grid.lo() + grid.hi()).abs() < 1e-12
                 && let Some(u) = field.get(n - 1 - i2, n - 1 - i1)
             {
                 anti = anti.max(rel(v[2], -u[2]));
@@ -142,9 +141,9 @@ impl TlEd {
                  The singular line α1 = α2 (dashed; {masked} grid points masked in gray) passes through the straight shape, where d(−A) grows like 1/(α1 − α2)². \
                  The drawn gait (B1 = B2 = {b1}, φ = {ph:.4}, centred) crosses it removably at {nc} points; its exact displacement is (x, y, θ) = ({dx:.6}, {dy:.6}, {dt:.1e}), forward without net rotation. \
                  Every loop around the origin encloses part of the singular line, so the plain area integral of d(−A) over its interior diverges: the \"non-negative everywhere ⇒ forward\" argument does not apply (its Hadamard finite part, the loop integral −∮A = ({lx:.6}, {ly:.1e}, {lt:.1e}), is what the loop actually integrates; a counter-clockwise centred circle moves the robot backwards).",
-                n = self.field.grid.n,
-                lo = self.field.grid.lo,
-                hi = self.field.grid.hi,
+                n = self.field.grid.n(),
+                lo = self.field.grid.lo(),
+                hi = self.field.grid.hi(),
                 mx = c.min_x.0,
                 a = c.min_x.1[0],
                 b = c.min_x.1[1],

@@ -15,6 +15,9 @@
 //! * [`reconstruct`]: `dg/ds = T_eL_g ξ` over one cycle from `g(0) = e`, and `−∮A`.
 //! * [`stokes`]: `∬(−dA)` and `∬(−dA + [A1, A2])` over the enclosed region.
 
+// Indexing cannot panic here: shape vectors indexed below their const dimension NB.
+#![allow(clippy::indexing_slicing)]
+
 pub mod push;
 pub mod reconstruct;
 pub mod stokes;
@@ -110,6 +113,9 @@ fn finite_all(what: &'static str, v: &[f64]) -> Result<(), InvalidGait> {
 }
 
 /// Accepts `ω > 0` with a finite period.
+///
+/// # Errors
+/// [`InvalidGait::Frequency`] for `ω ≤ 0`, NaN, or a period `2π/ω` that overflows.
 pub fn check_omega(omega: f64) -> Result<f64, InvalidGait> {
     if omega > 0.0 && omega.is_finite() && (TAU / omega).is_finite() {
         Ok(omega)

@@ -5,6 +5,9 @@
 //! with the size of the motion the gait produces: a gait of amplitude `10⁻¹⁰` is reconstructed
 //! to the same relative accuracy as one of amplitude 1.
 
+// Indexing cannot panic here: the fixed seven-component state and three-component twists.
+#![allow(clippy::indexing_slicing)]
+
 use super::Gait;
 use super::velocity::{Crossing, GaitError, GaitVelocity};
 use crate::connection::{ConnectionError, LocalConnection};

@@ -11,6 +11,9 @@
 //! Where the region contains singular shapes the integrand grows like `1/dist²` and the plain
 //! area integral does not exist; this is reported instead of a number.
 
+// Indexing cannot panic here: fixed 2- and 3-vectors indexed below their const dimensions.
+#![allow(clippy::indexing_slicing)]
+
 use super::Gait;
 use super::velocity::Crossing;
 use crate::connection::{LocalConnection, curl, lie_bracket};

@@ -10,6 +10,9 @@
 //!
 //! Everything here is in phase `s = ωt` (period `2π`), so no threshold depends on `ω`.
 
+// Indexing cannot panic here: the scan arrays hold exactly `m` samples, indexed by k < m (and k + 1 < m).
+#![allow(clippy::indexing_slicing)]
+
 use super::Gait;
 use crate::connection::{ConnectionError, LocalConnection, fmt_shape};
 use crate::ode::OdeError;

@@ -4,6 +4,8 @@
 //! The three extra stages of the dense output are computed only for steps where an observer
 //! asks for an interpolated state.
 
+// Indexing cannot panic here: stage and dense-output arrays are indexed by loop counters below their fixed sizes.
+#![allow(clippy::indexing_slicing)]
 // The coefficients are quoted with the digits Hairer publishes.
 #![allow(clippy::excessive_precision)]
 // Stage arithmetic indexes several arrays with one index.

@@ -5,6 +5,9 @@
 //! the rest of the crate sees only [`OdeSystem`], [`Observer`], [`OdeOptions`] and [`OdeError`].
 //! States are fixed-size arrays (`[f64; N]`): right-hand sides never allocate.
 
+// Indexing cannot panic here: the sampler's times are indexed by `next`, checked against their length first.
+#![allow(clippy::indexing_slicing)]
+
 mod dop853;
 
 use dop853::{Attempt, Dop853, Settings, StepFailure};
@@ -15,10 +18,16 @@ pub trait OdeSystem<const N: usize> {
     /// The error a right-hand-side evaluation can report.
     type Error;
     /// Writes `f(t, y)` into `dy`.
+    ///
+    /// # Errors
+    /// The system's own error, e.g. a singular shape.
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) -> Result<(), Self::Error>;
 
     /// Projects an accepted state back onto an invariant manifold (e.g. velocity constraints).
     /// Returns `true` when `y` was changed. The default does nothing.
+    ///
+    /// # Errors
+    /// The system's own error.
     fn project(&self, _t: f64, _y: &mut [f64; N]) -> Result<bool, Self::Error> {
         Ok(false)
     }

@@ -14,6 +14,9 @@
 //! The mass matrix is constant, so the velocity terms vanish. [`Beanies`] is one type for any
 //! number of beanies (the engine's sizes are fixed per count: one to four beanies).
 
+// Indexing cannot panic here: coordinates 4i..4i+3 and 4K, 4K+1 of N = 4K + 2, tied by the trait bounds.
+#![allow(clippy::indexing_slicing)]
+
 use crate::Scalar;
 use crate::dynamics::{ConstrainedLagrangian, ServoLaw};
 use crate::ode::OdeSystem;
@@ -53,6 +56,9 @@ impl Default for BeanieParams {
 
 impl BeanieParams {
     /// Validated parameters: all positive and finite.
+    ///
+    /// # Errors
+    /// [`InvalidParameter`] for a parameter that is not finite and positive.
     pub fn new(m: f64, b: f64, c: f64, k: f64, a: f64) -> Result<Self, InvalidParameter> {
         Ok(Self {
             m: positive("m", m)?,
@@ -100,6 +106,9 @@ pub struct Beanies<const K: usize> {
 
 impl<const K: usize> Beanies<K> {
     /// Beanies on a platform of mass `M > 0`.
+    ///
+    /// # Errors
+    /// [`InvalidParameter`] for invalid beanie parameters or a non-positive platform mass.
     pub fn new(beanies: [BeanieParams; K], platform_mass: f64) -> Result<Self, InvalidParameter> {
         for b in &beanies {
             BeanieParams::new(b.m, b.b, b.c, b.k, b.a)?;
@@ -518,6 +527,9 @@ pub struct Request<const N: usize> {
 /// The sizes are fixed per beanie count: `N = 4K + 2` coordinates, `DF = N + K` and
 /// `DD = N − 2 + K` (free and driven KKT systems), `S = 2N` (state); see [`simulate_one`] and
 /// [`simulate_two`]. `progress` is called with the time reached after every integrator step.
+///
+/// # Errors
+/// [`SimulationError`] for unusable times or initial states, an initial velocity off the wheel constraints, a platform position that disagrees with a position-level law, a failed integration or an unrepresentable result.
 pub fn simulate<const K: usize, const N: usize, const DF: usize, const DD: usize, const S: usize>(
     sys: &Beanies<K>,
     law: &PlatformLaw<K>,
@@ -671,11 +683,17 @@ pub struct Simulation {
 }
 
 /// [`simulate`] for one beanie.
+///
+/// # Errors
+/// As [`simulate`].
 pub fn simulate_one(sys: &Beanies<1>, law: &PlatformLaw<1>, req: &Request<6>) -> Result<Simulation, SimulationError> {
     simulate_one_with_progress(sys, law, req, &mut |_| {})
 }
 
 /// [`simulate_one`], calling `progress` with the time reached after every integrator step.
+///
+/// # Errors
+/// As [`simulate`].
 pub fn simulate_one_with_progress(
     sys: &Beanies<1>,
     law: &PlatformLaw<1>,
@@ -686,6 +704,9 @@ pub fn simulate_one_with_progress(
 }
 
 /// [`simulate`] for two beanies on one platform.
+///
+/// # Errors
+/// As [`simulate`].
 pub fn simulate_two(sys: &Beanies<2>, law: &PlatformLaw<2>, req: &Request<10>) -> Result<Simulation, SimulationError> {
     simulate::<2, 10, 12, 10, 20>(sys, law, req, &mut |_| {})
 }

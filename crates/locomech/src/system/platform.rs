@@ -15,6 +15,9 @@
 //! depend on the inertias `I_k`, and for equal link masses scales with `M^l/(3M^l + M^p)`.
 //! Together `A_int` and `A_ext` form the stratified bundle of the paper.
 
+// Indexing cannot panic here: fixed 2×NB and 3×NB matrices indexed below their const dimensions.
+#![allow(clippy::indexing_slicing)]
+
 use crate::Scalar;
 use crate::connection::{ConnectionError, LocalConnection};
 use crate::lie::rot;
@@ -52,6 +55,9 @@ impl OnPlatform<WheeledChain, 3> {
     /// let a = p.connection_at([0.5, -0.3]).unwrap();
     /// assert!(a.iter().all(|v| v.is_finite()));
     /// ```
+    ///
+    /// # Errors
+    /// [`InvalidParameter`] for a non-positive mass, a negative inertia or a non-positive platform mass.
     pub fn wheeled_chain(chain: WheeledChain, ml: f64, j: f64, mp: f64) -> Result<Self, InvalidParameter> {
         positive("Ml", ml)?;
         non_negative("J", j)?;
@@ -62,6 +68,9 @@ impl OnPlatform<WheeledChain, 3> {
 
 impl<S, const NK: usize> OnPlatform<S, NK> {
     /// A robot with body masses, body inertias and a platform mass.
+    ///
+    /// # Errors
+    /// [`InvalidParameter`] for a non-positive mass, a negative inertia or a non-positive platform mass.
     pub fn new(robot: S, masses: [f64; NK], inertias: [f64; NK], platform_mass: f64) -> Result<Self, InvalidParameter> {
         for (k, m) in masses.iter().enumerate() {
             positive(&format!("m{}", k + 1), *m)?;
@@ -125,6 +134,9 @@ impl<S, const NK: usize> OnPlatform<S, NK> {
     }
 
     /// `A_int` and `A_ext` at one shape (the stratified bundle).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes, or where `A_ext` overflows.
     pub fn stratified<T: Scalar, const NB: usize>(
         &self,
         b: &SVector<T, NB>,
@@ -144,6 +156,9 @@ impl<S, const NK: usize> OnPlatform<S, NK> {
 
     /// The platform's inertial velocity `ẋ_p = −Rot(θ) A_ext(b) ḃ + p/M` for platform
     /// momentum `p` (the paper's Eq. simple-reconstruction).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes.
     pub fn platform_velocity<const NB: usize>(
         &self,
         theta: f64,
@@ -237,6 +252,9 @@ where
 {
     /// `det A_ext / (‖row u‖ ‖row v‖)`: zero where the platform cannot drive the shape in every
     /// direction (`α1 = −α2` for the equal-link chain).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes.
     pub fn invertibility(&self, b: [f64; 2]) -> Result<f64, ConnectionError> {
         let a = self.connection_at(b)?;
         let norms = a.row(0).norm() * a.row(1).norm();
@@ -245,6 +263,9 @@ where
 
     /// The shape velocity `ḃ = −A_ext(b)⁻¹ (u̇_p, v̇_p)` that body-frame platform velocities
     /// produce in a passive robot (from rest).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular shapes of `A_int` or where `A_ext` is not invertible.
     pub fn shape_velocity(&self, b: [f64; 2], platform: [f64; 2]) -> Result<[f64; 2], ConnectionError> {
         let a = self.connection_at(b)?;
         let norms = a.row(0).norm() * a.row(1).norm();

@@ -11,6 +11,9 @@
 //! [`connection::pfaffian`](crate::connection::pfaffian). It is singular where the three
 //! wheel axles meet in a point or are parallel: `α1 = α2` for equal links, and `α_i = ±π`.
 
+// Indexing cannot panic here: fixed 2-vectors and 3×2 matrices indexed below their const dimensions.
+#![allow(clippy::indexing_slicing)]
+
 use crate::Scalar;
 use crate::connection::PfaffianSystem;
 use crate::param::{InvalidParameter, positive};
@@ -48,6 +51,9 @@ pub struct WheeledChain {
 
 impl WheeledChain {
     /// A chain with link lengths `[R1, R2, R3]`.
+    ///
+    /// # Errors
+    /// [`InvalidParameter`] for a link length that is not finite and positive.
     pub fn new(lengths: [f64; 3], frame: BodyFrame) -> Result<Self, InvalidParameter> {
         for (i, r) in lengths.iter().enumerate() {
             positive(&format!("R{}", i + 1), *r)?;
@@ -57,6 +63,9 @@ impl WheeledChain {
     }
 
     /// The paper's robot: three links of length `R`.
+    ///
+    /// # Errors
+    /// [`InvalidParameter`] for a link length that is not finite and positive.
     pub fn three_link(r: f64, frame: BodyFrame) -> Result<Self, InvalidParameter> {
         positive("R", r)?;
         Self::new([r; 3], frame)
