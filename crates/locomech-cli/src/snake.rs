@@ -333,11 +333,11 @@ fn print_gait(r: &GaitRow, format: Format) -> Result<()> {
             }
             outln!("note: {}", r.stokes_note);
             for c in &r.crossings {
+                let shape: Vec<String> = c.shape.iter().map(|v| format!("{v:.6}")).collect();
                 outln!(
-                    "removable crossing of the singular set at t = {:.6}, shape ({:.6}, {:.6})",
-                    c.t,
-                    c.shape[0],
-                    c.shape[1]
+                    "removable crossing of the singular set at t = {}, shape ({})",
+                    fmt(c.t),
+                    shape.join(", ")
                 );
             }
             Ok(())

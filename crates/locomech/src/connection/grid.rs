@@ -9,6 +9,16 @@ use serde::Serialize;
 
 /// A square grid `[lo, hi]²` with `n` points per axis (endpoints included). Built only by
 /// [`ShapeGrid::new`]: the range is finite, non-empty and representable, `2 ≤ n ≤ MAX_GRID`.
+///
+/// ```
+/// use locomech::connection::grid::ShapeGrid;
+/// assert!(ShapeGrid::new(-1.0, 1.0, 0).is_err());
+/// assert_eq!(ShapeGrid::new(-1.0, 1.0, 3).unwrap().axis(), [-1.0, 0.0, 1.0]);
+/// ```
+///
+/// ```compile_fail
+/// let g = locomech::connection::grid::ShapeGrid { lo: 0.0, hi: 1.0, n: 0 };
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ShapeGrid {
     lo: f64,
@@ -78,7 +88,7 @@ impl ShapeGrid {
 
     /// The `i`-th axis value (`i` is clamped to the last point).
     pub fn coordinate(&self, i: usize) -> f64 {
-        if i + 1 >= self.n {
+        if i >= self.n - 1 {
             self.hi
         } else {
             self.lo + (self.hi - self.lo) * i as f64 / (self.n - 1) as f64

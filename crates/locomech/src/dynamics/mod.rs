@@ -357,8 +357,20 @@ where
     }
 }
 
-/// Splits a state `[q, q̇]`.
+/// Splits a state `[q, q̇]` of size `S = 2N` (checked at compile time).
+///
+/// ```
+/// let (q, v) = locomech::dynamics::split::<2, 4>(&[1.0, 2.0, 3.0, 4.0]);
+/// assert_eq!((q[1], v[0]), (2.0, 3.0));
+/// ```
+///
+/// A state of the wrong size does not compile:
+///
+/// ```compile_fail
+/// let _ = locomech::dynamics::split::<3, 4>(&[1.0, 2.0, 3.0, 4.0]);
+/// ```
 pub fn split<const N: usize, const S: usize>(y: &[f64; S]) -> (SVector<f64, N>, SVector<f64, N>) {
+    const { assert!(S == 2 * N, "the state is [q, q̇]: S must be 2N") };
     (SVector::from_fn(|i, _| y[i]), SVector::from_fn(|i, _| y[N + i]))
 }
 

@@ -80,7 +80,9 @@ pub fn passive_run() -> Result<PassiveRun, FigureError> {
         params,
         initial,
         stability: stability(&params, 1.0, initial.1)?,
-        fitted_decay: decay_rate(&sim.samples, 15.0, 45.0),
+        fitted_decay: decay_rate(&sim.samples, 15.0, 45.0).ok_or(FigureError::NoData {
+            what: "rotor-angle peaks between t = 15 and 45",
+        })?,
         samples: sim.samples,
         energy_drift,
         momentum_drift,
@@ -90,7 +92,7 @@ pub fn passive_run() -> Result<PassiveRun, FigureError> {
 
 /// The exponential rate fitted to the local maxima of |φ| for `t` in `[t0, t1]` (least squares
 /// on `log |φ|`).
-fn decay_rate(samples: &[Sample], t0: f64, t1: f64) -> f64 {
+fn decay_rate(samples: &[Sample], t0: f64, t1: f64) -> Option<f64> {
     let phi: Vec<(f64, f64)> = samples.iter().map(|s| (s.t, s.state[3].abs())).collect();
     let mut pts = Vec::new();
     for w in phi.windows(3) {
@@ -99,7 +101,7 @@ fn decay_rate(samples: &[Sample], t0: f64, t1: f64) -> f64 {
         }
     }
     if pts.len() < 2 {
-        return f64::NAN;
+        return None;
     }
     let n = pts.len() as f64;
     let (mt, my) = (
@@ -111,7 +113,8 @@ fn decay_rate(samples: &[Sample], t0: f64, t1: f64) -> f64 {
         sxy += (t - mt) * (y - my);
         sxx += (t - mt).powi(2);
     }
-    sxy / sxx
+    let rate = sxy / sxx;
+    rate.is_finite().then_some(rate)
 }
 
 fn sample_table(name: &str, samples: &[Sample]) -> Table {

@@ -50,6 +50,12 @@ pub enum FigureError {
         /// The heading amplitude asked for.
         target: f64,
     },
+    /// A figure's data set needed for a statistic is empty.
+    #[error("no data for {what}")]
+    NoData {
+        /// Which data.
+        what: &'static str,
+    },
     /// A harmonic balance could not be made.
     #[error(transparent)]
     Harmonic(#[from] crate::analysis::harmonic::HarmonicError),

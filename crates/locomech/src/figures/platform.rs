@@ -603,12 +603,10 @@ fn gait_for_amplitude<C: crate::connection::LocalConnection<3, 2>>(
     Ok((make(b)?, theta(b)?.1))
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
+/// The median of `v` (an error naming `what` when `v` is empty).
+fn median(mut v: Vec<f64>, what: &'static str) -> Result<f64, FigureError> {
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    v.get(v.len() / 2).copied().ok_or(FigureError::NoData { what })
 }
 
 /// Computes Fig. averagePlatformCurv for θ in `[π/2, 2π/3]` and `[π, 7π/6]`.
@@ -641,8 +639,13 @@ pub fn average_platform_curv(p: &PlatformParams) -> Result<AveragePlatformCurv, 
         let (mut inner, mut edge) = ([Vec::new(), Vec::new()], [Vec::new(), Vec::new()]);
         let n = grid.n();
         let scale: Vec<f64> = (0..2)
-            .map(|k| median(reference.values.iter().flatten().map(|v| v[k].abs()).collect()))
-            .collect();
+            .map(|k| {
+                median(
+                    reference.values.iter().flatten().map(|v| v[k].abs()).collect(),
+                    "the reference curvature",
+                )
+            })
+            .collect::<Result<_, _>>()?;
         for i2 in 0..n {
             for i1 in 0..n {
                 if let (Some(a), Some(r)) = (field.get(i1, i2), reference.get(i1, i2)) {
@@ -656,8 +659,13 @@ pub fn average_platform_curv(p: &PlatformParams) -> Result<AveragePlatformCurv, 
             }
         }
         let base = curvature_field(&sys, &grid);
-        let u_over_v = median(base.values.iter().flatten().map(|v| v[0].abs()).collect())
-            / median(base.values.iter().flatten().map(|v| v[1].abs()).collect());
+        let u_over_v = median(
+            base.values.iter().flatten().map(|v| v[0].abs()).collect(),
+            "d(−A_ext)_u",
+        )? / median(
+            base.values.iter().flatten().map(|v| v[1].abs()).collect(),
+            "d(−A_ext)_v",
+        )?;
         let tr = trajectory(sys.robot(), &gait, 1, 200, &opts)?;
         let heading = tr
             .iter()
@@ -674,8 +682,14 @@ pub fn average_platform_curv(p: &PlatformParams) -> Result<AveragePlatformCurv, 
             field,
             reference_heading,
             reference,
-            interior_difference: [median(inner[0].clone()), median(inner[1].clone())],
-            edge_difference: [median(edge[0].clone()), median(edge[1].clone())],
+            interior_difference: [
+                median(inner[0].clone(), "the interior of the grid")?,
+                median(inner[1].clone(), "the interior of the grid")?,
+            ],
+            edge_difference: [
+                median(edge[0].clone(), "the edge of the grid")?,
+                median(edge[1].clone(), "the edge of the grid")?,
+            ],
             heading,
             u_over_v,
         });

@@ -134,6 +134,12 @@ pub fn check_omega(omega: f64) -> Result<f64, InvalidGait> {
 /// assert!(b[1].abs() < 1e-15);
 /// assert!(EllipseGait::new([0.0, 0.0], [0.0, 0.0], 1.0, 1.0).is_err());
 /// ```
+///
+/// Its fields are private, so the checks cannot be bypassed:
+///
+/// ```compile_fail
+/// let g = locomech::gait::EllipseGait { center: [0.0; 2], amplitude: [0.0; 2], phase: 0.0, omega: -1.0 };
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "EllipseSpec")]
 pub struct EllipseGait {
@@ -252,6 +258,10 @@ impl Gait<2> for EllipseGait {
 /// let f = FourierGait::from_ellipse(&e);
 /// let (a, b) = (e.shape(0.7_f64), f.shape(0.7_f64));
 /// assert!((a - b).norm() < 1e-15);
+/// ```
+///
+/// ```compile_fail
+/// let g = locomech::gait::FourierGait::<2> { mean: [0.0; 2], cos: vec![], sin: vec![[1.0; 2]], omega: 1.0 };
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "FourierSpec<NB>", bound = "")]

@@ -131,7 +131,23 @@ impl<const K: usize> Beanies<K> {
     pub const PLATFORM: usize = 4 * K;
 
     /// The momenta of beanie `i` (with the platform mass `M`, as in the paper for one beanie);
-    /// `None` when there is no beanie `i`. The state size `N` is tied to `K` by the bound.
+    /// `None` when there is no beanie `i`. The state size `N` is tied to `K` by the bound:
+    ///
+    /// ```
+    /// use locomech::system::beanie::{BeanieParams, Beanies};
+    /// let sys = Beanies::new([BeanieParams::default()], 1.0).unwrap();
+    /// let q = nalgebra::SVector::<f64, 6>::zeros();
+    /// assert!(sys.momenta(0, &q, &q).is_some());
+    /// assert!(sys.momenta(1, &q, &q).is_none());
+    /// ```
+    ///
+    /// ```compile_fail
+    /// use locomech::system::beanie::{BeanieParams, Beanies};
+    /// let sys = Beanies::new([BeanieParams::default()], 1.0).unwrap();
+    /// // one beanie on a platform has 6 coordinates, not 10
+    /// let q = nalgebra::SVector::<f64, 10>::zeros();
+    /// let _ = sys.momenta(0, &q, &q);
+    /// ```
     pub fn momenta<const N: usize>(&self, i: usize, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> Option<Momenta>
     where
         Self: ConstrainedLagrangian<N, K>,
@@ -281,7 +297,12 @@ pub enum DriveLaw {
 
 /// A prescribed platform motion (a servo: its force acts on the platform only) for a platform
 /// carrying `K` beanies. Built only through [`PlatformDrive::new`], so its amplitude is finite,
-/// its frequency positive and its leader one of the `K` beanies.
+/// its frequency positive and its leader one of the `K` beanies:
+///
+/// ```compile_fail
+/// use locomech::system::beanie::{DriveLaw, PlatformDrive};
+/// let d = PlatformDrive::<1> { law: DriveLaw::RotatedSine, amplitude: 1.0, omega: -1.0, leader: 5 };
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PlatformDrive<const K: usize> {
     law: DriveLaw,
