@@ -265,9 +265,32 @@ mod tests {
         #[test]
         fn param_lists_are_validated(parts in proptest::collection::vec("(R|m|theta|Q)?=?[-0-9.eainf]{0,6}", 0..5)) {
             let s = parts.join(",");
-            match params(&[s], &["R", "m", "theta"]) {
+            let known = ["R", "m", "theta"];
+            match params(std::slice::from_ref(&s), &known) {
                 Ok(p) => prop_assert!(p.values().all(|v| v.is_finite())),
-                Err(e) => prop_assert!(!e.to_string().is_empty()),
+                Err(e) => {
+                    // the message names the first offending item: malformed, unknown, not a
+                    // finite number, or given twice
+                    let msg = e.to_string();
+                    let mut seen = Vec::new();
+                    let culprit = s.split(',').map(str::trim).find(|p| {
+                        let ok = p.split_once('=').is_some_and(|(n, v)| {
+                            known.contains(&n.trim())
+                                && v.trim().parse::<f64>().is_ok_and(f64::is_finite)
+                                && !seen.contains(&n.trim().to_string())
+                        });
+                        if let Some((n, _)) = p.split_once('=') {
+                            seen.push(n.trim().to_string());
+                        }
+                        !ok
+                    });
+                    let culprit = culprit.expect("an error has a culprit");
+                    let name = culprit.split_once('=').map_or(culprit, |(n, _)| n.trim());
+                    prop_assert!(
+                        msg.contains(culprit) || msg.contains(&format!("'{name}'")) || msg.contains(&format!("--param {name} ")),
+                        "{msg} does not name {culprit:?}"
+                    );
+                }
             }
         }
     }

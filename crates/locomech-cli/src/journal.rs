@@ -21,7 +21,7 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// The loss window: unsynced lines are flushed to disk at least this often.
-pub const COMMIT_INTERVAL: Duration = Duration::from_millis(200);
+pub const COMMIT_INTERVAL: Duration = Duration::from_millis(100);
 
 /// The exclusive lock of one `--out` file.
 struct Lock {

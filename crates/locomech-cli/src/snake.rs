@@ -668,7 +668,10 @@ fn gait_batch(chain: &WheeledChain, file: &Path, set: Settings<'_>, ui: &Ui) -> 
     };
     let bar = ui.progress(missing.len(), "gaits");
     let mut stdout = std::io::BufWriter::with_capacity(1 << 20, std::io::stdout().lock());
+    let failure: std::sync::Mutex<Option<anyhow::Error>> = std::sync::Mutex::new(None);
     for block in missing.chunks(BLOCK) {
+        // each row reaches the journal as soon as it is computed (a kill loses at most the
+        // journal's commit interval); stdout gets the block in order
         let items: Vec<(usize, BatchItem, String)> = block
             .par_iter()
             .map(|&i| {
@@ -684,15 +687,23 @@ fn gait_batch(chain: &WheeledChain, file: &Path, set: Settings<'_>, ui: &Ui) -> 
                     },
                 };
                 let line = serde_json::to_string(&item).unwrap_or_default();
+                if let Some(j) = &journal
+                    && let Err(e) = j.record(i, &line)
+                    && let Ok(mut f) = failure.lock()
+                {
+                    f.get_or_insert(e);
+                }
                 bar.inc(1);
                 (i, item, line)
             })
             .collect();
+        if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
+            return Err(e);
+        }
         for (i, item, line) in &items {
             failures.note(item);
-            match &journal {
-                Some(j) => j.record(*i, line)?,
-                None => writer.write(&mut stdout, *i, line, Some(item))?,
+            if journal.is_none() {
+                writer.write(&mut stdout, *i, line, Some(item))?;
             }
         }
     }

@@ -4,14 +4,32 @@
 
 mod common;
 
-use common::{f, json, locomech};
+use common::{entry, f, json, locomech, oracle};
 
 #[test]
 fn connection_reports_a_ext_its_curvature_and_determinant() {
     let v = json(&["platform", "connection", "--shape", "0.5,-0.3", "--format", "json"]);
-    assert!((f(&v["A_ext"][0][0]) + 0.43612309956070817).abs() < 1e-12);
-    assert!((f(&v["dA_ext"][0]) - 1.2481113653742767).abs() < 1e-10);
-    assert!((f(&v["det"]) + 0.002_984_413_304_227_428).abs() < 1e-14);
+    // against the SymPy derivation from the Lagrangian
+    let refs = oracle("platform_reference.json");
+    let want = entry(&refs["cases"], |c| {
+        c["params"]["Ml"] == 1
+            && c["params"]["Mp"] == 1
+            && c["params"]["R1"] == 1
+            && c["shape"] == serde_json::json!([0.5, -0.3])
+    });
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!(
+                (f(&v["A_ext"][i][j]) - f(&want["A_ext"][i][j])).abs() < 1e-12,
+                "A_ext[{i}][{j}]"
+            );
+        }
+        assert!(
+            (f(&v["dA_ext"][i]) - f(&want["dA_ext"][i])).abs() < 1e-10,
+            "dA_ext[{i}]"
+        );
+    }
+    assert!((f(&v["det"]) - f(&want["det"])).abs() < 1e-14);
     // the rotated connection at 90°: rows (x_p, y_p) = (−v_p, u_p)
     let r = json(&[
         "platform",
@@ -23,8 +41,10 @@ fn connection_reports_a_ext_its_curvature_and_determinant() {
         "--format",
         "json",
     ]);
-    assert!((f(&r["A_ext"][0][0]) - 0.111_061_952_171_198).abs() < 1e-12);
-    assert!((f(&r["A_ext"][1][0]) + 0.43612309956070817).abs() < 1e-12);
+    for j in 0..2 {
+        assert!((f(&r["A_ext"][0][j]) + f(&want["A_ext"][1][j])).abs() < 1e-12);
+        assert!((f(&r["A_ext"][1][j]) - f(&want["A_ext"][0][j])).abs() < 1e-12);
+    }
     // masses enter only through M^l / M
     let m = json(&[
         "platform",

@@ -29,7 +29,7 @@ fn sweep_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
         "--frequencies",
         "0.3:2.0:30",
         "--t-end",
-        "200",
+        "3000",
         "--out",
         out,
         "--format",
@@ -39,13 +39,14 @@ fn sweep_args<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
     v
 }
 
-/// Kills a run after `delay`, checks what it left, then resumes it to completion; returns 1 if
-/// the kill interrupted the run, 0 if the run had already finished.
+/// Kills a run after `delay`, checks what it left, then resumes it to completion; returns
+/// `true` only when the kill really interrupted the run mid-way: a journal holding finished
+/// items and no output, which the resume continued (it reports the items already done).
 ///
 /// Whatever the moment of the kill, the output file is either absent or complete (`reference`).
 /// It can be complete while the journal still exists (killed between the final rename and the
 /// journal's removal), and neither exists when the kill came before the run opened its journal.
-fn kill_and_resume(args: &[&str], out: &Path, delay: Duration, reference: &[u8]) -> usize {
+fn kill_and_resume(args: &[&str], out: &Path, delay: Duration, reference: &[u8]) -> bool {
     let mut child = bin()
         .args(args)
         .stdout(Stdio::null())
@@ -64,9 +65,12 @@ fn kill_and_resume(args: &[&str], out: &Path, delay: Duration, reference: &[u8])
             "{} is not complete",
             out.display()
         );
-        if !journal.exists() {
-            return 0;
-        }
+    }
+    let items = std::fs::read(&journal)
+        .map(|j| j.split(|b| *b == b'\n').skip(1).filter(|l| l.contains(&b'\t')).count())
+        .unwrap_or(0);
+    if finished && !journal.exists() {
+        return false;
     }
     let mut resumed = args.to_vec();
     resumed.push("--resume");
@@ -76,9 +80,47 @@ fn kill_and_resume(args: &[&str], out: &Path, delay: Duration, reference: &[u8])
         .stderr(Stdio::piped())
         .output()
         .unwrap();
-    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    let stderr = String::from_utf8_lossy(&status.stderr);
+    assert!(status.status.success(), "{stderr}");
     assert!(!journal.exists(), "journal removed after completion");
-    usize::from(!finished)
+    assert_eq!(std::fs::read(out).unwrap(), reference, "resumed output differs");
+    let interrupted = !finished && items > 0;
+    if interrupted {
+        assert!(
+            stderr.contains(&format!("resuming: {items} of")),
+            "the resume must report the {items} items the journal held: {stderr}"
+        );
+    }
+    interrupted
+}
+
+/// Runs kill-and-resume trials at increasing fractions of a full run's duration until
+/// `needed` of them interrupted the run mid-way (at most 24 trials).
+fn interrupted_trials(
+    make_args: &dyn Fn(&Path) -> Vec<String>,
+    dir: &Path,
+    full_run: Duration,
+    reference: &[u8],
+    needed: usize,
+) {
+    let mut interrupted = 0;
+    let mut trials = 0;
+    for k in 0..24 {
+        // fractions 0.1 … 0.95, cycling with a small shift so repeated passes try new moments
+        let f = 0.1 + 0.85 * ((k * 7) % 24) as f64 / 23.0;
+        let out = dir.join(format!("trial{k}.out"));
+        let args = make_args(&out);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        trials += 1;
+        if kill_and_resume(&args, &out, full_run.mul_f64(f), reference) {
+            interrupted += 1;
+        }
+        if interrupted >= needed {
+            eprintln!("{interrupted} of {trials} kills interrupted a run mid-way");
+            return;
+        }
+    }
+    panic!("only {interrupted} of {trials} kills interrupted a run mid-way (need {needed})");
 }
 
 #[test]
@@ -92,19 +134,16 @@ fn killed_sweeps_resume_to_an_identical_file() {
             .unwrap()
             .starts_with("omega,mean_J_LT,rhs_evals\n")
     );
-    let mut resumed = 0;
-    let delays = [5u64, 15, 30, 45, 60, 80, 110];
-    for (k, ms) in delays.iter().enumerate() {
-        let out = dir.path().join(format!("part{k}.csv"));
-        let args = sweep_args(out.to_str().unwrap(), &[]);
-        resumed += kill_and_resume(&args, &out, Duration::from_millis(*ms), &reference);
-        assert_eq!(std::fs::read(&out).unwrap(), reference, "trial {k} ({ms} ms)");
-    }
-    assert!(
-        resumed >= 3,
-        "most trials should have been interrupted ({resumed} of {})",
-        delays.len()
-    );
+    let started = std::time::Instant::now();
+    run_ok(&sweep_args(full.to_str().unwrap(), &[]), "2");
+    let full_run = started.elapsed();
+    let make = |out: &Path| {
+        sweep_args(out.to_str().unwrap(), &[])
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    };
+    interrupted_trials(&make, dir.path(), full_run, &reference, 4);
 }
 
 /// Starts a sweep into `out` and kills it mid-run: retries with longer delays until the kill
@@ -176,7 +215,7 @@ fn killed_gait_batches_resume_to_an_identical_file() {
     let dir = tempfile::tempdir().unwrap();
     // off-singular gaits with Stokes estimates: slow enough to be interrupted
     let mut csv = String::from("B1,B2,phase,c1,c2\n");
-    for k in 0..300 {
+    for k in 0..1500 {
         let b = 0.1 + 0.2 * (k % 10) as f64 / 10.0;
         csv.push_str(&format!("{b},{},{},0.8,-0.7\n", b * 0.9, 0.3 + 0.01 * k as f64));
     }
@@ -199,11 +238,24 @@ fn killed_gait_batches_resume_to_an_identical_file() {
     );
     let reference = std::fs::read(&full).unwrap();
     let v: serde_json::Value = serde_json::from_slice(&reference).unwrap();
-    assert_eq!(v.as_array().unwrap().len(), 300);
-    let mut resumed = 0;
-    for (k, ms) in [3u64, 10, 25, 50].iter().enumerate() {
-        let out = dir.path().join(format!("part{k}.json"));
-        let args = [
+    assert_eq!(v.as_array().unwrap().len(), 1500);
+    let started = std::time::Instant::now();
+    run_ok(
+        &[
+            "snake",
+            "gait",
+            "--batch",
+            b,
+            "--out",
+            dir.path().join("again.json").to_str().unwrap(),
+            "--format",
+            "json",
+        ],
+        "2",
+    );
+    let full_run = started.elapsed();
+    let make = |out: &Path| {
+        [
             "snake",
             "gait",
             "--batch",
@@ -212,15 +264,12 @@ fn killed_gait_batches_resume_to_an_identical_file() {
             out.to_str().unwrap(),
             "--format",
             "json",
-        ];
-        resumed += kill_and_resume(&args, &out, Duration::from_millis(*ms), &reference);
-        assert_eq!(std::fs::read(&out).unwrap(), reference, "trial {k}");
-    }
-    assert!(
-        resumed >= 2,
-        "most trials should have been interrupted ({resumed} of 4)"
-    );
-    eprintln!("{resumed} batch runs interrupted and resumed");
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    interrupted_trials(&make, dir.path(), full_run, &reference, 3);
 }
 
 #[test]

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{f, json, locomech};
+use common::{entry, f, json, locomech, oracle};
 use serde_json::Value;
 use std::path::Path;
 
@@ -14,10 +14,23 @@ fn connection_reports_a_da_and_bracket() {
     assert_eq!(v["shape"], serde_json::json!([0.5, -0.5]));
     let a = v["A"].as_array().unwrap();
     assert_eq!(a.len(), 3);
-    assert!((f(&a[0][0]) - 0.3937864501228539).abs() < 1e-12);
-    assert!(f(&a[1][0]).abs() < 1e-15 && f(&a[1][1]).abs() < 1e-15);
-    assert!((f(&v["dA"][0]) + 1.0876713248350107).abs() < 1e-11);
-    assert!((f(&v["bracket"][1]) - 0.2777280857404015).abs() < 1e-11);
+    // against the SymPy derivation
+    let refs = oracle("snake_reference.json");
+    let want = entry(&refs["connections"], |c| {
+        c["frame"] == "link1"
+            && c["lengths"] == serde_json::json!([1, 1, 1])
+            && c["shape"] == serde_json::json!([0.5, -0.5])
+    });
+    for i in 0..3 {
+        for j in 0..2 {
+            assert!((f(&a[i][j]) - f(&want["A"][i][j])).abs() < 1e-12, "A[{i}][{j}]");
+        }
+        assert!((f(&v["dA"][i]) - f(&want["dA"][i])).abs() < 1e-11, "dA[{i}]");
+        assert!(
+            (f(&v["bracket"][i]) - f(&want["bracket"][i])).abs() < 1e-11,
+            "bracket[{i}]"
+        );
+    }
     // negative numbers are accepted as values; unequal links and the middle frame
     let m = json(&[
         "snake",
@@ -77,7 +90,18 @@ fn gait_reports_displacement_loop_integral_and_stokes() {
     ]);
     let s = off["stokes"].as_array().unwrap();
     assert!((f(&s[0]) - f(&off["loop_integral"][0])).abs() < 1e-8);
-    assert!((f(&off["displacement"][0]) - 0.11212221047960981).abs() < 1e-9);
+    let want = reference_gait();
+    for k in 0..3 {
+        assert!((f(&off["displacement"][k]) - f(&want["displacement"][k])).abs() < 1e-9);
+    }
+}
+
+/// The oracle's gait `c = (0.6, −0.6)`, `B = (0.3, 0.2)`, `φ = 1` (high-precision quadrature).
+fn reference_gait() -> Value {
+    entry(&oracle("snake_reference.json")["gaits"], |g| {
+        g["center"] == serde_json::json!([0.6, -0.6])
+    })
+    .clone()
 }
 
 #[test]
@@ -95,7 +119,10 @@ fn batch_evaluates_rows_in_order() {
     for (i, r) in rows.iter().enumerate() {
         assert_eq!(r["row"], i + 1);
     }
-    assert!((f(&rows[1]["displacement"][0]) - 0.11212221047960981).abs() < 1e-9);
+    let want = reference_gait();
+    for k in 0..3 {
+        assert!((f(&rows[1]["displacement"][k]) - f(&want["displacement"][k])).abs() < 1e-9);
+    }
     // a row that cannot be executed is reported in place, and the exit status says so
     std::fs::write(
         &file,

@@ -95,12 +95,28 @@ mod tests {
         assert_eq!(sin_cos(0.0), (0.0, 1.0));
         let (s, c) = sin_cos(f64::NAN);
         assert!(s.is_nan() && c.is_nan());
-        let (s, c) = sin_cos(1e300);
-        assert_eq!((s, c), 1e300f64.sin_cos());
         for x in [1e-300, -1e-20, 1e-8] {
             let (s, c) = sin_cos(x);
             assert_eq!(s, x);
             assert_eq!(c, 1.0);
+        }
+    }
+
+    /// Against correctly rounded values from an mpmath oracle (`tests/oracle/trig_oracle.py`),
+    /// over small, moderate and huge arguments (past the fallback limit) and the doubles
+    /// nearest to multiples of π/2: within 2 ulp of 1 everywhere.
+    #[test]
+    fn agrees_with_the_high_precision_oracle() {
+        let data: serde_json::Value =
+            serde_json::from_str(include_str!("../tests/oracle/trig_reference.json")).unwrap();
+        let values = data["values"].as_array().unwrap();
+        assert!(values.len() > 1000);
+        for v in values {
+            let x = v["x"].as_f64().unwrap();
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = (v["sin"].as_f64().unwrap(), v["cos"].as_f64().unwrap());
+            let e = (s - s0).abs().max((c - c0).abs()) / f64::EPSILON;
+            assert!(e <= 2.0, "x = {x}: ({s}, {c}) vs ({s0}, {c0}): {e} ulp");
         }
     }
 }

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
 
 use locomech::analysis::frequency::{Sweep, frequencies, mean_forward_momentum, sweep};
-use locomech::analysis::stability::stability;
+use locomech::analysis::stability::{StabilityError, stability};
 use locomech::ode::OdeOptions;
 use locomech::system::beanie::{
     BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, SimulationError, simulate_one, simulate_two,
@@ -106,9 +106,9 @@ fn forward_momentum_tends_to_the_energy_balance_limit() {
         let r = req([0.0, 0.0, 0.0, phi0, 0.0, 0.0], [0.0; 6], 200.0, 1e-12);
         let sim = simulate_one(&sys, &PlatformLaw::Passive, &r).unwrap();
         let last = sim.samples.last().unwrap();
-        let want = phi0.abs() * (p.k * p.m * mm / (p.m + mm)).sqrt();
-        let st = stability(&p, mm, phi0).unwrap();
-        assert!((st.j_lt_inf - want).abs() < 1e-14);
+        // the stability analysis's limit against the simulated motion (energy ½kφ0² ends up
+        // as translation of beanie and platform with zero total momentum)
+        let want = stability(&p, mm, phi0).unwrap().j_lt_inf;
         assert!(
             (last.momenta[0].j_lt - want).abs() < 1e-6 * want,
             "{} vs {want}",
@@ -145,8 +145,12 @@ fn routh_hurwitz_holds_and_eigenvalues_solve_the_cubic() {
         // one real root and a complex pair
         assert_eq!(st.eigenvalues.iter().filter(|e| e[1].abs() < 1e-12).count(), 1);
     }
-    assert!(stability(&BeanieParams::default(), 1.0, 0.0).is_err());
-    assert!(stability(&BeanieParams::default(), -1.0, 1.0).is_err());
+    for (mm, phi0, name) in [(1.0, 0.0, "phi0"), (-1.0, 1.0, "M"), (1.0, f64::NAN, "phi0")] {
+        match stability(&BeanieParams::default(), mm, phi0) {
+            Err(StabilityError::Parameter(p)) => assert_eq!(p.name, name),
+            other => panic!("{other:?}"),
+        }
+    }
 }
 
 #[test]
@@ -289,7 +293,10 @@ fn bad_requests_are_typed_errors() {
         times: vec![0.5, 0.2],
         ..ok.clone()
     };
-    assert!(simulate_one(&sys, &PlatformLaw::Passive, &r).is_err());
+    assert!(matches!(
+        simulate_one(&sys, &PlatformLaw::Passive, &r),
+        Err(SimulationError::Times { .. })
+    ));
     let r = req([0.0; 6], [0.0, 1.0, 0.0, 0.0, 0.0, 0.0], 1.0, 1e-10);
     match simulate_one(&sys, &PlatformLaw::Passive, &r) {
         Err(SimulationError::ConstraintViolation { beanie: 1, residual }) => assert!((residual - 1.0).abs() < 1e-15),
@@ -300,16 +307,19 @@ fn bad_requests_are_typed_errors() {
         simulate_one(&sys, &PlatformLaw::Driven(rotated(1.0, 1.0)), &r),
         Err(SimulationError::PlatformPosition { .. })
     ));
-    for bad in [
-        BeanieParams::new(-1.0, 1.0, 1.0, 1.0, 1.0),
-        BeanieParams::new(1.0, 0.0, 1.0, 1.0, 1.0),
-        BeanieParams::new(1.0, 1.0, f64::NAN, 1.0, 1.0),
-        BeanieParams::new(1.0, 1.0, 1.0, -2.0, 1.0),
-        BeanieParams::new(1.0, 1.0, 1.0, 1.0, f64::INFINITY),
+    for (bad, name) in [
+        (BeanieParams::new(-1.0, 1.0, 1.0, 1.0, 1.0), "m"),
+        (BeanieParams::new(1.0, 0.0, 1.0, 1.0, 1.0), "B"),
+        (BeanieParams::new(1.0, 1.0, f64::NAN, 1.0, 1.0), "C"),
+        (BeanieParams::new(1.0, 1.0, 1.0, -2.0, 1.0), "k"),
+        (BeanieParams::new(1.0, 1.0, 1.0, 1.0, f64::INFINITY), "a"),
+        (
+            Beanies::new([BeanieParams::default()], 0.0).map(|_| BeanieParams::default()),
+            "M",
+        ),
     ] {
-        assert!(bad.is_err());
+        assert_eq!(bad.unwrap_err().name, name);
     }
-    assert!(Beanies::new([BeanieParams::default()], 0.0).is_err());
     // unusable drives cannot be built
     for (a, w, name) in [(1.0, 0.0, "omega"), (f64::NAN, 1.0, "A"), (1.0, 1e-320, "omega")] {
         let e = PlatformDrive::<1>::new(DriveLaw::RotatedSine, a, w, 0).unwrap_err();

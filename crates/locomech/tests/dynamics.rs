@@ -180,8 +180,16 @@ impl ServoLaw<7, 2> for Gait {
 
 #[test]
 fn servoed_snake_on_a_free_platform_reproduces_the_mechanical_connection() {
+    // The Lagrangian's mass matrix contains the link inertia J; the mechanical connection does
+    // not: the platform must move as A_ext says for every J (and for J = 0).
+    for j in [0.0, 0.1, 7.0] {
+        servoed_snake(j);
+    }
+}
+
+fn servoed_snake(j: f64) {
     let chain = WheeledChain::three_link(1.0, BodyFrame::Link1).unwrap();
-    let (ml, j, mp) = (1.0, 0.1, 1.5);
+    let (ml, mp) = (1.0, 1.5);
     let sys = SnakeOnPlatform { chain, ml, j, mp };
     let gait = Gait {
         b: 0.25,
@@ -194,7 +202,8 @@ fn servoed_snake_on_a_free_platform_reproduces_the_mechanical_connection() {
     let bd0 = gait.rate(0.0);
     let a_int = chain.connection_at(b0).unwrap();
     let xi = -(a_int * SVector::<f64, 2>::from(bd0));
-    let platform = OnPlatform::wheeled_chain(chain, ml, j, mp).unwrap();
+    // the platform model, with a different J on purpose
+    let platform = OnPlatform::wheeled_chain(chain, ml, 0.5, mp).unwrap();
     let xp = platform.platform_velocity(0.0, b0, bd0, [0.0, 0.0]).unwrap();
     let mut y0 = [0.0; 14];
     y0[5] = b0[0];

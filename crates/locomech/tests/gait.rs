@@ -199,17 +199,52 @@ fn loop_integral_equals_the_area_integral_of_minus_da_where_it_exists() {
 }
 
 #[test]
-fn stokes_reports_regions_that_contain_singular_shapes() {
-    // A loop around part of the singular line α1 = π (the second link folded back).
-    let s = snake();
+fn a_gait_across_the_folded_singular_line_is_a_slant_crossing() {
+    // A loop across α1 = π (the second link folded back onto the first).
     let gait = EllipseGait::new([2.9, -0.5], [0.4, 0.2], FRAC_PI_2, 1.0).unwrap();
-    match reconstruct(&s, &gait, &tight()) {
-        Ok(out) => {
-            let st = stokes(&s, &gait, &out.crossings, 1e-9);
-            assert!(st.plain.is_none(), "{st:?}");
-        }
-        Err(e) => assert!(e.to_string().contains("singular"), "{e}"),
+    match reconstruct(&snake(), &gait, &tight()) {
+        Err(GaitError::SlantCrossing { shape, .. }) => assert!((shape[0] - PI).abs() < 1e-12, "{shape:?}"),
+        other => panic!("{other:?}"),
     }
+}
+
+/// A connection that is regular except on a small circle of shapes (its singularity measure
+/// changes sign there), so that a loop can enclose singular shapes without crossing any.
+struct SingularDisc;
+
+impl LocalConnection<3, 2> for SingularDisc {
+    fn connection<T: locomech::Scalar>(
+        &self,
+        b: &nalgebra::SVector<T, 2>,
+    ) -> Result<nalgebra::SMatrix<T, 3, 2>, locomech::connection::ConnectionError> {
+        let z = T::zero();
+        Ok(nalgebra::SMatrix::<T, 3, 2>::new(b[1], z, z, b[0], z, z))
+    }
+    fn singularity_measure<T: locomech::Scalar>(&self, b: &nalgebra::SVector<T, 2>) -> T {
+        let r2 = b[0] * b[0] + b[1] * b[1];
+        r2 - T::cst(0.01)
+    }
+}
+
+#[test]
+fn stokes_reports_regions_that_contain_singular_shapes() {
+    // The loop of radius 0.5 about the origin never meets the singular circle of radius 0.1,
+    // but encloses it: no area integral, and the status says where.
+    let gait = EllipseGait::new([0.0, 0.0], [0.5, 0.5], FRAC_PI_2, 1.0).unwrap();
+    let st = stokes(&SingularDisc, &gait, &[], 1e-9);
+    assert!(st.plain.is_none() && st.bracket_corrected.is_none());
+    match st.status {
+        // the reported shape lies across the singular circle from the loop's centroid
+        StokesStatus::EnclosesSingularShapes { near } => {
+            let r = near[0].hypot(near[1]);
+            assert!(r > 0.1 && r < 0.2, "{near:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // a loop beside the disc has its value
+    let beside = EllipseGait::new([1.0, 0.0], [0.3, 0.3], FRAC_PI_2, 1.0).unwrap();
+    let st = stokes(&SingularDisc, &beside, &[], 1e-9);
+    assert!(matches!(st.status, StokesStatus::Converged { .. }), "{:?}", st.status);
 }
 
 #[test]

@@ -146,8 +146,12 @@ fn failures_are_typed_errors_not_panics() {
         ));
     }
     let bad = OdeOptions::with_tolerances(-1.0, 1e-9);
-    assert!(integrate(&Oscillator, 0.0, [0.0, 1.0], 1.0, &bad, &mut NoObserver).is_err());
-    assert!(integrate(&Oscillator, 0.0, [f64::NAN, 1.0], 1.0, &o, &mut NoObserver).is_err());
+    for (opts, y0) in [(bad, [0.0, 1.0]), (o, [f64::NAN, 1.0])] {
+        assert!(matches!(
+            integrate(&Oscillator, 0.0, y0, 1.0, &opts, &mut NoObserver),
+            Err(OdeError::InvalidRequest { .. })
+        ));
+    }
     let few = OdeOptions { max_steps: 3, ..o };
     assert!(matches!(
         integrate(&Oscillator, 0.0, [0.0, 1.0], 100.0, &few, &mut NoObserver),
@@ -180,6 +184,6 @@ fn dense_output_converges_with_order_at_least_seven() {
     }
     for w in errors.windows(2) {
         let order = (w[0] / w[1]).log2();
-        assert!(order > 6.5, "observed dense-output order {order} from {errors:?}");
+        assert!(order >= 7.0, "observed dense-output order {order} from {errors:?}");
     }
 }

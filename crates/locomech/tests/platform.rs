@@ -4,8 +4,8 @@
 
 #![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
 
-use locomech::analysis::drive::{DriveOptions, PlatformInputs, StopReason, drive};
-use locomech::analysis::harmonic::{amplitude_phase, harmonic_balance};
+use locomech::analysis::drive::{DriveError, DriveOptions, PlatformInputs, StopReason, drive};
+use locomech::analysis::harmonic::{HarmonicError, amplitude_phase, harmonic_balance};
 use locomech::connection::rotated::Rotated;
 use locomech::connection::{ConnectionError, LocalConnection, exterior_derivative};
 use locomech::gait::{EllipseGait, push};
@@ -86,12 +86,12 @@ fn mechanical_connection_matches_the_sympy_lagrangian_derivation() {
 }
 
 #[test]
-fn a_ext_is_independent_of_inertia_and_scales_with_the_mass_ratio() {
+fn a_ext_scales_with_the_mass_ratio() {
     let base = platform(1.0, 0.1, 1.0);
     for b in shapes() {
         let a = base.connection_at(b).unwrap();
-        // no dependence on J
-        assert_eq!(a, platform(1.0, 7.0, 1.0).connection_at(b).unwrap());
+        // (independence of J is checked against the Lagrangian dynamics, whose mass matrix
+        // does contain J: tests/dynamics.rs)
         // A_ext · M / M^l is the same for every mass pair
         for (ml, mp) in [(2.0, 5.0), (0.3, 0.01), (10.0, 100.0)] {
             let other = platform(ml, 0.0, mp).connection_at(b).unwrap();
@@ -249,10 +249,17 @@ fn drives_stop_cleanly_before_singular_shapes() {
         assert!(s.shape[0] < s.shape[1] && s.shape[0] < -s.shape[1], "{:?}", s.shape);
     }
     // a singular start is an error, not a run
-    assert!(drive(&sys, small, [0.3, 0.3], 1.0, &DriveOptions::default()).is_err());
-    assert!(drive(&sys, small, [0.3, -0.3], 1.0, &DriveOptions::default()).is_err());
+    for b0 in [[0.3, 0.3], [0.3, -0.3]] {
+        assert!(matches!(
+            drive(&sys, small, b0, 1.0, &DriveOptions::default()),
+            Err(DriveError::Connection(ConnectionError::SingularShape { .. }))
+        ));
+    }
     for t_end in [0.0, -1.0, f64::NAN, 1e9] {
-        assert!(drive(&sys, small, [-0.6, -0.15], t_end, &DriveOptions::default()).is_err());
+        assert!(matches!(
+            drive(&sys, small, [-0.6, -0.15], t_end, &DriveOptions::default()),
+            Err(DriveError::Invalid { .. })
+        ));
     }
 }
 
@@ -278,10 +285,79 @@ fn drive_is_consistent_with_the_mechanical_connection() {
     )
     .unwrap();
     assert!(out.stopped.is_none());
-    for s in &out.series {
-        let bd = sys.shape_velocity(s.shape, s.input).unwrap();
-        let w = -(sys.connection_at(s.shape).unwrap() * nalgebra::SVector::<f64, 2>::from(bd));
-        assert!((w[0] - s.input[0]).abs() < 1e-14 && (w[1] - s.input[1]).abs() < 1e-14);
+    // The joints must move so that −A_ext ḃ equals the prescribed inputs, and the robot as
+    // −A_int ḃ says: check with shape and pose velocities from finite differences of the
+    // sampled trajectory (fourth-order central differences), not by re-inverting A_ext.
+    let h = 1e-3;
+    let fine = drive(
+        &sys,
+        inputs,
+        [0.9, 0.1],
+        10.0,
+        &DriveOptions {
+            sample_dt: h,
+            ..DriveOptions::default()
+        },
+    )
+    .unwrap();
+    let s = &fine.series;
+    let d = |k: usize, f: &dyn Fn(&locomech::analysis::drive::DriveSample) -> f64| {
+        (-f(&s[k + 2]) + 8.0 * f(&s[k + 1]) - 8.0 * f(&s[k - 1]) + f(&s[k - 2])) / (12.0 * h)
+    };
+    for k in (2..s.len() - 2).step_by(997) {
+        let bd = nalgebra::SVector::<f64, 2>::new(d(k, &|x| x.shape[0]), d(k, &|x| x.shape[1]));
+        let w = -(sys.connection_at(s[k].shape).unwrap() * bd);
+        let scale = s[k].input[0].hypot(s[k].input[1]).max(1e-3);
+        assert!((w[0] - s[k].input[0]).abs() < 1e-6 * scale && (w[1] - s[k].input[1]).abs() < 1e-6 * scale);
+        // the pose relative to the platform: ġ = T_eL_g ξ with ξ = −A_int ḃ
+        let xi = -(sys.robot().connection_at(s[k].shape).unwrap() * bd);
+        let th = s[k].pose[2];
+        let gd = [d(k, &|x| x.pose[0]), d(k, &|x| x.pose[1]), d(k, &|x| x.pose[2])];
+        let want = [
+            th.cos() * xi[0] - th.sin() * xi[1],
+            th.sin() * xi[0] + th.cos() * xi[1],
+            xi[2],
+        ];
+        for i in 0..3 {
+            assert!(
+                (gd[i] - want[i]).abs() < 1e-6 * xi.norm().max(1e-6),
+                "{gd:?} vs {want:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn harmonic_balance_agrees_with_a_fit_of_the_sampled_heading() {
+    // An independent reference: θ(t) sampled along the reconstructed trajectory and projected on
+    // {1, cos t, sin t} by the trapezoidal rule (exact for trigonometric polynomials of low
+    // degree, spectrally accurate for the smooth periodic heading).
+    let chain = WheeledChain::three_link(1.0, BodyFrame::Link1).unwrap();
+    let opts = OdeOptions::with_tolerances(1e-12, 1e-14);
+    for (c, b, phi) in [
+        ([0.0, 0.0], 0.37, -FRAC_PI_2),
+        ([0.6, -0.6], 0.3, 1.0),
+        ([0.0, 0.0], 0.8, 2.5),
+    ] {
+        let gait = EllipseGait::new(c, [b, b], phi, 1.0).unwrap();
+        let hb = harmonic_balance(&chain, &gait, &opts).unwrap();
+        let n = 512;
+        let tr = locomech::gait::trajectory(&chain, &gait, 1, n, &opts).unwrap();
+        let (mut m, mut a, mut s) = (0.0, 0.0, 0.0);
+        for (t, _, g) in tr.iter().take(n) {
+            m += g.theta / n as f64;
+            a += 2.0 * g.theta * t.cos() / n as f64;
+            s += 2.0 * g.theta * t.sin() / n as f64;
+        }
+        assert!((hb.c - m).abs() < 1e-9, "C {} vs {m}", hb.c);
+        assert!(
+            (hb.theta_amplitude - a.hypot(s)).abs() < 1e-9,
+            "Θ {} vs {}",
+            hb.theta_amplitude,
+            a.hypot(s)
+        );
+        let dpsi = (s.atan2(a) - hb.psi + PI).rem_euclid(2.0 * PI) - PI;
+        assert!(dpsi.abs() < 1e-8, "ψ {} vs {}", hb.psi, s.atan2(a));
     }
 }
 
@@ -300,5 +376,8 @@ fn harmonic_balance_round_trips_and_fits() {
     }
     // a segment (sin φ = 0) leaves a1, a2 undetermined
     let gait = EllipseGait::new([0.0, 0.0], [0.5, 0.4], 0.0, 1.0).unwrap();
-    assert!(harmonic_balance(&chain, &gait, &OdeOptions::default()).is_err());
+    assert!(matches!(
+        harmonic_balance(&chain, &gait, &OdeOptions::default()),
+        Err(HarmonicError::Degenerate { .. })
+    ));
 }

@@ -4,6 +4,7 @@
 
 use locomech::connection::LocalConnection;
 use locomech::gait::{EllipseGait, Reversed, reconstruct};
+use locomech::lie::{Pose, Twist};
 use locomech::ode::OdeOptions;
 use locomech::system::RigidBodies;
 use locomech::system::beanie::{BeanieParams, Beanies, PlatformLaw, Request, simulate_one};
@@ -81,7 +82,10 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
     /// The snake's connection satisfies the wheel constraints in the world frame, for any pose
-    /// (SE(2) equivariance of the kinematics), frame, link lengths and shape velocity.
+    /// (SE(2) equivariance of the kinematics), frame, link lengths and shape velocity: the
+    /// world positions of the wheels, moved along `g(τ) = g0 exp(τ ξ)`, `b(τ) = b + τ ḃ`, have
+    /// no velocity across their links (central differences of the positions themselves, so the
+    /// whole pose `(x, y, θ)` enters through the group product).
     #[test]
     fn connection_satisfies_the_wheel_constraints_in_any_pose(
         x in -5.0f64..5.0, y in -5.0f64..5.0, th in -3.2f64..3.2,
@@ -94,15 +98,18 @@ proptest! {
         let a = chain.connection_at(b).unwrap();
         let bd = SVector::<f64, 2>::new(b1d, b2d);
         let xi = -(a * bd);
-        let (s, c) = th.sin_cos();
-        let _ = (x, y); // translation does not enter velocities
-        for body in chain.bodies(&SVector::<f64, 2>::from(b)) {
-            // world velocity of the wheel: Rot(θ)(ξ_lin + ξθ perp(p) + ∂p ḃ)
-            let v = SVector::<f64, 2>::new(xi[0] - xi[2] * body.position[1], xi[1] + xi[2] * body.position[0]) + body.d_position * bd;
-            let vw = [c * v[0] - s * v[1], s * v[0] + c * v[1]];
-            let heading = th + body.heading;
-            let lateral = -vw[0] * heading.sin() + vw[1] * heading.cos();
-            prop_assert!(lateral.abs() < 1e-10 * (1.0 + xi.norm()), "lateral wheel velocity {}", lateral);
+        let g0 = Pose::new(x, y, th);
+        let wheels = |tau: f64| -> Vec<([f64; 2], f64)> {
+            let g = g0.compose(&Pose::exp(&Twist::new(tau * xi[0], tau * xi[1], tau * xi[2])));
+            let bt = SVector::<f64, 2>::new(a1 + tau * b1d, a2 + tau * b2d);
+            chain.bodies(&bt).iter().map(|w| (g.act([w.position[0], w.position[1]]), g.theta + w.heading)).collect()
+        };
+        let h = 1e-5;
+        let (plus, minus, now) = (wheels(h), wheels(-h), wheels(0.0));
+        for ((p, m), (_, heading)) in plus.iter().zip(&minus).zip(&now) {
+            let v = [(p.0[0] - m.0[0]) / (2.0 * h), (p.0[1] - m.0[1]) / (2.0 * h)];
+            let lateral = -v[0] * heading.sin() + v[1] * heading.cos();
+            prop_assert!(lateral.abs() < 1e-7 * (1.0 + xi.norm() + bd.norm()), "lateral wheel velocity {}", lateral);
         }
     }
 

@@ -189,7 +189,7 @@ fn singular_shapes_are_typed_errors() {
             Err(ConnectionError::SingularShape { shape, .. }) => assert_eq!(shape, b.to_vec()),
             other => panic!("{b:?}: expected a singular shape, got {other:?}"),
         }
-        assert!(snake.jacobian(b).is_err());
+        assert!(matches!(snake.jacobian(b), Err(ConnectionError::SingularShape { .. })));
     }
     assert!(matches!(
         snake.connection_at([f64::NAN, 0.1]),

@@ -28,3 +28,22 @@ pub fn json(args: &[&str]) -> Value {
 pub fn f(v: &Value) -> f64 {
     v.as_f64().unwrap()
 }
+
+/// A reference file written by one of the SymPy oracles (`crates/locomech/tests/oracle/`).
+#[allow(dead_code)] // not every test file reads the oracles
+pub fn oracle(name: &str) -> Value {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../locomech/tests/oracle")
+        .join(name);
+    serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
+}
+
+/// The oracle's entry in `list` whose `key` equals `want`.
+#[allow(dead_code)] // not every test file reads the oracles
+pub fn entry<'a>(list: &'a Value, pred: impl Fn(&Value) -> bool) -> &'a Value {
+    list.as_array()
+        .unwrap()
+        .iter()
+        .find(|c| pred(c))
+        .expect("the oracle has this case")
+}
