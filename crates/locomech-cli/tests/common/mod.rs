@@ -38,9 +38,9 @@ pub fn oracle(name: &str) -> Value {
     serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
 }
 
-/// The oracle's entry in `list` whose `key` equals `want`.
+/// The oracle's entry in `list` that `pred` picks.
 #[allow(dead_code)] // not every test file reads the oracles
-pub fn entry<'a>(list: &'a Value, pred: impl Fn(&Value) -> bool) -> &'a Value {
+pub fn entry(list: &Value, pred: impl Fn(&Value) -> bool) -> &Value {
     list.as_array()
         .unwrap()
         .iter()
