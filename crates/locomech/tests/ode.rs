@@ -187,3 +187,87 @@ fn dense_output_converges_with_order_at_least_seven() {
         assert!(order >= 7.0, "observed dense-output order {order} from {errors:?}");
     }
 }
+
+/// Hairer, Nørsett & Wanner's Brusselator and Arenstorf orbit against arbitrary-precision
+/// reference solutions (`oracle/ode_oracle.py`): the global error follows the tolerance and
+/// falls as it is tightened.
+struct Brusselator;
+
+impl OdeSystem<2> for Brusselator {
+    type Error = std::convert::Infallible;
+    fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) -> Result<(), Self::Error> {
+        dy[0] = 1.0 + y[0] * y[0] * y[1] - 4.0 * y[0];
+        dy[1] = 3.0 * y[0] - y[0] * y[0] * y[1];
+        Ok(())
+    }
+}
+
+struct Arenstorf {
+    mu: f64,
+}
+
+impl OdeSystem<4> for Arenstorf {
+    type Error = std::convert::Infallible;
+    fn rhs(&self, _t: f64, y: &[f64; 4], dy: &mut [f64; 4]) -> Result<(), Self::Error> {
+        let (mu, nu) = (self.mu, 1.0 - self.mu);
+        let d1 = ((y[0] + mu).powi(2) + y[1] * y[1]).powf(1.5);
+        let d2 = ((y[0] - nu).powi(2) + y[1] * y[1]).powf(1.5);
+        dy[0] = y[2];
+        dy[1] = y[3];
+        dy[2] = y[0] + 2.0 * y[3] - nu * (y[0] + mu) / d1 - mu * (y[0] - nu) / d2;
+        dy[3] = y[1] - 2.0 * y[2] - nu * y[1] / d1 - mu * y[1] / d2;
+        Ok(())
+    }
+}
+
+fn reference() -> serde_json::Value {
+    serde_json::from_str(include_str!("oracle/ode_reference.json")).unwrap()
+}
+
+fn arr<const N: usize>(v: &serde_json::Value) -> [f64; N] {
+    std::array::from_fn(|i| v[i].as_f64().unwrap())
+}
+
+/// `max_i |y_i − want_i|` at every reference time, for one tolerance.
+fn worst_error<const N: usize, S: OdeSystem<N, Error = std::convert::Infallible>>(
+    sys: &S,
+    y0: [f64; N],
+    sol: &serde_json::Value,
+    rtol: f64,
+) -> (f64, usize) {
+    let points = sol.as_array().unwrap();
+    let times: Vec<f64> = points.iter().map(|p| p["t"].as_f64().unwrap()).collect();
+    let t_end = *times.last().unwrap();
+    let mut sampler = Sampler::new(times);
+    let out = integrate(sys, 0.0, y0, t_end, &OdeOptions::with_tolerances(rtol, rtol), &mut sampler).unwrap();
+    let mut worst = 0.0f64;
+    for ((_, y), p) in sampler.samples.iter().zip(points) {
+        let want: [f64; N] = arr(&p["y"]);
+        for i in 0..N {
+            worst = worst.max((y[i] - want[i]).abs());
+        }
+    }
+    (worst, out.stats.rhs_evals)
+}
+
+#[test]
+fn hairer_reference_problems_are_solved_to_their_tolerance() {
+    let r = reference();
+    let b = &r["brusselator"];
+    let a = &r["arenstorf"];
+    let arenstorf = Arenstorf {
+        mu: a["mu"].as_f64().unwrap(),
+    };
+    let mut last = (f64::INFINITY, f64::INFINITY);
+    for rtol in [1e-6, 1e-8, 1e-10, 1e-12] {
+        let (eb, _) = worst_error(&Brusselator, arr(&b["y0"]), &b["solution"], rtol);
+        let (ea, evals) = worst_error(&arenstorf, arr(&a["y0"]), &a["solution"], rtol);
+        // the Brusselator's solution is O(1) and well conditioned; the Arenstorf orbit passes
+        // close to the moon and amplifies local errors by about 10³ (HNW, Fig. II.10.4)
+        assert!(eb < 10.0 * rtol, "Brusselator at {rtol:e}: {eb:e}");
+        assert!(ea < 1e4 * rtol, "Arenstorf at {rtol:e}: {ea:e} ({evals} evaluations)");
+        assert!(eb < last.0 && ea < last.1, "errors fall with the tolerance");
+        last = (eb, ea);
+        eprintln!("rtol {rtol:e}: Brusselator {eb:.1e}, Arenstorf {ea:.1e} ({evals} evaluations)");
+    }
+}
