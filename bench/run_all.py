@@ -5,10 +5,9 @@
                         rtol 1e-9; whole processes: locomech CLI vs numba and SciPy scripts.
   2. beanie sweep       (compare_beanie_sweep.py): 100 platform frequencies, T = 300, DOP853
                         rtol 1e-8; whole processes: locomech CLI vs numba and SciPy scripts.
-  3. dA grid 201x201    locomech's in-process time from criterion's saved estimate
-                        (target/criterion/exterior_derivative_grid_201x201/new/estimates.json,
-                        written by `cargo bench -p locomech --bench snake`; this script does not
-                        run cargo) vs the in-process time of da_grid_numpy.py (best of 20).
+  3. dA grid 201x201    locomech's in-process median from the divan benchmark
+                        `cargo bench -p locomech --bench snake -- exterior_derivative_grid_201x201`
+                        (run by this script) vs the in-process time of da_grid_numpy.py (best of 20).
 
 Prints the table, the machine and the detailed report of each workload; --report FILE writes
 the same text to a file. --quick leaves out the SciPy runs and lowers the repetition counts
@@ -33,8 +32,7 @@ import compare_snake_batch as snake  # noqa: E402
 from beanie_sweep_common import frequencies, omega_mod, omega_nat  # noqa: E402
 from snake_gaits import N_GAITS, gait_params  # noqa: E402
 
-CRITERION_DA = os.path.join(ROOT, "target", "criterion", "exterior_derivative_grid_201x201", "new", "estimates.json")
-CARGO_BENCH_HINT = "run `cargo bench -p locomech --bench snake` first"
+DA_BENCH = "exterior_derivative_grid_201x201"
 
 
 def log(msg):
@@ -132,21 +130,29 @@ def workload_beanie(args):
     return {"results": results, "detail": detail, "notes": notes + errors}
 
 
-def criterion_estimate(path=CRITERION_DA):
-    """(seconds, description) from criterion's saved estimate, or (None, reason)."""
-    if not os.path.exists(path):
-        return None, CARGO_BENCH_HINT
+UNITS = {"ns": 1e-9, "µs": 1e-6, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+
+
+def divan_estimate(bench=DA_BENCH):
+    """(seconds, description): the median of a divan benchmark of `cargo bench --bench snake`,
+    or (None, reason)."""
+    cmd = ["cargo", "bench", "-q", "-p", "locomech", "--bench", "snake", "--", bench]
+    log("running: " + " ".join(cmd))
     try:
-        with open(path) as f:
-            ns = float(json.load(f)["mean"]["point_estimate"])
-    except (OSError, KeyError, TypeError, ValueError) as e:
-        return None, f"cannot read {os.path.relpath(path, ROOT)} ({e}); {CARGO_BENCH_HINT}"
-    when = datetime.datetime.fromtimestamp(os.path.getmtime(path)).strftime("%Y-%m-%d %H:%M")
-    return ns * 1e-9, f"criterion mean, saved {when}"
+        proc = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    except OSError as e:
+        return None, f"cannot run cargo ({e})"
+    for line in proc.stdout.splitlines():
+        if bench in line:
+            # name │ fastest │ slowest │ median │ mean │ samples │ iters
+            cells = [c.strip() for c in line.split("│")]
+            value, unit = cells[3].split()
+            return float(value) * UNITS[unit], "divan median"
+    return None, f"`{' '.join(cmd)}` printed no {bench} row ({proc.stderr.strip()[-200:]})"
 
 
 def workload_da(args):
-    loco_s, loco_note = criterion_estimate()
+    loco_s, loco_note = divan_estimate()
     cmd = [args.python, os.path.join(HERE, "da_grid_numpy.py")]
     exe = os.path.abspath(args.locomech)
     if not args.skip_locomech and os.path.exists(exe):
@@ -168,7 +174,7 @@ def workload_da(args):
             notes.append(f"max rel Δ vs `locomech snake curvature` {max(cmp.values()):.1e}")
     notes.append("in-process; locomech exact (dual numbers), grid rows in parallel; numpy central FD h = 1e-5")
     results = []
-    results.append({"name": "locomech (criterion)", "seconds": loco_s})
+    results.append({"name": "locomech (divan)", "seconds": loco_s})
     if info:
         results.append({"name": "numpy FD", "seconds": info["seconds"]})
     return {"results": results, "notes": notes, "detail": ""}

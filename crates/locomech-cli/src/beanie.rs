@@ -126,7 +126,8 @@ enum BeanieCommand {
         /// Relative tolerance (absolute tolerance is 1e-2 of it).
         #[arg(long, default_value = "1e-8", allow_hyphen_values = true)]
         rtol: String,
-        /// Also write the points to this CSV file, durably point by point (see --resume).
+        /// Also write the points to this file (.csv or .json), durably point by point (see
+        /// --resume).
         #[arg(long, value_name = "FILE.csv")]
         out: Option<std::path::PathBuf>,
         /// Continue an interrupted run with --out: compute only the missing points.
@@ -341,6 +342,14 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 s.initial
             );
             let mut known: Vec<Option<SweepPoint>> = vec![None; omegas.len()];
+            // the points file: JSON for a .json name, CSV otherwise
+            let file_format = match &out {
+                Some(path) => match common::file_format(path, None, Format::Csv) {
+                    Format::Json => Format::Json,
+                    _ => Format::Csv,
+                },
+                None => Format::Csv,
+            };
             let journal = match &out {
                 Some(path) => {
                     output::check_out_file(path, &[])?;
@@ -405,11 +414,20 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 points.iter().map(|p| p.rhs_evals).sum::<usize>()
             ));
             if let (Some(j), Some(path)) = (journal, &out) {
-                j.finish(path, points.len(), &mut |w, i, _| {
+                let n = points.len();
+                j.finish(path, n, &mut |w, i, payload| {
+                    let p = &points[i];
+                    if file_format == Format::Json {
+                        w.write_all(if i == 0 { b"[\n" } else { b",\n" })?;
+                        w.write_all(payload.as_bytes())?;
+                        if i + 1 == n {
+                            w.write_all(b"\n]\n")?;
+                        }
+                        return Ok(());
+                    }
                     if i == 0 {
                         writeln!(w, "omega,mean_J_LT,rhs_evals")?;
                     }
-                    let p = &points[i];
                     writeln!(w, "{},{},{}", num(p.omega), num(p.mean_j_lt), p.rhs_evals)?;
                     Ok(())
                 })?;

@@ -115,6 +115,21 @@ pub enum Format {
     Csv,
 }
 
+/// The format of an output file: the explicit `--format` if given, else its extension
+/// (`.json`, `.csv`, `.txt` for a table), else `fallback`.
+pub fn file_format(path: &std::path::Path, explicit: Option<Format>, fallback: Format) -> Format {
+    if let Some(f) = explicit {
+        return f;
+    }
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("json") => Format::Json,
+        Some("csv") => Format::Csv,
+        Some("txt") => Format::Table,
+        _ => fallback,
+    }
+}
+
 /// Parses a number, naming the flag in the error.
 pub fn number(s: &str, what: &str) -> Result<f64> {
     let shown = crate::output::excerpt(s);

@@ -111,7 +111,7 @@ enum SnakeCommand {
         #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["amplitude", "phase"])]
         batch: Option<PathBuf>,
         /// With --batch: write the results to this file (durably row by row, see --resume)
-        /// instead of stdout.
+        /// instead of stdout; its extension chooses the format unless --format is given.
         #[arg(long, value_name = "FILE", requires = "batch")]
         out: Option<PathBuf>,
         /// Continue an interrupted --batch --out run: compute only the missing rows.
@@ -119,9 +119,9 @@ enum SnakeCommand {
         resume: bool,
         #[command(flatten)]
         robot: RobotArgs,
-        /// Output format.
-        #[arg(long, value_enum, default_value_t)]
-        format: Format,
+        /// Output format (default: table; with --out, the file's extension: .json, .csv, .txt).
+        #[arg(long, value_enum)]
+        format: Option<Format>,
     },
     /// The exterior derivative d(−A) over a shape grid: CSV data and a figure.
     Curvature {
@@ -165,25 +165,34 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
                 bail!("invalid --rtol '{rtol:?}': must lie in [1e-14, 1e-2]");
             }
             match batch {
-                Some(file) => gait_batch(
-                    &chain,
-                    &file,
-                    Settings {
-                        omega,
-                        rtol,
-                        format,
-                        out: out.as_deref(),
-                        resume,
-                    },
-                    ui,
-                ),
+                Some(file) => {
+                    let format = match &out {
+                        Some(path) => {
+                            crate::output::check_out_file(path, &[&file])?;
+                            common::file_format(path, format, Format::Table)
+                        }
+                        None => format.unwrap_or_default(),
+                    };
+                    gait_batch(
+                        &chain,
+                        &file,
+                        Settings {
+                            omega,
+                            rtol,
+                            format,
+                            out: out.as_deref(),
+                            resume,
+                        },
+                        ui,
+                    )
+                }
                 None => {
                     let amplitude = numbers::<2>(amplitude.as_deref().unwrap_or_default(), "--amplitude B1,B2")?;
                     let phase = number(phase.as_deref().unwrap_or_default(), "--phase")?;
                     let center = numbers::<2>(&center, "--center C1,C2")?;
                     let gait = EllipseGait::new(center, amplitude, phase, omega)?;
                     let row = evaluate_gait(&chain, &gait, rtol)?;
-                    print_gait(&row, format)?;
+                    print_gait(&row, format.unwrap_or_default())?;
                     Ok(ExitCode::SUCCESS)
                 }
             }

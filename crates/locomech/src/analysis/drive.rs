@@ -15,10 +15,10 @@ use crate::ode::{Control, Observer, OdeError, OdeOptions, OdeStats, OdeSystem, S
 use crate::system::RigidBodies;
 use crate::system::platform::OnPlatform;
 use nalgebra::SVector;
-use serde::Serialize;
 
 /// Platform inputs `u̇_p = E sin ωt`, `v̇_p = E sin(ωt − φ(t))`, `φ(t) = φ0 + φ' t`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PlatformInputs {
     /// Amplitude `E`.
     pub amplitude: f64,
@@ -42,7 +42,8 @@ impl PlatformInputs {
 }
 
 /// One sample of a drive.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DriveSample {
     /// Time.
     pub t: f64,
@@ -55,8 +56,9 @@ pub struct DriveSample {
 }
 
 /// What a drive ran into.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "kebab-case"))]
 pub enum StopReason {
     /// The normalised singularity measure of `A_int` fell to the margin (the wheel axles meet in
     /// a point: `α1 = α2` for equal links, or `α = ±π`).
@@ -101,7 +103,8 @@ impl std::fmt::Display for StopReason {
 }
 
 /// Why a drive stopped before its final time.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DriveStop {
     /// When.
     pub t: f64,
@@ -112,30 +115,32 @@ pub struct DriveStop {
 }
 
 /// The result of a drive.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DriveOutcome {
     /// Samples every `sample_dt` (and the final point).
     pub series: Vec<DriveSample>,
     /// The last state reached.
-    #[serde(rename = "final")]
+    #[cfg_attr(feature = "serde", serde(rename = "final"))]
     pub last: DriveSample,
     /// `None` when the drive reached its final time.
     pub stopped: Option<DriveStop>,
     /// Integrator counters.
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub stats: OdeStats,
 }
 
 /// The end of a streamed drive ([`drive_each`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DriveEnd {
     /// The last state reached.
-    #[serde(rename = "final")]
+    #[cfg_attr(feature = "serde", serde(rename = "final"))]
     pub last: DriveSample,
     /// `None` when the drive reached its final time.
     pub stopped: Option<DriveStop>,
     /// Integrator counters.
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub stats: OdeStats,
 }
 

@@ -12,19 +12,20 @@ use crate::system::beanie::{
     BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, SimulationError, simulate_one,
 };
 use nalgebra::SVector;
+#[cfg(feature = "rayon")]
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
 /// Samples per forcing period for the final-window average (Simpson; even total).
 const WINDOW_SAMPLES_PER_PERIOD: usize = 200;
 
 /// One point of a frequency response.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SweepPoint {
     /// Platform angular frequency.
     pub omega: f64,
     /// Mean `J_LT` over the final three periods before `T`.
-    #[serde(rename = "mean_J_LT")]
+    #[cfg_attr(feature = "serde", serde(rename = "mean_J_LT"))]
     pub mean_j_lt: f64,
     /// Right-hand-side evaluations used.
     pub rhs_evals: usize,
@@ -161,13 +162,13 @@ pub fn sweep(
     omegas: &[f64],
     on_done: &(dyn Fn(Finished<'_>) + Sync),
 ) -> Vec<Result<SweepPoint, SimulationError>> {
-    omegas
-        .par_iter()
-        .enumerate()
-        .map(|(i, &w)| {
-            let r = mean_forward_momentum(s, w);
-            on_done((i, &r));
-            r
-        })
-        .collect()
+    let one = |(i, &w): (usize, &f64)| {
+        let r = mean_forward_momentum(s, w);
+        on_done((i, &r));
+        r
+    };
+    #[cfg(feature = "rayon")]
+    return omegas.par_iter().enumerate().map(one).collect();
+    #[cfg(not(feature = "rayon"))]
+    return omegas.iter().enumerate().map(one).collect();
 }

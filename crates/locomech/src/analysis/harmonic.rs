@@ -13,18 +13,18 @@
 use crate::connection::{ConnectionError, LocalConnection};
 use crate::gait::{EllipseGait, GaitError, GaitVelocity};
 use crate::ode::{NoObserver, OdeOptions, OdeSystem, integrate};
-use serde::Serialize;
 
 /// The harmonic-balance fit of the heading along a gait.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct HarmonicBalance {
     /// Amplitude `Θ` of the first harmonic.
-    #[serde(rename = "Theta")]
+    #[cfg_attr(feature = "serde", serde(rename = "Theta"))]
     pub theta_amplitude: f64,
     /// Phase `ψ`.
     pub psi: f64,
     /// Mean heading `C`.
-    #[serde(rename = "C")]
+    #[cfg_attr(feature = "serde", serde(rename = "C"))]
     pub c: f64,
     /// Coefficient of `α1`.
     pub a1: f64,

@@ -21,15 +21,15 @@
 use crate::param::{InvalidParameter, finite, positive};
 use crate::system::beanie::BeanieParams;
 use nalgebra::Matrix3;
-use serde::Serialize;
 
 /// The constants of the reduced dynamics (corrected).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ReducedConstants {
     /// `d = m(B + C) + M(m a² + B + C)`.
     pub d: f64,
     /// `D = B(m M a² + C(m + M))`.
-    #[serde(rename = "D")]
+    #[cfg_attr(feature = "serde", serde(rename = "D"))]
     pub big_d: f64,
     /// `λ2 = −a(m + M)`.
     pub lambda2: f64,
@@ -107,10 +107,11 @@ impl ReducedConstants {
 }
 
 /// The stability analysis of the passive system started at rest with rotor angle `φ0`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Stability {
     /// `lim J_LT = |φ0| √(k m M / (m + M))`.
-    #[serde(rename = "J_LT_inf")]
+    #[cfg_attr(feature = "serde", serde(rename = "J_LT_inf"))]
     pub j_lt_inf: f64,
     /// `r_c = J_LT_inf / d`.
     pub r_c: f64,

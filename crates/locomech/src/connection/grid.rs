@@ -1,11 +1,12 @@
-//! Values over a square grid of shapes, evaluated in parallel, singular points masked.
+//! Values over a square grid of shapes, evaluated in parallel (with the `rayon` feature),
+//! singular points masked.
 
 // Indexing cannot panic here: row ranges are clamped to the grid before slicing.
 #![allow(clippy::indexing_slicing)]
 
 use super::ConnectionError;
+#[cfg(feature = "rayon")]
 use rayon::prelude::*;
-use serde::Serialize;
 
 /// A square grid `[lo, hi]²` with `n` points per axis (endpoints included). Built only by
 /// [`ShapeGrid::new`]: the range is finite, non-empty and representable, `2 ≤ n ≤ MAX_GRID`.
@@ -19,7 +20,8 @@ use serde::Serialize;
 /// ```compile_fail
 /// let g = locomech::connection::grid::ShapeGrid { lo: 0.0, hi: 1.0, n: 0 };
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ShapeGrid {
     lo: f64,
     hi: f64,
@@ -166,13 +168,14 @@ where
     let axis = grid.axis();
     let rows = rows.start.min(n)..rows.end.min(n);
     let mut values = vec![None; n * rows.len()];
-    values
-        .par_chunks_mut(n)
-        .zip(axis[rows].par_iter())
-        .for_each(|(row, &a2)| {
-            for (v, &a1) in row.iter_mut().zip(&axis) {
-                *v = f([a1, a2]).ok().filter(|x| x.iter().all(|c| c.is_finite()));
-            }
-        });
+    let fill = |(row, &a2): (&mut [Option<[f64; K]>], &f64)| {
+        for (v, &a1) in row.iter_mut().zip(&axis) {
+            *v = f([a1, a2]).ok().filter(|x| x.iter().all(|c| c.is_finite()));
+        }
+    };
+    #[cfg(feature = "rayon")]
+    values.par_chunks_mut(n).zip(axis[rows].par_iter()).for_each(fill);
+    #[cfg(not(feature = "rayon"))]
+    values.chunks_mut(n).zip(axis[rows].iter()).for_each(fill);
     values
 }

@@ -13,7 +13,6 @@ use crate::connection::{ConnectionError, LocalConnection};
 use crate::gait::Gait;
 use crate::gait::{GaitError, InvalidGait};
 use crate::param::InvalidParameter;
-use serde::{Deserialize, Serialize};
 
 /// Why a figure could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -62,7 +61,8 @@ pub enum FigureError {
 }
 
 /// A table of numbers (a figure's data), `None` for masked entries.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Table {
     /// File stem (`<label>` or `<label>-<part>`).
     pub name: String,
@@ -73,7 +73,8 @@ pub struct Table {
 }
 
 /// What the paper claims about a figure and what the computation shows.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Caption {
     /// The paper's figure label without `fig:`.
     pub label: String,

@@ -25,7 +25,6 @@ pub mod velocity;
 
 use crate::Scalar;
 use nalgebra::SVector;
-use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
 pub use push::{Pushed, push, push_each};
@@ -140,8 +139,9 @@ pub fn check_omega(omega: f64) -> Result<f64, InvalidGait> {
 /// ```compile_fail
 /// let g = locomech::gait::EllipseGait { center: [0.0; 2], amplitude: [0.0; 2], phase: 0.0, omega: -1.0 };
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "EllipseSpec")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "EllipseSpec"))]
 pub struct EllipseGait {
     center: [f64; 2],
     amplitude: [f64; 2],
@@ -150,7 +150,9 @@ pub struct EllipseGait {
 }
 
 /// The unvalidated fields of an [`EllipseGait`] (its serialised form).
-#[derive(Deserialize)]
+#[derive()]
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
 struct EllipseSpec {
     center: [f64; 2],
     amplitude: [f64; 2],
@@ -158,6 +160,7 @@ struct EllipseSpec {
     omega: f64,
 }
 
+#[cfg(feature = "serde")]
 impl TryFrom<EllipseSpec> for EllipseGait {
     type Error = InvalidGait;
     fn try_from(s: EllipseSpec) -> Result<Self, InvalidGait> {
@@ -263,20 +266,23 @@ impl Gait<2> for EllipseGait {
 /// ```compile_fail
 /// let g = locomech::gait::FourierGait::<2> { mean: [0.0; 2], cos: vec![], sin: vec![[1.0; 2]], omega: 1.0 };
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "FourierSpec<NB>", bound = "")]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "FourierSpec<NB>", bound = ""))]
 pub struct FourierGait<const NB: usize> {
-    #[serde(with = "serde_arrays")]
+    #[cfg_attr(feature = "serde", serde(with = "serde_arrays"))]
     mean: [f64; NB],
-    #[serde(with = "serde_array_vec")]
+    #[cfg_attr(feature = "serde", serde(with = "serde_array_vec"))]
     cos: Vec<[f64; NB]>,
-    #[serde(with = "serde_array_vec")]
+    #[cfg_attr(feature = "serde", serde(with = "serde_array_vec"))]
     sin: Vec<[f64; NB]>,
     omega: f64,
 }
 
 /// The unvalidated fields of a [`FourierGait`] (its serialised form).
-#[derive(Deserialize)]
+#[derive()]
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
 #[serde(bound = "")]
 struct FourierSpec<const NB: usize> {
     #[serde(with = "serde_arrays")]
@@ -288,6 +294,7 @@ struct FourierSpec<const NB: usize> {
     omega: f64,
 }
 
+#[cfg(feature = "serde")]
 impl<const NB: usize> TryFrom<FourierSpec<NB>> for FourierGait<NB> {
     type Error = InvalidGait;
     fn try_from(s: FourierSpec<NB>) -> Result<Self, InvalidGait> {
@@ -296,6 +303,7 @@ impl<const NB: usize> TryFrom<FourierSpec<NB>> for FourierGait<NB> {
 }
 
 /// Serde for `[f64; N]` of any `N` (serde derives arrays only up to 32, and not generically).
+#[cfg(feature = "serde")]
 mod serde_arrays {
     use serde::{Deserialize, Deserializer, Serializer, de::Error, ser::SerializeSeq};
     pub fn serialize<S: Serializer, const N: usize>(v: &[f64; N], s: S) -> Result<S::Ok, S::Error> {
@@ -314,6 +322,7 @@ mod serde_arrays {
 }
 
 /// Serde for `Vec<[f64; N]>` of any `N`.
+#[cfg(feature = "serde")]
 mod serde_array_vec {
     use serde::{Deserialize, Deserializer, Serializer, de::Error, ser::SerializeSeq};
     pub fn serialize<S: Serializer, const N: usize>(v: &[[f64; N]], s: S) -> Result<S::Ok, S::Error> {

@@ -18,13 +18,13 @@ use super::Gait;
 use super::velocity::Crossing;
 use crate::connection::{LocalConnection, curl, lie_bracket};
 use gauss_quad::GaussLegendre;
-use serde::Serialize;
 use std::f64::consts::TAU;
 use std::num::NonZeroUsize;
 
 /// How a Stokes estimate was obtained, or why there is none.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "status", rename_all = "kebab-case")]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(tag = "status", rename_all = "kebab-case"))]
 pub enum StokesStatus {
     /// Two quadrature levels agreed to `rtol`.
     Converged {
@@ -83,7 +83,8 @@ impl std::fmt::Display for StokesStatus {
 }
 
 /// The Stokes estimates of one gait.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct StokesEstimate {
     /// `∬(−dA)`, or `None` where it does not exist.
     pub plain: Option<[f64; 3]>,

@@ -18,7 +18,6 @@ use crate::connection::{ConnectionError, LocalConnection, fmt_shape};
 use crate::ode::OdeError;
 use nalgebra::SVector;
 use num_dual::Dual3_64;
-use serde::Serialize;
 use std::f64::consts::TAU;
 
 /// Relative size of `N b'` at a crossing below which the crossing counts as removable.
@@ -28,12 +27,13 @@ const REMOVABLE_TOLERANCE: f64 = 1e-7;
 const WINDOW: f64 = 1e-4;
 
 /// A removable crossing of the singular set.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Crossing {
     /// Time within the period (`phase / ω`).
     pub t: f64,
     /// Phase within the cycle, in `[0, 2π)`.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub phase: f64,
     /// Shape at the crossing.
     pub shape: Vec<f64>,

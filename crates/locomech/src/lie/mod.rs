@@ -12,13 +12,13 @@
 
 use crate::Scalar;
 use nalgebra::{SMatrix, SVector};
-use serde::{Deserialize, Serialize};
 
 /// Below this |θ| the exponential and logarithm use Taylor series (exact to round-off there).
 const SMALL_ANGLE: f64 = 1e-4;
 
 /// An element of SE(2): position `(x, y)` and heading `theta` (radians, unwrapped).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Pose<T = f64> {
     /// x coordinate of the origin of the moving frame.
     pub x: T,
@@ -29,7 +29,8 @@ pub struct Pose<T = f64> {
 }
 
 /// An element of se(2): a body velocity `(ξx, ξy, ξθ)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Twist<T = f64> {
     /// Longitudinal velocity.
     pub vx: T,

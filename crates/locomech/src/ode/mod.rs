@@ -135,7 +135,8 @@ pub enum OdeError<E> {
 }
 
 /// Counters of one integration.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct OdeStats {
     /// Right-hand-side evaluations.
     pub rhs_evals: usize,

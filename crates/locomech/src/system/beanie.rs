@@ -22,18 +22,18 @@ use crate::dynamics::{ConstrainedLagrangian, ServoLaw};
 use crate::ode::OdeSystem;
 use crate::param::{InvalidParameter, finite, positive};
 use nalgebra::{SMatrix, SVector};
-use serde::{Deserialize, Serialize};
 
 /// The parameters of one beanie (paper symbols).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct BeanieParams {
     /// Mass `m`.
     pub m: f64,
     /// Rotor inertia `B`.
-    #[serde(rename = "B")]
+    #[cfg_attr(feature = "serde", serde(rename = "B"))]
     pub b: f64,
     /// Body (cart) inertia `C`.
-    #[serde(rename = "C")]
+    #[cfg_attr(feature = "serde", serde(rename = "C"))]
     pub c: f64,
     /// Spring stiffness `k`.
     pub k: f64,
@@ -81,19 +81,20 @@ impl BeanieParams {
 }
 
 /// The nonholonomic momenta of one beanie on the platform.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Momenta {
     /// Forward translational momentum of the beanie.
-    #[serde(rename = "J_LT")]
+    #[cfg_attr(feature = "serde", serde(rename = "J_LT"))]
     pub j_lt: f64,
     /// Angular momentum about the wheel's contact point.
-    #[serde(rename = "J_RW")]
+    #[cfg_attr(feature = "serde", serde(rename = "J_RW"))]
     pub j_rw: f64,
     /// Forward momentum of beanie and platform.
-    #[serde(rename = "J_X")]
+    #[cfg_attr(feature = "serde", serde(rename = "J_X"))]
     pub j_x: f64,
     /// Lateral momentum of beanie and platform.
-    #[serde(rename = "J_Y")]
+    #[cfg_attr(feature = "serde", serde(rename = "J_Y"))]
     pub j_y: f64,
 }
 
@@ -273,8 +274,9 @@ macro_rules! beanies_lagrangian {
 beanies_lagrangian!(1 => 6, 2 => 10, 3 => 14, 4 => 18);
 
 /// How the platform moves, for `K` beanies.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum PlatformLaw<const K: usize> {
     /// A free platform of mass `M`.
     Passive,
@@ -283,8 +285,9 @@ pub enum PlatformLaw<const K: usize> {
 }
 
 /// The form of a prescribed platform motion.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum DriveLaw {
     /// The paper's Eq. controlrotated read as a position law:
     /// `(x_p, y_p) = Rot(θ_leader)(0, A sin ωt)`; its acceleration contains `θ̈_leader`.
@@ -303,7 +306,8 @@ pub enum DriveLaw {
 /// use locomech::system::beanie::{DriveLaw, PlatformDrive};
 /// let d = PlatformDrive::<1> { law: DriveLaw::RotatedSine, amplitude: 1.0, omega: -1.0, leader: 5 };
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PlatformDrive<const K: usize> {
     law: DriveLaw,
     amplitude: f64,
@@ -446,7 +450,8 @@ where
 }
 
 /// One sample of a beanie simulation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Sample {
     /// Time.
     pub t: f64,
@@ -695,7 +700,8 @@ where
 }
 
 /// The samples of a simulation and its integrator counters.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Simulation {
     /// The samples, at the requested times.
     pub samples: Vec<Sample>,
@@ -733,7 +739,8 @@ pub fn simulate_two(sys: &Beanies<2>, law: &PlatformLaw<2>, req: &Request<10>) -
 }
 
 /// Rates of the nonholonomic momenta and of the rotor speed.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct MomentumRates {
     /// `dJ/dt`.
     pub momenta: Momenta,

@@ -19,11 +19,11 @@ use crate::connection::PfaffianSystem;
 use crate::param::{InvalidParameter, positive};
 use crate::system::{Body, RigidBodies};
 use nalgebra::{SMatrix, SVector};
-use serde::{Deserialize, Serialize};
 
 /// Where the body frame sits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum BodyFrame {
     /// Centre of link 1, x-axis along link 1 pointing to link 2 (the paper's frame).
     #[default]
@@ -40,12 +40,13 @@ pub enum BodyFrame {
 /// assert_eq!(snake.lengths(), [1.0, 1.5, 1.0]);
 /// assert!(WheeledChain::three_link(-1.0, BodyFrame::Link1).is_err());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct WheeledChain {
     lengths: [f64; 3],
     frame: BodyFrame,
     /// The length scale `L` (the longest link) in whose units the constraints are written.
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     scale: f64,
 }
 

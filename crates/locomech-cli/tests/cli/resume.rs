@@ -2,8 +2,6 @@
 //! with --resume must compute only the missing points and end with a file identical to an
 //! uninterrupted run. Also: results are bit-identical with one and two threads.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;

@@ -3,8 +3,6 @@
 //! platform with its joints servoed — whose dynamics must reproduce the mechanical connection
 //! and conserve momentum.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use locomech::Scalar;
 use locomech::connection::LocalConnection;
 use locomech::dynamics::{ConstrainedLagrangian, Dynamics, Free, ServoLaw, kkt};

@@ -1,8 +1,6 @@
 //! The SE(2) group-law suite, run once for `f64` and once for dual numbers (value and
 //! derivative parts must both satisfy every law).
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use locomech::Scalar;
 use locomech::lie::{Pose, Twist, bracket};
 use nalgebra::{SMatrix, SVector};

@@ -1,10 +1,6 @@
 //! The `locomech beanie` commands, run as real processes.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
-mod common;
-
-use common::{f, json};
+use crate::common::{f, json};
 
 #[test]
 fn simulate_reports_samples_momenta_and_energy() {

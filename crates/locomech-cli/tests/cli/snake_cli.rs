@@ -1,10 +1,6 @@
 //! The `locomech snake` and `locomech reproduce` commands, run as real processes.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
-mod common;
-
-use common::{entry, f, json, locomech, oracle};
+use crate::common::{entry, f, json, locomech, oracle};
 use serde_json::Value;
 use std::path::Path;
 

@@ -15,7 +15,6 @@
 //! The memory test (peak RSS of each child via `wait4`) is heavy and runs only with
 //! `LOCOMECH_FULL_TESTS=1`.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
 #![allow(unsafe_code)] // wait4 and kill: the peak memory of a child, and a watchdog
 
 use serde_json::Value;

@@ -1,7 +1,5 @@
 //! The integrator layer: convergence order, accuracy against closed forms, events, errors.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use locomech::ode::{Control, NoObserver, Observer, OdeError, OdeOptions, OdeSystem, Sampler, StepView, integrate};
 
 /// `ẏ = cos(t) y`, `y = exp(sin t)`: time-dependent, so a wrong `c` node would show.
@@ -221,7 +219,7 @@ impl OdeSystem<4> for Arenstorf {
 }
 
 fn reference() -> serde_json::Value {
-    serde_json::from_str(include_str!("oracle/ode_reference.json")).unwrap()
+    serde_json::from_str(include_str!("../oracle/ode_reference.json")).unwrap()
 }
 
 fn arr<const N: usize>(v: &serde_json::Value) -> [f64; N] {
@@ -239,7 +237,15 @@ fn worst_error<const N: usize, S: OdeSystem<N, Error = std::convert::Infallible>
     let times: Vec<f64> = points.iter().map(|p| p["t"].as_f64().unwrap()).collect();
     let t_end = *times.last().unwrap();
     let mut sampler = Sampler::new(times);
-    let out = integrate(sys, 0.0, y0, t_end, &OdeOptions::with_tolerances(rtol, rtol), &mut sampler).unwrap();
+    let out = integrate(
+        sys,
+        0.0,
+        y0,
+        t_end,
+        &OdeOptions::with_tolerances(rtol, rtol),
+        &mut sampler,
+    )
+    .unwrap();
     let mut worst = 0.0f64;
     for ((_, y), p) in sampler.samples.iter().zip(points) {
         let want: [f64; N] = arr(&p["y"]);

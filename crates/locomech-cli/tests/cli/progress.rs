@@ -2,11 +2,7 @@
 //! commands print nothing there (unless asked to with `--verbose`), and `--quiet` silences
 //! informational messages too.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
-mod common;
-
-use common::locomech;
+use crate::common::locomech;
 
 fn silent(args: &[&str]) {
     let out = locomech(args);

@@ -2,8 +2,6 @@
 //! derivation, its invariances, the momentum it encodes, rotated and representative
 //! connections, inversion, drives and harmonic balance.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use locomech::analysis::drive::{DriveError, DriveOptions, PlatformInputs, StopReason, drive};
 use locomech::analysis::harmonic::{HarmonicError, amplitude_phase, harmonic_balance};
 use locomech::connection::rotated::Rotated;
@@ -38,7 +36,7 @@ fn vals(v: &Value) -> Vec<f64> {
 
 #[test]
 fn mechanical_connection_matches_the_sympy_lagrangian_derivation() {
-    let data: Value = serde_json::from_str(include_str!("oracle/platform_reference.json")).unwrap();
+    let data: Value = serde_json::from_str(include_str!("../oracle/platform_reference.json")).unwrap();
     let cases = data["cases"].as_array().unwrap();
     assert!(cases.len() >= 15);
     for c in cases {

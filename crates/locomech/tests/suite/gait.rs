@@ -1,8 +1,6 @@
 //! Gaits: exact reconstruction against a high-precision oracle, small-loop asymptotics,
 //! reversal, the centred `B1 = B2` crossing, slant crossings, Stokes' theorem.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use locomech::connection::{LocalConnection, exterior_derivative, lie_bracket};
 use locomech::gait::{EllipseGait, FourierGait, GaitError, Reversed, StokesStatus, reconstruct, stokes};
 use locomech::lie::Pose;
@@ -21,7 +19,7 @@ fn tight() -> OdeOptions {
 
 #[test]
 fn displacements_match_the_high_precision_oracle() {
-    let data: Value = serde_json::from_str(include_str!("oracle/snake_reference.json")).unwrap();
+    let data: Value = serde_json::from_str(include_str!("../oracle/snake_reference.json")).unwrap();
     let gaits = data["gaits"].as_array().unwrap();
     assert_eq!(gaits.len(), 3);
     for g in gaits {

@@ -2,8 +2,6 @@
 //! non-zero exit status and a one-line message naming the offending input — never a panic, a
 //! hang or a NaN on stdout.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use std::io::Read;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};

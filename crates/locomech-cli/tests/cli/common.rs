@@ -12,7 +12,6 @@ pub fn locomech(args: &[&str]) -> Output {
 }
 
 /// Runs a command that must succeed and print one JSON document.
-#[allow(dead_code)] // not every test file reads JSON
 pub fn json(args: &[&str]) -> Value {
     let out = locomech(args);
     assert!(
@@ -24,13 +23,11 @@ pub fn json(args: &[&str]) -> Value {
 }
 
 /// A JSON number.
-#[allow(dead_code)] // not every test file reads JSON
 pub fn f(v: &Value) -> f64 {
     v.as_f64().unwrap()
 }
 
 /// A reference file written by one of the SymPy oracles (`crates/locomech/tests/oracle/`).
-#[allow(dead_code)] // not every test file reads the oracles
 pub fn oracle(name: &str) -> Value {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../locomech/tests/oracle")
@@ -39,7 +36,6 @@ pub fn oracle(name: &str) -> Value {
 }
 
 /// The oracle's entry in `list` that `pred` picks.
-#[allow(dead_code)] // not every test file reads the oracles
 pub fn entry(list: &Value, pred: impl Fn(&Value) -> bool) -> &Value {
     list.as_array()
         .unwrap()

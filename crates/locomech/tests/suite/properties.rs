@@ -1,7 +1,5 @@
 //! Invariant properties over random parameters and states (proptest).
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use locomech::connection::LocalConnection;
 use locomech::gait::{EllipseGait, Reversed, reconstruct};
 use locomech::lie::{Pose, Twist};

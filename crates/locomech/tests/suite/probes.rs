@@ -2,8 +2,6 @@
 //! a typed error, `None`, or a finite value. (Wrong const sizes and bypassed constructors no
 //! longer compile: `compile_fail` examples in the items' documentation show it.)
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use locomech::Scalar;
 use locomech::connection::grid::{GridField, ShapeGrid, evaluate};
 use locomech::connection::{ConnectionError, LocalConnection};

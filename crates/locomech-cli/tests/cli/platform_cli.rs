@@ -1,10 +1,6 @@
 //! The `locomech platform` commands, run as real processes.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
-mod common;
-
-use common::{entry, f, json, locomech, oracle};
+use crate::common::{entry, f, json, locomech, oracle};
 
 #[test]
 fn connection_reports_a_ext_its_curvature_and_determinant() {

@@ -2,8 +2,6 @@
 //! checked against the paper's closed form, a SymPy oracle, finite differences, and the claims
 //! the paper makes about Fig. TL-ED.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use locomech::connection::grid::{ShapeGrid, evaluate};
 use locomech::connection::{ConnectionError, LocalConnection, exterior_derivative, lie_bracket};
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
@@ -57,7 +55,7 @@ fn derived_connection_matches_the_papers_closed_form() {
 }
 
 fn reference() -> Value {
-    let text = include_str!("oracle/snake_reference.json");
+    let text = include_str!("../oracle/snake_reference.json");
     serde_json::from_str(text).unwrap()
 }
 

@@ -2,8 +2,6 @@
 //! derivation and against the full Lagrange–d'Alembert dynamics — including which of the
 //! paper's printed equations are right.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 // Component-wise comparisons read best with indices.
 #![allow(clippy::needless_range_loop)]
 
@@ -16,7 +14,7 @@ use num_dual::Dual64;
 use serde_json::Value;
 
 fn reference() -> Value {
-    serde_json::from_str(include_str!("oracle/beanie_reference.json")).unwrap()
+    serde_json::from_str(include_str!("../oracle/beanie_reference.json")).unwrap()
 }
 
 fn vals(v: &Value) -> Vec<f64> {

@@ -1,8 +1,6 @@
 //! The Chaplygin beanie on a platform: invariants of the passive system, SE(2) equivariance,
 //! the asymptotic momentum, the stability analysis, platform laws, several beanies, sweeps.
 
-#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
-
 use locomech::analysis::frequency::{Sweep, frequencies, mean_forward_momentum, sweep};
 use locomech::analysis::stability::{StabilityError, stability};
 use locomech::ode::OdeOptions;

@@ -1,0 +1,15 @@
+//! The command-line tool's integration tests, in one binary: the real `locomech` executable run
+//! in temporary folders — commands, hostile and huge input, concurrent runs, kill/resume trials,
+//! progress output, and every command of the README.
+
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
+mod attack;
+mod beanie_cli;
+mod common;
+mod hostile;
+mod platform_cli;
+mod progress;
+mod readme;
+mod resume;
+mod snake_cli;

@@ -1,0 +1,16 @@
+//! The library's integration tests, in one binary (one link instead of ten): reference values
+//! from the SymPy and mpmath oracles in `../oracle/`, invariants, properties, convergence
+//! orders, and probes of inputs that must not panic.
+
+#![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
+
+mod beanie;
+mod beanie_reduction;
+mod dynamics;
+mod gait;
+mod lie_laws;
+mod ode;
+mod platform;
+mod probes;
+mod properties;
+mod snake_connection;
