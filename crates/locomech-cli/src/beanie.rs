@@ -1,7 +1,7 @@
 //! `locomech beanie …`: the Chaplygin beanie on a platform.
 
 use crate::common::Ui;
-use crate::common::{self, Format, number, print_csv, print_json};
+use crate::common::{self, Format, Numbers, print_csv, print_json};
 use crate::journal::Journal;
 use crate::output::{self, fmt, num};
 use anyhow::{Context, Result, bail};
@@ -83,23 +83,23 @@ enum BeanieCommand {
         #[arg(long, value_enum, default_value_t)]
         platform: Platform,
         /// Platform amplitude A (driven platforms).
-        #[arg(long, value_name = "A", allow_hyphen_values = true)]
-        amplitude: Option<String>,
+        #[arg(long, value_name = "A", allow_hyphen_values = true, value_parser = common::finite)]
+        amplitude: Option<f64>,
         /// Platform angular frequency ω (driven platforms).
-        #[arg(long, value_name = "W", allow_hyphen_values = true)]
-        frequency: Option<String>,
+        #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = common::finite)]
+        frequency: Option<f64>,
         /// Initial state entries x,y,theta,phi,xp,yp,xd,yd,thetad,phid,xpd,ypd (others zero).
         #[arg(long, value_name = "NAME=VALUE,…", allow_hyphen_values = true)]
         initial: Vec<String>,
         /// Final time.
-        #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
-        t_end: String,
+        #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true, value_parser = t_end)]
+        t_end: f64,
         /// Output times (default: 101 evenly spaced from 0 to T).
-        #[arg(long, value_name = "t1,t2,…", allow_hyphen_values = true)]
-        times: Option<String>,
+        #[arg(long, value_name = "t1,t2,…", allow_hyphen_values = true, value_parser = common::list)]
+        times: Option<Numbers>,
         /// Relative tolerance.
-        #[arg(long, default_value = "1e-10", allow_hyphen_values = true)]
-        rtol: String,
+        #[arg(long, default_value = "1e-10", allow_hyphen_values = true, value_parser = rtol)]
+        rtol: f64,
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
         format: Format,
@@ -110,11 +110,11 @@ enum BeanieCommand {
         #[arg(long, value_name = "LO:HI:N", allow_hyphen_values = true)]
         frequencies: String,
         /// Final time T.
-        #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
-        t_end: String,
+        #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true, value_parser = t_end)]
+        t_end: f64,
         /// Platform amplitude A.
-        #[arg(long, value_name = "A", default_value = "1", allow_hyphen_values = true)]
-        amplitude: String,
+        #[arg(long, value_name = "A", default_value = "1", allow_hyphen_values = true, value_parser = common::finite)]
+        amplitude: f64,
         #[command(flatten)]
         params: ParamArgs,
         /// Initial heading and rotor angle (theta=…,phi=…); the beanie starts at rest relative to the platform.
@@ -124,8 +124,8 @@ enum BeanieCommand {
         #[arg(long)]
         velocity_law: bool,
         /// Relative tolerance (absolute tolerance is 1e-2 of it).
-        #[arg(long, default_value = "1e-8", allow_hyphen_values = true)]
-        rtol: String,
+        #[arg(long, default_value = "1e-8", allow_hyphen_values = true, value_parser = rtol)]
+        rtol: f64,
         /// Also write the points to this file (.csv or .json), durably point by point (see
         /// --resume).
         #[arg(long, value_name = "FILE.csv")]
@@ -146,27 +146,30 @@ enum BeanieCommand {
             long,
             value_name = "PHI",
             allow_hyphen_values = true,
-            default_value = "3.141592653589793"
+            default_value = "3.141592653589793",
+            value_parser = common::finite
         )]
-        phi0: String,
+        phi0: f64,
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
         format: Format,
     },
 }
 
-fn rtol(s: &str) -> Result<f64> {
-    let r = number(s, "--rtol")?;
+/// A relative tolerance in `[1e-14, 1e-3]` (a clap value parser).
+fn rtol(s: &str) -> std::result::Result<f64, String> {
+    let r = common::finite(s)?;
     if !(1e-14..=1e-3).contains(&r) {
-        bail!("invalid --rtol '{s}': must lie in [1e-14, 1e-3]");
+        return Err("must lie in [1e-14, 1e-3]".into());
     }
     Ok(r)
 }
 
-fn t_end(s: &str) -> Result<f64> {
-    let t = number(s, "--t-end")?;
+/// A final time in `(0, MAX_T_END]` (a clap value parser).
+fn t_end(s: &str) -> std::result::Result<f64, String> {
+    let t = common::finite(s)?;
     if !(t > 0.0 && t <= MAX_T_END) {
-        bail!("invalid --t-end '{s}': must lie in (0, {MAX_T_END:e}]");
+        return Err(format!("must lie in (0, {MAX_T_END:e}]"));
     }
     Ok(t)
 }
@@ -180,14 +183,12 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
             amplitude,
             frequency,
             initial,
-            t_end: t_end_s,
+            t_end,
             times,
-            rtol: rtol_s,
+            rtol,
             format,
         } => {
             let (beanie, mm) = params.parse()?;
-            let t_end = t_end(&t_end_s)?;
-            let rtol = rtol(&rtol_s)?;
             let law = match platform {
                 Platform::Passive => {
                     if amplitude.is_some() || frequency.is_some() {
@@ -196,11 +197,8 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                     PlatformLaw::Passive
                 }
                 driven => {
-                    let amplitude = number(amplitude.as_deref().unwrap_or("1"), "--amplitude")?;
-                    let omega = number(
-                        frequency.as_deref().context("a driven platform needs --frequency W")?,
-                        "--frequency",
-                    )?;
+                    let amplitude = amplitude.unwrap_or(1.0);
+                    let omega = frequency.context("a driven platform needs --frequency W")?;
                     if omega <= 0.0 {
                         bail!("invalid --frequency '{omega:?}': must be positive");
                     }
@@ -214,15 +212,11 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
             };
             let y0 = initial_state(&initial)?;
             let times = match times {
-                Some(t) => {
-                    let v = t
-                        .split(',')
-                        .map(|x| number(x, "--times"))
-                        .collect::<Result<Vec<f64>>>()?;
+                Some(v) => {
                     if v.iter().any(|x| *x < 0.0 || *x > t_end) || v.windows(2).any(|w| w[1] < w[0]) {
-                        bail!("invalid --times '{t}': times must be increasing and lie in [0, {t_end:?}]");
+                        bail!("invalid --times: times must be increasing and lie in [0, {t_end:?}]");
                     }
-                    v
+                    v.0
                 }
                 None => locomech::ode::linspace(0.0, t_end, 101),
             };
@@ -234,6 +228,11 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 times,
                 ode: OdeOptions::with_tolerances(rtol, rtol * 1e-2),
             };
+            if law == PlatformLaw::Passive && y0.iter().all(|v| *v == 0.0) {
+                ui.info(
+                    "note: the beanie starts at rest with an unwound rotor on a free platform, so nothing moves; give --initial (e.g. phi=3.1416) or a driven --platform",
+                );
+            }
             let bar = ui.time_progress(t_end, "the simulation");
             let sim = simulate_one_with_progress(&sys, &law, &req, &mut |t| bar.at(t));
             bar.finish();
@@ -302,22 +301,24 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
         }
         BeanieCommand::Sweep {
             frequencies: spec,
-            t_end: t_end_s,
+            t_end,
             amplitude,
             params,
             initial,
             velocity_law,
-            rtol: rtol_s,
+            rtol,
             out,
             resume,
             format,
         } => {
             let (beanie, mm) = params.parse()?;
-            let t_end = t_end(&t_end_s)?;
-            let rtol = rtol(&rtol_s)?;
-            let amplitude = number(&amplitude, "--amplitude")?;
             let (lo, hi, n) = common::frequency_spec(&spec)?;
-            let omegas = frequencies(lo, hi, n).map_err(|e| anyhow::anyhow!("invalid --frequencies '{spec}': {e}"))?;
+            let omegas = frequencies(lo, hi, n).map_err(|e| match e {
+                locomech::system::beanie::SimulationError::Frequencies { reason } => {
+                    anyhow::anyhow!("invalid --frequencies '{spec}': {reason}")
+                }
+                other => anyhow::anyhow!("invalid --frequencies '{spec}': {other}"),
+            })?;
             let init = common::params(&initial, &["theta", "phi"])
                 .map_err(|e| anyhow::anyhow!("{}", e.to_string().replace("--param", "--initial")))?;
             let s = Sweep {
@@ -465,7 +466,6 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
         }
         BeanieCommand::Stability { params, phi0, format } => {
             let (beanie, mm) = params.parse()?;
-            let phi0 = number(&phi0, "--phi0")?;
             let st = stability(&beanie, mm, phi0)?;
             match format {
                 Format::Json => print_json(&st)?,

@@ -130,6 +130,45 @@ pub fn file_format(path: &std::path::Path, explicit: Option<Format>, fallback: F
     }
 }
 
+/// A finite number (a clap value parser: its message completes "invalid value … for --flag").
+pub fn finite(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err("must be a finite number".into()),
+        Err(_) => Err("not a number".into()),
+    }
+}
+
+/// Comma-separated numbers given as one flag value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Numbers(pub Vec<f64>);
+
+impl std::ops::Deref for Numbers {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.0
+    }
+}
+
+/// Comma-separated finite numbers (a clap value parser).
+pub fn list(s: &str) -> std::result::Result<Numbers, String> {
+    s.split(',')
+        .map(|p| finite(p).map_err(|e| format!("'{}' {e}", crate::output::excerpt(p.trim()))))
+        .collect::<std::result::Result<Vec<f64>, String>>()
+        .map(Numbers)
+}
+
+/// A whole number (a clap value parser).
+pub fn count(s: &str) -> std::result::Result<usize, String> {
+    s.trim().parse::<usize>().map_err(|_| "expected a whole number".into())
+}
+
+/// Exactly `N` numbers of a list, naming the flag and its form (e.g. `--shape A1,A2`).
+pub fn exactly<const N: usize>(v: &[f64], what: &str) -> Result<[f64; N]> {
+    v.try_into()
+        .map_err(|_| anyhow::anyhow!("invalid {what}: expected {N} comma-separated numbers, got {}", v.len()))
+}
+
 /// Parses a number, naming the flag in the error.
 pub fn number(s: &str, what: &str) -> Result<f64> {
     let shown = crate::output::excerpt(s);
@@ -141,22 +180,6 @@ pub fn number(s: &str, what: &str) -> Result<f64> {
         bail!("invalid {what} '{shown}': must be a finite number");
     }
     Ok(v)
-}
-
-/// Parses `N` comma-separated numbers (`what` names the flag and its form, e.g. `--shape A1,A2`).
-pub fn numbers<const N: usize>(s: &str, what: &str) -> Result<[f64; N]> {
-    let parts: Vec<&str> = s.split(',').collect();
-    if parts.len() != N {
-        bail!(
-            "invalid {what} '{}': expected {N} comma-separated numbers",
-            crate::output::excerpt(s)
-        );
-    }
-    let mut out = [0.0; N];
-    for (o, p) in out.iter_mut().zip(parts) {
-        *o = number(p, what)?;
-    }
-    Ok(out)
 }
 
 /// Parses repeated `--param NAME=VALUE[,NAME=VALUE…]` against the names a command knows.
@@ -267,7 +290,7 @@ mod tests {
             if let Ok(p) = params(std::slice::from_ref(&s), &["R", "R1", "m", "theta"]) {
                 prop_assert!(p.values().all(|v| v.is_finite()));
             }
-            if let Ok(v) = numbers::<2>(&s, "--shape") {
+            if let Ok(v) = list(&s) {
                 prop_assert!(v.iter().all(|x| x.is_finite()));
             }
             if let Ok((lo, hi, _)) = frequency_spec(&s) {
@@ -312,11 +335,19 @@ mod tests {
 
     #[test]
     fn parses_negative_lists_and_rejects_garbage() {
-        assert_eq!(numbers::<2>("-0.9,-0.1", "--shape").unwrap(), [-0.9, -0.1]);
-        assert!(numbers::<2>("1", "--shape").is_err());
-        assert!(numbers::<2>("1,nan", "--shape").is_err());
-        assert!(numbers::<2>("1,inf", "--shape").is_err());
-        assert!(numbers::<2>("1;2", "--shape").is_err());
+        assert_eq!(
+            exactly::<2>(&list("-0.9,-0.1").unwrap(), "--shape").unwrap(),
+            [-0.9, -0.1]
+        );
+        assert!(
+            exactly::<2>(&list("1").unwrap(), "--shape")
+                .unwrap_err()
+                .to_string()
+                .contains("expected 2")
+        );
+        assert_eq!(list("1,nan").unwrap_err(), "'nan' must be a finite number");
+        assert_eq!(list("1,inf").unwrap_err(), "'inf' must be a finite number");
+        assert_eq!(list("1;2").unwrap_err(), "'1;2' not a number");
     }
 
     #[test]

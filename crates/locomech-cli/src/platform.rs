@@ -1,6 +1,6 @@
 //! `locomech platform …`: the three-link robot on a movable platform.
 
-use crate::common::{self, Format, Ui, number, numbers, print_csv, print_json};
+use crate::common::{self, Format, Numbers, Ui, exactly, print_csv, print_json};
 use crate::output::{Spill, fmt, num};
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
@@ -64,11 +64,11 @@ enum PlatformCommand {
     /// The mechanical connection A_ext ((u̇_p, v̇_p) = −A_ext ḃ), its exterior derivative and determinant.
     Connection {
         /// The shape α1,α2.
-        #[arg(long, value_name = "A1,A2", allow_hyphen_values = true)]
-        shape: String,
+        #[arg(long, value_name = "A1,A2", allow_hyphen_values = true, value_parser = common::list)]
+        shape: Numbers,
         /// A fixed robot heading θ (radians): report Rot(θ) A_ext and its exterior derivative.
-        #[arg(long, value_name = "THETA", allow_hyphen_values = true)]
-        heading: Option<String>,
+        #[arg(long, value_name = "THETA", allow_hyphen_values = true, value_parser = common::finite)]
+        heading: Option<f64>,
         #[command(flatten)]
         system: SystemArgs,
         /// Output format.
@@ -78,17 +78,17 @@ enum PlatformCommand {
     /// The body-frame platform velocities a gait requires (α1 = c1 + B1 cos t, α2 = c2 + B2 cos(t − φ)).
     Inputs {
         /// Amplitudes B1,B2.
-        #[arg(long, value_name = "B1,B2", allow_hyphen_values = true)]
-        amplitude: String,
+        #[arg(long, value_name = "B1,B2", allow_hyphen_values = true, value_parser = common::list)]
+        amplitude: Numbers,
         /// Phase lag φ.
-        #[arg(long, value_name = "PHI", allow_hyphen_values = true)]
-        phase: String,
+        #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = common::finite)]
+        phase: f64,
         /// Centre c1,c2.
-        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0")]
-        center: String,
+        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0", value_parser = common::list)]
+        center: Numbers,
         /// Samples over one period.
-        #[arg(long, value_name = "N", default_value = "100", allow_hyphen_values = true)]
-        samples: String,
+        #[arg(long, value_name = "N", default_value = "100", allow_hyphen_values = true, value_parser = common::count)]
+        samples: usize,
         #[command(flatten)]
         system: SystemArgs,
         /// Output format.
@@ -98,31 +98,32 @@ enum PlatformCommand {
     /// Drive a passive robot with u̇_p = E sin ωt, v̇_p = E sin(ωt − φ(t)), φ(t) = PHI + R t.
     Drive {
         /// Initial shape α1,α2 (at rest).
-        #[arg(long = "shape0", value_name = "A1,A2", allow_hyphen_values = true)]
-        shape0: String,
+        #[arg(long = "shape0", value_name = "A1,A2", allow_hyphen_values = true, value_parser = common::list)]
+        shape0: Numbers,
         /// Input amplitude E.
-        #[arg(long, value_name = "E", allow_hyphen_values = true)]
-        amplitude: String,
+        #[arg(long, value_name = "E", allow_hyphen_values = true, value_parser = common::finite)]
+        amplitude: f64,
         /// Input angular frequency ω.
-        #[arg(long, value_name = "W", allow_hyphen_values = true)]
-        frequency: String,
+        #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = common::finite)]
+        frequency: f64,
         /// Initial relative phase φ0.
-        #[arg(long, value_name = "PHI", allow_hyphen_values = true)]
-        phase: String,
+        #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = common::finite)]
+        phase: f64,
         /// Phase drift rate (radians per unit time).
         #[arg(
             long = "phase-rate",
             value_name = "R",
             allow_hyphen_values = true,
-            default_value = "0"
+            default_value = "0",
+            value_parser = common::finite
         )]
-        phase_rate: String,
+        phase_rate: f64,
         /// Final time.
-        #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
-        t_end: String,
+        #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true, value_parser = common::finite)]
+        t_end: f64,
         /// Sampling interval of the output series.
-        #[arg(long, value_name = "DT", default_value = "0.05", allow_hyphen_values = true)]
-        dt: String,
+        #[arg(long, value_name = "DT", default_value = "0.05", allow_hyphen_values = true, value_parser = common::finite)]
+        dt: f64,
         #[command(flatten)]
         system: SystemArgs,
         /// Output format.
@@ -132,14 +133,14 @@ enum PlatformCommand {
     /// Harmonic balance of the heading along a gait: θ ≈ Θ cos(ωt − ψ) + C ≈ a1 α1 + a2 α2 + C.
     HarmonicBalance {
         /// Amplitudes B1,B2.
-        #[arg(long, value_name = "B1,B2", allow_hyphen_values = true)]
-        amplitude: String,
+        #[arg(long, value_name = "B1,B2", allow_hyphen_values = true, value_parser = common::list)]
+        amplitude: Numbers,
         /// Phase lag φ.
-        #[arg(long, value_name = "PHI", allow_hyphen_values = true)]
-        phase: String,
+        #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = common::finite)]
+        phase: f64,
         /// Centre c1,c2.
-        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0")]
-        center: String,
+        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0", value_parser = common::list)]
+        center: Numbers,
         #[command(flatten)]
         system: SystemArgs,
         /// Output format.
@@ -177,10 +178,9 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             format,
         } => {
             let sys = system.system()?;
-            let b = numbers::<2>(&shape, "--shape A1,A2")?;
-            let (a, da) = match &heading {
-                Some(h) => {
-                    let theta = number(h, "--heading")?;
+            let b = exactly::<2>(&shape, "--shape A1,A2")?;
+            let (a, da) = match heading {
+                Some(theta) => {
                     let r = Rotated { inner: &sys, theta };
                     (r.connection_at(b)?, r.exterior_derivative(b)?)
                 }
@@ -200,7 +200,7 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             match format {
                 Format::Json => print_json(&json!({
                     "shape": b,
-                    "heading": heading.as_ref().map(|h| number(h, "--heading")).transpose()?,
+                    "heading": heading,
                     "A_ext": rows(&a),
                     "dA_ext": [da[0], da[1]],
                     "det": det,
@@ -256,15 +256,11 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             format,
         } => {
             let sys = system.system()?;
-            let gait = unit_gait(&center, &amplitude, &phase)?;
-            let n: usize = samples
-                .trim()
-                .parse()
-                .ok()
-                .filter(|n| (2..=1_000_000).contains(n))
-                .ok_or_else(|| {
-                    anyhow::anyhow!("invalid --samples '{samples}': expected a whole number from 2 to 1000000")
-                })?;
+            let gait = unit_gait(&center, &amplitude, phase)?;
+            let n = samples;
+            if !(2..=1_000_000).contains(&n) {
+                bail!("invalid --samples '{n}': expected a whole number from 2 to 1000000");
+            }
             // streamed through a spill file: any number of samples in bounded memory, and
             // nothing on stdout if the computation fails
             let mut spill = Spill::new()?;
@@ -345,21 +341,19 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             format,
         } => {
             let sys = system.system()?;
-            let b0 = numbers::<2>(&shape0, "--shape0 A1,A2")?;
+            let b0 = exactly::<2>(&shape0, "--shape0 A1,A2")?;
             let inputs = PlatformInputs {
-                amplitude: number(&amplitude, "--amplitude")?,
-                omega: number(&frequency, "--frequency")?,
-                phase: number(&phase, "--phase")?,
-                phase_rate: number(&phase_rate, "--phase-rate")?,
+                amplitude,
+                omega: frequency,
+                phase,
+                phase_rate,
             };
             if inputs.omega <= 0.0 {
-                bail!("invalid --frequency '{frequency}': must be positive");
+                bail!("invalid --frequency '{frequency:?}': must be positive");
             }
-            let t_end = number(&t_end, "--t-end")?;
             if !(t_end > 0.0 && t_end <= MAX_T_END) {
                 bail!("invalid --t-end '{t_end:?}': must lie in (0, {MAX_T_END:e}]");
             }
-            let dt = number(&dt, "--dt")?;
             if dt <= 0.0 || t_end / dt > MAX_SAMPLES {
                 bail!("invalid --dt '{dt:?}': must be positive and give at most {MAX_SAMPLES:e} samples");
             }
@@ -459,7 +453,7 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             format,
         } => {
             let sys = system.system()?;
-            let gait = unit_gait(&center, &amplitude, &phase)?;
+            let gait = unit_gait(&center, &amplitude, phase)?;
             let hb = harmonic_balance(sys.robot(), &gait, &OdeOptions::with_tolerances(1e-11, 1e-13))?;
             match format {
                 Format::Json => print_json(&hb)?,
@@ -499,11 +493,11 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
 }
 
 /// The gait `α1 = c1 + B1 cos t`, `α2 = c2 + B2 cos(t − φ)` of `--center`, `--amplitude`, `--phase`.
-fn unit_gait(center: &str, amplitude: &str, phase: &str) -> Result<EllipseGait> {
+fn unit_gait(center: &[f64], amplitude: &[f64], phase: f64) -> Result<EllipseGait> {
     Ok(EllipseGait::new(
-        numbers::<2>(center, "--center C1,C2")?,
-        numbers::<2>(amplitude, "--amplitude B1,B2")?,
-        number(phase, "--phase")?,
+        exactly::<2>(center, "--center C1,C2")?,
+        exactly::<2>(amplitude, "--amplitude B1,B2")?,
+        phase,
         1.0,
     )?)
 }

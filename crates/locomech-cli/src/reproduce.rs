@@ -248,11 +248,11 @@ pub fn run(args: ReproduceArgs, ui: &Ui) -> Result<ExitCode> {
     }
     bar.finish_and_clear();
     write_index(&args.out, &done, ui)?;
-    outln!(
+    ui.info(format!(
         "wrote {} figure(s) and {}",
         done.len(),
         args.out.join("index.html").display()
-    );
+    ));
     Ok(ExitCode::SUCCESS)
 }
 

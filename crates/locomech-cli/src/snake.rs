@@ -1,6 +1,6 @@
 //! `locomech snake …`: the three-link kinematic wheeled snake.
 
-use crate::common::{self, Format, Ui, number, numbers, print_csv, print_json};
+use crate::common::{self, Format, Numbers, Ui, exactly, number, print_csv, print_json};
 use crate::journal::Journal;
 use crate::output::{self, Staging, fmt, num};
 use crate::plots;
@@ -72,8 +72,8 @@ enum SnakeCommand {
     /// The local connection A (ξ = −A ḃ), its exterior derivative dA and the bracket [A1, A2] at a shape.
     Connection {
         /// The shape α1,α2.
-        #[arg(long, value_name = "A1,A2", allow_hyphen_values = true)]
-        shape: String,
+        #[arg(long, value_name = "A1,A2", allow_hyphen_values = true, value_parser = common::list)]
+        shape: Numbers,
         #[command(flatten)]
         robot: RobotArgs,
         /// Output format.
@@ -87,26 +87,28 @@ enum SnakeCommand {
             long,
             value_name = "B1,B2",
             allow_hyphen_values = true,
-            required_unless_present = "batch"
+            required_unless_present = "batch",
+            value_parser = common::list
         )]
-        amplitude: Option<String>,
+        amplitude: Option<Numbers>,
         /// Phase lag φ of α2 behind α1 (radians).
         #[arg(
             long,
             value_name = "PHI",
             allow_hyphen_values = true,
-            required_unless_present = "batch"
+            required_unless_present = "batch",
+            value_parser = common::finite
         )]
-        phase: Option<String>,
+        phase: Option<f64>,
         /// Centre c1,c2.
-        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0")]
-        center: String,
+        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0", value_parser = common::list)]
+        center: Numbers,
         /// Angular frequency ω (only rescales time).
-        #[arg(long, value_name = "W", default_value = "1", allow_hyphen_values = true)]
-        frequency: String,
+        #[arg(long, value_name = "W", default_value = "1", allow_hyphen_values = true, value_parser = common::finite)]
+        frequency: f64,
         /// Relative tolerance of the integration.
-        #[arg(long, default_value = "1e-10", allow_hyphen_values = true)]
-        rtol: String,
+        #[arg(long, default_value = "1e-10", allow_hyphen_values = true, value_parser = common::finite)]
+        rtol: f64,
         /// A CSV file with columns B1,B2,phase,c1,c2: evaluate every row (in parallel).
         #[arg(long, value_name = "FILE.csv", conflicts_with_all = ["amplitude", "phase"])]
         batch: Option<PathBuf>,
@@ -126,11 +128,11 @@ enum SnakeCommand {
     /// The exterior derivative d(−A) over a shape grid: CSV data and a figure.
     Curvature {
         /// Points per axis.
-        #[arg(long, value_name = "N", default_value = "201", allow_hyphen_values = true)]
-        grid: String,
+        #[arg(long, value_name = "N", default_value = "201", allow_hyphen_values = true, value_parser = common::count)]
+        grid: usize,
         /// Range LO,HI of both joint angles (default ±π/2).
-        #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
-        range: Option<String>,
+        #[arg(long, value_name = "LO,HI", allow_hyphen_values = true, value_parser = common::list)]
+        range: Option<Numbers>,
         /// Output folder for curvature.csv, .png and .svg (without it, the grid is printed).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
@@ -159,8 +161,7 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
             format,
         } => {
             let chain = robot.chain()?;
-            let omega = number(&frequency, "--frequency")?;
-            let rtol = number(&rtol, "--rtol")?;
+            let omega = frequency;
             if !(1e-14..=1e-2).contains(&rtol) {
                 bail!("invalid --rtol '{rtol:?}': must lie in [1e-14, 1e-2]");
             }
@@ -187,9 +188,9 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
                     )
                 }
                 None => {
-                    let amplitude = numbers::<2>(amplitude.as_deref().unwrap_or_default(), "--amplitude B1,B2")?;
-                    let phase = number(phase.as_deref().unwrap_or_default(), "--phase")?;
-                    let center = numbers::<2>(&center, "--center C1,C2")?;
+                    let amplitude = exactly::<2>(amplitude.as_deref().unwrap_or_default(), "--amplitude B1,B2")?;
+                    let phase = phase.unwrap_or_default();
+                    let center = exactly::<2>(&center, "--center C1,C2")?;
                     let gait = EllipseGait::new(center, amplitude, phase, omega)?;
                     let row = evaluate_gait(&chain, &gait, rtol)?;
                     print_gait(&row, format.unwrap_or_default())?;
@@ -203,13 +204,13 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
             out,
             robot,
             format,
-        } => curvature(&grid, range.as_deref(), out.as_deref(), &robot, format, ui),
+        } => curvature(grid, range.as_deref(), out.as_deref(), &robot, format, ui),
     }
 }
 
-fn connection(shape: &str, robot: &RobotArgs, format: Format) -> Result<ExitCode> {
+fn connection(shape: &[f64], robot: &RobotArgs, format: Format) -> Result<ExitCode> {
     let chain = robot.chain()?;
-    let b = numbers::<2>(shape, "--shape A1,A2")?;
+    let b = exactly::<2>(shape, "--shape A1,A2")?;
     let r = report(&chain, b)?;
     let br = lie_bracket(&r.a);
     let a_rows: Vec<[f64; 2]> = (0..3).map(|i| [r.a[(i, 0)], r.a[(i, 1)]]).collect();
@@ -802,22 +803,16 @@ fn curvature_csv_block(grid: &ShapeGrid, rows: std::ops::Range<usize>, values: &
 }
 
 fn curvature(
-    grid: &str,
-    range: Option<&str>,
+    n: usize,
+    range: Option<&[f64]>,
     out: Option<&Path>,
     robot: &RobotArgs,
     format: Format,
     ui: &Ui,
 ) -> Result<ExitCode> {
     let chain = robot.chain()?;
-    let n: usize = grid.trim().parse().map_err(|_| {
-        anyhow::anyhow!(
-            "invalid --grid '{}': expected a whole number of points per axis",
-            output::excerpt(grid)
-        )
-    })?;
     let [lo, hi] = match range {
-        Some(r) => numbers::<2>(r, "--range LO,HI")?,
+        Some(r) => exactly::<2>(r, "--range LO,HI")?,
         None => [-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2],
     };
     let grid = ShapeGrid::new(lo, hi, n)?;

@@ -32,7 +32,6 @@
 pub mod analysis;
 pub mod connection;
 pub mod dynamics;
-pub mod fastmath;
 pub mod figures;
 pub mod gait;
 pub mod lie;

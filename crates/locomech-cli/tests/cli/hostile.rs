@@ -542,7 +542,16 @@ fn a_closed_stdout_stops_quietly() {
     for format in ["table", "csv", "json"] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_locomech"))
             .args([
-                "beanie", "simulate", "--t-end", "1000", "--times", &times, "--format", format,
+                "beanie",
+                "simulate",
+                "--initial",
+                "phi=1",
+                "--t-end",
+                "1000",
+                "--times",
+                &times,
+                "--format",
+                format,
             ])
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())

@@ -53,7 +53,8 @@ fn long_commands_draw_no_progress_when_stderr_is_not_a_terminal() {
         "--format",
         "json",
     ]);
-    silent(&[
+    // --quiet: nothing on either stream, and the figure written
+    let out = locomech(&[
         "--quiet",
         "reproduce",
         "--out",
@@ -61,4 +62,10 @@ fn long_commands_draw_no_progress_when_stderr_is_not_a_terminal() {
         "--only",
         "TL-ED",
     ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.stdout.is_empty() && out.stderr.is_empty(),
+        "--quiet reproduce printed"
+    );
+    assert!(figs.join("TL-ED/TL-ED.png").is_file());
 }

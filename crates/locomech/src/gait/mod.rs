@@ -239,7 +239,7 @@ impl Gait<2> for EllipseGait {
     fn at_phase<T: Scalar>(&self, s: T) -> (SVector<T, 2>, SVector<T, 2>) {
         let (s1, c1) = s.sincos();
         // s − φ by the addition formulas (one sine/cosine pair per call)
-        let (sp, cp) = crate::fastmath::sin_cos(self.phase);
+        let (sp, cp) = crate::scalar::sin_cos(self.phase);
         let (s2, c2) = (s1 * T::cst(cp) - c1 * T::cst(sp), c1 * T::cst(cp) + s1 * T::cst(sp));
         let [b1, b2] = self.amplitude;
         (

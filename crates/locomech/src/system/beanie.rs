@@ -368,14 +368,14 @@ impl<const K: usize> PlatformDrive<K> {
     ) -> (SVector<f64, 2>, SMatrix<f64, 2, N>, SVector<f64, 2>) {
         let mut j = SMatrix::<f64, 2, N>::zeros();
         let (a, w) = (self.amplitude, self.omega);
-        let (sw, cw) = crate::fastmath::sin_cos(w * t);
+        let (sw, cw) = crate::scalar::sin_cos(w * t);
         // the leader's heading: in range, since N = 4K + 2 and leader < K
         let i = 4 * self.leader + 2;
         match self.law {
             DriveLaw::RotatedSine => {
                 // h = A sin ωt (−sin θ, cos θ):
                 // q̇_s = h_t + h_θ θ̇,  q̈_s = h_θ θ̈ + h_tt + 2 h_tθ θ̇ + h_θθ θ̇²
-                let (s, c) = crate::fastmath::sin_cos(q[i]);
+                let (s, c) = crate::scalar::sin_cos(q[i]);
                 let th_d = q_dot[i];
                 let v = SVector::<f64, 2>::new(-a * w * cw * s - th_d * a * sw * c, a * w * cw * c - th_d * a * sw * s);
                 j[(0, i)] = -a * sw * c;
@@ -388,7 +388,7 @@ impl<const K: usize> PlatformDrive<K> {
             }
             DriveLaw::RotatedSineVelocity => {
                 // q̇_s = Rot(θ)(0, Aω cos ωt),  q̈_s = its time derivative (no θ̈ term)
-                let (s, c) = crate::fastmath::sin_cos(q[i]);
+                let (s, c) = crate::scalar::sin_cos(q[i]);
                 let th_d = q_dot[i];
                 let v = SVector::<f64, 2>::new(-a * w * cw * s, a * w * cw * c);
                 let g = SVector::<f64, 2>::new(
@@ -437,10 +437,10 @@ where
 
     fn positions(&self, t: f64, q: &SVector<f64, N>) -> Option<SVector<f64, 2>> {
         let (a, w) = (self.amplitude, self.omega);
-        let sw = crate::fastmath::sin_cos(w * t).0;
+        let sw = crate::scalar::sin_cos(w * t).0;
         match self.law {
             DriveLaw::RotatedSine => {
-                let (s, c) = crate::fastmath::sin_cos(q[4 * self.leader + 2]);
+                let (s, c) = crate::scalar::sin_cos(q[4 * self.leader + 2]);
                 Some(SVector::<f64, 2>::new(-a * sw * s, a * sw * c))
             }
             DriveLaw::FixedSine => Some(SVector::<f64, 2>::new(0.0, a * sw)),

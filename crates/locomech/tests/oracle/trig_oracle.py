@@ -1,8 +1,8 @@
-"""Reference values of sin and cos for the fast kernel in `src/fastmath.rs`.
+"""Reference values of sin and cos for `locomech::scalar::sin_cos` (src/scalar.rs).
 
 The arguments are doubles; mpmath evaluates sin and cos of each exactly (50 significant
 digits, far beyond the 17 a double needs) and rounds them to the nearest double. Ranges:
-small, moderate, up to and past the kernel's fallback limit (1.6e6), huge, and the hardest
+small, moderate, large (past 1.6e6, where argument reduction gets hard), huge, and the hardest
 cases for argument reduction: the doubles nearest to multiples of pi/2.
 
 Run:  python3 trig_oracle.py   (writes trig_reference.json next to this file)
