@@ -29,6 +29,7 @@ mod output;
 mod platform;
 mod plots;
 mod reproduce;
+mod robot;
 mod snake;
 
 use clap::{Parser, Subcommand};

@@ -2,14 +2,15 @@
 
 use crate::common::{self, Format, Numbers, Ui, exactly, print_csv, print_json};
 use crate::output::{Spill, fmt, num};
+use crate::robot::{Platform, with_platform};
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use locomech::analysis::drive::{DriveOptions, DriveSample, PlatformInputs, drive_each};
 use locomech::analysis::drive::{MAX_SAMPLES, MAX_T_END};
 use locomech::analysis::harmonic::harmonic_balance;
-use locomech::connection::LocalConnection;
 use locomech::connection::rotated::Rotated;
-use locomech::gait::{EllipseGait, push_each};
+use locomech::connection::{LocalConnection, joint_pairs};
+use locomech::gait::{EllipseGait, FourierGait, Gait, push_each};
 use locomech::ode::OdeOptions;
 use locomech::system::platform::INVERTIBILITY_TOLERANCE;
 use locomech::system::platform::OnPlatform;
@@ -17,6 +18,7 @@ use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
 use nalgebra::SMatrix;
 use serde_json::json;
 use std::io::Write;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `locomech platform`.
@@ -26,17 +28,48 @@ pub struct PlatformArgs {
     command: PlatformCommand,
 }
 
-/// The robot and platform parameters.
+/// The robot and platform: a robot file, or the paper's robot with its parameters.
 #[derive(Args, Debug, Clone)]
 pub struct SystemArgs {
+    /// A robot file (TOML, kind = "on-platform"; see docs/robot-files.md) instead of the paper's
+    /// three-link robot on its platform.
+    #[arg(long, value_name = "FILE.toml")]
+    robot: Option<PathBuf>,
     /// Parameters R (link length, or R1,R2,R3), Ml (link mass), Mp (platform mass), J (link
     /// inertia); defaults R = 1, Ml = 1, Mp = 1, J = 0.1.
-    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    #[arg(
+        long = "param",
+        value_name = "NAME=VALUE",
+        allow_hyphen_values = true,
+        conflicts_with = "robot"
+    )]
     params: Vec<String>,
 }
 
 impl SystemArgs {
-    fn system(&self) -> Result<OnPlatform<WheeledChain, 3>> {
+    /// The robot on its platform.
+    fn system(&self) -> Result<Platform> {
+        if let Some(path) = &self.robot {
+            return Platform::from_file(path);
+        }
+        Ok(Platform::J2(self.paper_system()?))
+    }
+
+    /// The paper's robot on its platform, for the commands that need two joints.
+    fn two_joints(&self, command: &str, why: &str) -> Result<OnPlatform<WheeledChain, 3>> {
+        match self.system()? {
+            Platform::J2(sys) => Ok(sys),
+            other => bail!(
+                "platform {command} needs a two-joint robot ({why}); {} has {} joints",
+                self.robot
+                    .as_deref()
+                    .map_or("the robot".into(), |p| p.display().to_string()),
+                other.joints()
+            ),
+        }
+    }
+
+    fn paper_system(&self) -> Result<OnPlatform<WheeledChain, 3>> {
         let p = common::params(&self.params, &["R", "R1", "R2", "R3", "Ml", "Mp", "J"])?;
         let individual = ["R1", "R2", "R3"].iter().any(|k| p.contains_key(*k));
         if p.contains_key("R") && individual {
@@ -63,8 +96,8 @@ impl SystemArgs {
 enum PlatformCommand {
     /// The mechanical connection A_ext ((u̇_p, v̇_p) = −A_ext ḃ), its exterior derivative and determinant.
     Connection {
-        /// The shape α1,α2.
-        #[arg(long, value_name = "A1,A2", allow_hyphen_values = true, value_parser = common::list)]
+        /// The shape: one joint angle per joint (α1,α2 for the paper's robot).
+        #[arg(long, value_name = "A1,A2,…", allow_hyphen_values = true, value_parser = common::list)]
         shape: Numbers,
         /// A fixed robot heading θ (radians): report Rot(θ) A_ext and its exterior derivative.
         #[arg(long, value_name = "THETA", allow_hyphen_values = true, value_parser = common::finite)]
@@ -75,17 +108,17 @@ enum PlatformCommand {
         #[arg(long, value_enum, default_value_t)]
         format: Format,
     },
-    /// The body-frame platform velocities a gait requires (α1 = c1 + B1 cos t, α2 = c2 + B2 cos(t − φ)).
+    /// The body-frame platform velocities a gait requires (α1 = c1 + B1 cos t, α_k = c_k + B_k cos(t − φ_k)).
     Inputs {
-        /// Amplitudes B1,B2.
-        #[arg(long, value_name = "B1,B2", allow_hyphen_values = true, value_parser = common::list)]
+        /// Amplitudes B1,B2,… (one per joint).
+        #[arg(long, value_name = "B1,B2,…", allow_hyphen_values = true, value_parser = common::list)]
         amplitude: Numbers,
-        /// Phase lag φ.
-        #[arg(long, value_name = "PHI", allow_hyphen_values = true, value_parser = common::finite)]
-        phase: f64,
-        /// Centre c1,c2.
-        #[arg(long, value_name = "C1,C2", allow_hyphen_values = true, default_value = "0,0", value_parser = common::list)]
-        center: Numbers,
+        /// Phase lags φ2,… of joints 2, … behind joint 1.
+        #[arg(long, value_name = "PHI,…", allow_hyphen_values = true, value_parser = common::list)]
+        phase: Numbers,
+        /// Centre c1,c2,… [default: 0 for every joint].
+        #[arg(long, value_name = "C1,C2,…", allow_hyphen_values = true, value_parser = common::list)]
+        center: Option<Numbers>,
         /// Samples over one period.
         #[arg(long, value_name = "N", default_value = "100", allow_hyphen_values = true, value_parser = common::count)]
         samples: usize,
@@ -176,77 +209,7 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             heading,
             system,
             format,
-        } => {
-            let sys = system.system()?;
-            let b = exactly::<2>(&shape, "--shape A1,A2")?;
-            let (a, da) = match heading {
-                Some(theta) => {
-                    let r = Rotated { inner: &sys, theta };
-                    (r.connection_at(b)?, r.exterior_derivative(b)?)
-                }
-                None => (sys.connection_at(b)?, sys.exterior_derivative(b)?),
-            };
-            let det = det2(&a);
-            if !det.is_finite() {
-                bail!("det A_ext = {det} overflows double precision at these parameters");
-            }
-            let norms = a.row(0).norm() * a.row(1).norm();
-            let normalised = if norms > 0.0 { det.abs() / norms } else { 0.0 };
-            if normalised < INVERTIBILITY_TOLERANCE {
-                ui.info(format!(
-                    "warning: A_ext is not invertible at this shape (normalised |det| = {normalised:.1e}; it vanishes on α1 = −α2 for equal links)"
-                ));
-            }
-            match format {
-                Format::Json => print_json(&json!({
-                    "shape": b,
-                    "heading": heading,
-                    "A_ext": rows(&a),
-                    "dA_ext": [da[0], da[1]],
-                    "det": det,
-                    "det_normalised": normalised,
-                    "total_mass": sys.total_mass(),
-                }))?,
-                Format::Csv => print_csv(
-                    &[
-                        "alpha1", "alpha2", "A_u1", "A_u2", "A_v1", "A_v2", "dA_u", "dA_v", "det",
-                    ],
-                    &[[
-                        b[0],
-                        b[1],
-                        a[(0, 0)],
-                        a[(0, 1)],
-                        a[(1, 0)],
-                        a[(1, 1)],
-                        da[0],
-                        da[1],
-                        det,
-                    ]
-                    .iter()
-                    .map(|v| num(*v))
-                    .collect()],
-                )?,
-                Format::Table => {
-                    let (r0, r1) = if heading.is_some() {
-                        ("x_p", "y_p")
-                    } else {
-                        ("u_p", "v_p")
-                    };
-                    outln!(
-                        "shape (α1, α2) = ({}, {}), M = {}",
-                        num(b[0]),
-                        num(b[1]),
-                        num(sys.total_mass())
-                    );
-                    outln!("A_ext:        column α1      column α2");
-                    outln!("  {r0}  {:>14} {:>14}", fmt(a[(0, 0)]), fmt(a[(0, 1)]));
-                    outln!("  {r1}  {:>14} {:>14}", fmt(a[(1, 0)]), fmt(a[(1, 1)]));
-                    outln!("dA_ext   {r0} {}   {r1} {}", fmt(da[0]), fmt(da[1]));
-                    outln!("det A_ext = {}", fmt(det));
-                }
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        } => with_platform!(system.system()?, sys => connection(&sys, sys.total_mass(), &shape, heading, format, ui)),
         PlatformCommand::Inputs {
             amplitude,
             phase,
@@ -255,79 +218,21 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             system,
             format,
         } => {
-            let sys = system.system()?;
-            let gait = unit_gait(&center, &amplitude, phase)?;
-            let n = samples;
-            if !(2..=1_000_000).contains(&n) {
-                bail!("invalid --samples '{n}': expected a whole number from 2 to 1000000");
+            if !(2..=1_000_000).contains(&samples) {
+                bail!("invalid --samples '{samples}': expected a whole number from 2 to 1000000");
             }
-            // streamed through a spill file: any number of samples in bounded memory, and
-            // nothing on stdout if the computation fails
-            let mut spill = Spill::new()?;
-            let opts = OdeOptions::with_tolerances(1e-11, 1e-13);
-            let mut first = true;
-            let mut failed: Option<std::io::Error> = None;
-            let mut emit = |w: &mut Spill, t: f64, b: [f64; 2], v: [f64; 2]| -> std::io::Result<()> {
-                match format {
-                    Format::Json => {
-                        w.write_all(if first { b"{\"series\": [\n" } else { b",\n" })?;
-                        serde_json::to_writer(&mut *w, &json!({"t": t, "shape": b, "velocity": v}))?;
-                    }
-                    Format::Csv => {
-                        if first {
-                            writeln!(w, "t,alpha1,alpha2,u_p_dot,v_p_dot")?;
-                        }
-                        writeln!(w, "{},{},{},{},{}", num(t), num(b[0]), num(b[1]), num(v[0]), num(v[1]))?;
-                    }
-                    Format::Table => {
-                        if first {
-                            writeln!(w, "{:>14} {:>14} {:>14} {:>14} {:>14}", "t", "α1", "α2", "u̇_p", "v̇_p")?;
-                        }
-                        writeln!(
-                            w,
-                            "{:>14} {:>14} {:>14} {:>14} {:>14}",
-                            fmt(t),
-                            fmt(b[0]),
-                            fmt(b[1]),
-                            fmt(v[0]),
-                            fmt(v[1])
-                        )?;
-                    }
+            let center = center.as_deref();
+            match system.system()? {
+                Platform::J2(sys) => {
+                    let [phase] = exactly::<1>(&phase, "--phase PHI")?;
+                    let gait = unit_gait(center.unwrap_or(&[0.0, 0.0]), &amplitude, phase)?;
+                    inputs(&sys, &gait, samples, format)
                 }
-                first = false;
-                Ok(())
-            };
-            let mean = push_each(&sys, &gait, n, &opts, &mut |t, b, v| {
-                if failed.is_none()
-                    && let Err(e) = emit(&mut spill, t, b, v)
-                {
-                    failed = Some(e);
-                }
-            })?;
-            if let Some(e) = failed {
-                return Err(e.into());
+                other => with_platform!(other, sys => {
+                    let gait = harmonic_gait(center, &amplitude, &phase)?;
+                    inputs(&sys, &gait, samples, format)
+                }),
             }
-            if mean.iter().any(|v| !v.is_finite()) {
-                bail!("the mean platform velocity overflows double precision");
-            }
-            match format {
-                Format::Json => {
-                    write!(spill, "\n], \"mean_velocity\": ")?;
-                    serde_json::to_writer(&mut spill, &mean)?;
-                    writeln!(spill, "}}")?;
-                }
-                Format::Table => {
-                    writeln!(
-                        spill,
-                        "mean (u̇_p, v̇_p) over one period: ({}, {})",
-                        fmt(mean[0]),
-                        fmt(mean[1])
-                    )?;
-                }
-                Format::Csv => {}
-            }
-            spill.finish()?;
-            Ok(ExitCode::SUCCESS)
         }
         PlatformCommand::Drive {
             shape0,
@@ -340,7 +245,10 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             system,
             format,
         } => {
-            let sys = system.system()?;
+            let sys = system.two_joints(
+                "drive",
+                "its two platform velocities must determine both joint velocities",
+            )?;
             let b0 = exactly::<2>(&shape0, "--shape0 A1,A2")?;
             let inputs = PlatformInputs {
                 amplitude,
@@ -452,7 +360,10 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             system,
             format,
         } => {
-            let sys = system.system()?;
+            let sys = system.two_joints(
+                "harmonic-balance",
+                "the fit is θ ≈ a1 α1 + a2 α2 + C over the paper's ellipse gaits",
+            )?;
             let gait = unit_gait(&center, &amplitude, phase)?;
             let hb = harmonic_balance(sys.robot(), &gait, &OdeOptions::with_tolerances(1e-11, 1e-13))?;
             match format {
@@ -500,4 +411,239 @@ fn unit_gait(center: &[f64], amplitude: &[f64], phase: f64) -> Result<EllipseGai
         phase,
         1.0,
     )?)
+}
+
+/// The gait `α1 = c1 + B1 cos t`, `α_k = c_k + B_k cos(t − φ_k)` over any number of joints.
+fn harmonic_gait<const NB: usize>(center: Option<&[f64]>, amplitude: &[f64], phase: &[f64]) -> Result<FourierGait<NB>> {
+    let amplitude = crate::snake::values::<NB>(amplitude, "--amplitude", "B")?;
+    let center = match center {
+        Some(c) => crate::snake::values::<NB>(c, "--center", "C")?,
+        None => [0.0; NB],
+    };
+    let phases = crate::snake::lags::<NB>(phase)?;
+    Ok(FourierGait::harmonic(center, amplitude, phases, 1.0)?)
+}
+
+/// `platform connection` at one shape, for any number of joints.
+fn connection<C: LocalConnection<2, NB>, const NB: usize>(
+    sys: &C,
+    total_mass: f64,
+    shape: &[f64],
+    heading: Option<f64>,
+    format: Format,
+    ui: &Ui,
+) -> Result<ExitCode> {
+    let b = crate::snake::values::<NB>(shape, "--shape", "A")?;
+    let pairs: Vec<(usize, usize)> = joint_pairs::<NB>().collect();
+    let eval = |c: &dyn Fn([f64; NB], usize, usize) -> Result<[f64; 2]>| -> Result<Vec<[f64; 2]>> {
+        pairs.iter().map(|&(i, j)| c(b, i, j)).collect()
+    };
+    let (a, da) = match heading {
+        Some(theta) => {
+            let r = Rotated { inner: sys, theta };
+            (
+                r.connection_at(b)?,
+                eval(&|b, i, j| Ok(r.exterior_derivative_pair(b, i, j)?.into()))?,
+            )
+        }
+        None => (
+            sys.connection_at(b)?,
+            eval(&|b, i, j| Ok(sys.exterior_derivative_pair(b, i, j)?.into()))?,
+        ),
+    };
+    let (r0, r1) = if heading.is_some() {
+        ("x_p", "y_p")
+    } else {
+        ("u_p", "v_p")
+    };
+    if NB != 2 {
+        let rows: Vec<Vec<f64>> = (0..2).map(|r| a.row(r).iter().copied().collect()).collect();
+        match format {
+            Format::Json => print_json(&json!({
+                "shape": b.to_vec(),
+                "heading": heading,
+                "A_ext": rows,
+                "pairs": pairs.iter().map(|(i, j)| [i + 1, j + 1]).collect::<Vec<_>>(),
+                "dA_ext": da,
+                "total_mass": total_mass,
+            }))?,
+            Format::Csv => {
+                let mut header: Vec<String> = (1..=NB).map(|k| format!("alpha{k}")).collect();
+                for c in ["u", "v"] {
+                    header.extend((1..=NB).map(|k| format!("A_{c}{k}")));
+                }
+                for (i, j) in &pairs {
+                    header.extend(["u", "v"].map(|c| format!("dA_{c}_{}{}", i + 1, j + 1)));
+                }
+                let mut row: Vec<f64> = b.to_vec();
+                row.extend(rows.iter().flatten());
+                row.extend(da.iter().flatten());
+                let header: Vec<&str> = header.iter().map(String::as_str).collect();
+                print_csv(&header, &[row.iter().map(|v| num(*v)).collect()])?
+            }
+            Format::Table => {
+                let shape: Vec<String> = b.iter().map(|v| num(*v)).collect();
+                let names: Vec<String> = (1..=NB).map(|k| format!("α{k}")).collect();
+                outln!(
+                    "shape ({}) = ({}), M = {}",
+                    names.join(", "),
+                    shape.join(", "),
+                    num(total_mass)
+                );
+                let columns: String = names.iter().map(|n| format!("{:>15}", format!("column {n}"))).collect();
+                outln!("A_ext:{columns}");
+                for (name, row) in [r0, r1].iter().zip(&rows) {
+                    let cells: String = row.iter().map(|v| format!("{:>15}", fmt(*v))).collect();
+                    outln!("  {name}{cells}");
+                }
+                for ((i, j), d) in pairs.iter().zip(&da) {
+                    outln!("dA_ext_{}{}   {r0} {}   {r1} {}", i + 1, j + 1, fmt(d[0]), fmt(d[1]));
+                }
+            }
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let a = SMatrix::<f64, 2, 2>::from_fn(|r, c| a[(r, c)]);
+    let da = da.first().copied().unwrap_or_default();
+    let b = [b[0], b[1]];
+    let det = det2(&a);
+    if !det.is_finite() {
+        bail!("det A_ext = {det} overflows double precision at these parameters");
+    }
+    let norms = a.row(0).norm() * a.row(1).norm();
+    let normalised = if norms > 0.0 { det.abs() / norms } else { 0.0 };
+    if normalised < INVERTIBILITY_TOLERANCE {
+        ui.info(format!(
+            "warning: A_ext is not invertible at this shape (normalised |det| = {normalised:.1e}; it vanishes on α1 = −α2 for equal links)"
+        ));
+    }
+    match format {
+        Format::Json => print_json(&json!({
+            "shape": b,
+            "heading": heading,
+            "A_ext": rows(&a),
+            "dA_ext": [da[0], da[1]],
+            "det": det,
+            "det_normalised": normalised,
+            "total_mass": total_mass,
+        }))?,
+        Format::Csv => print_csv(
+            &[
+                "alpha1", "alpha2", "A_u1", "A_u2", "A_v1", "A_v2", "dA_u", "dA_v", "det",
+            ],
+            &[[
+                b[0],
+                b[1],
+                a[(0, 0)],
+                a[(0, 1)],
+                a[(1, 0)],
+                a[(1, 1)],
+                da[0],
+                da[1],
+                det,
+            ]
+            .iter()
+            .map(|v| num(*v))
+            .collect()],
+        )?,
+        Format::Table => {
+            let (r0, r1) = if heading.is_some() {
+                ("x_p", "y_p")
+            } else {
+                ("u_p", "v_p")
+            };
+            outln!(
+                "shape (α1, α2) = ({}, {}), M = {}",
+                num(b[0]),
+                num(b[1]),
+                num(total_mass)
+            );
+            outln!("A_ext:        column α1      column α2");
+            outln!("  {r0}  {:>14} {:>14}", fmt(a[(0, 0)]), fmt(a[(0, 1)]));
+            outln!("  {r1}  {:>14} {:>14}", fmt(a[(1, 0)]), fmt(a[(1, 1)]));
+            outln!("dA_ext   {r0} {}   {r1} {}", fmt(da[0]), fmt(da[1]));
+            outln!("det A_ext = {}", fmt(det));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `platform inputs`: the platform velocities along one period of a gait, streamed.
+fn inputs<C: LocalConnection<2, NB>, G: Gait<NB>, const NB: usize>(
+    sys: &C,
+    gait: &G,
+    n: usize,
+    format: Format,
+) -> Result<ExitCode> {
+    // streamed through a spill file: any number of samples in bounded memory, and
+    // nothing on stdout if the computation fails
+    let mut spill = Spill::new()?;
+    let opts = OdeOptions::with_tolerances(1e-11, 1e-13);
+    let mut first = true;
+    let mut failed: Option<std::io::Error> = None;
+    let mut emit = |w: &mut Spill, t: f64, b: [f64; NB], v: [f64; 2]| -> std::io::Result<()> {
+        match format {
+            Format::Json => {
+                w.write_all(if first { b"{\"series\": [\n" } else { b",\n" })?;
+                serde_json::to_writer(&mut *w, &json!({"t": t, "shape": &b[..], "velocity": v}))?;
+            }
+            Format::Csv => {
+                if first {
+                    let alphas: Vec<String> = (1..=NB).map(|k| format!("alpha{k}")).collect();
+                    writeln!(w, "t,{},u_p_dot,v_p_dot", alphas.join(","))?;
+                }
+                let cells: Vec<String> = std::iter::once(t).chain(b).chain(v).map(num).collect();
+                writeln!(w, "{}", cells.join(","))?;
+            }
+            Format::Table => {
+                if first {
+                    let names: Vec<String> = std::iter::once("t".to_string())
+                        .chain((1..=NB).map(|k| format!("α{k}")))
+                        .chain(["u̇_p".to_string(), "v̇_p".to_string()])
+                        .map(|n| format!("{n:>14}"))
+                        .collect();
+                    writeln!(w, "{}", names.join(" "))?;
+                }
+                let cells: Vec<String> = std::iter::once(t)
+                    .chain(b)
+                    .chain(v)
+                    .map(|x| format!("{:>14}", fmt(x)))
+                    .collect();
+                writeln!(w, "{}", cells.join(" "))?;
+            }
+        }
+        first = false;
+        Ok(())
+    };
+    let mean = push_each(sys, gait, n, &opts, &mut |t, b, v| {
+        if failed.is_none()
+            && let Err(e) = emit(&mut spill, t, b, v)
+        {
+            failed = Some(e);
+        }
+    })?;
+    if let Some(e) = failed {
+        return Err(e.into());
+    }
+    if mean.iter().any(|v| !v.is_finite()) {
+        bail!("the mean platform velocity overflows double precision");
+    }
+    match format {
+        Format::Json => {
+            write!(spill, "\n], \"mean_velocity\": ")?;
+            serde_json::to_writer(&mut spill, &mean)?;
+            writeln!(spill, "}}")?;
+        }
+        Format::Table => {
+            writeln!(
+                spill,
+                "mean (u̇_p, v̇_p) over one period: ({}, {})",
+                fmt(mean[0]),
+                fmt(mean[1])
+            )?;
+        }
+        Format::Csv => {}
+    }
+    spill.finish()?;
+    Ok(ExitCode::SUCCESS)
 }

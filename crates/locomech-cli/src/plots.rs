@@ -52,6 +52,18 @@ pub fn auto_transform(values: &[Option<f64>]) -> (ColorScale, Transform) {
 
 /// The x and θ components of `d(−A)` with the singular line and optional gait curves.
 pub fn curvature_figure(field: &GridField<3>, gaits: &[Curve], subtitle: &str) -> Figure {
+    curvature_map(field, gaits, subtitle, ["α1", "α2"], true)
+}
+
+/// The x and θ components of `d(−A)` over the shape axes `axes`, with optional gait curves and
+/// (`diagonal`) the singular line `α1 = α2`.
+pub fn curvature_map(
+    field: &GridField<3>,
+    gaits: &[Curve],
+    subtitle: &str,
+    axes: [&str; 2],
+    diagonal_line: bool,
+) -> Figure {
     let (lo, hi) = (field.grid.lo(), field.grid.hi());
     let mut panels = Vec::new();
     for (k, name) in [(0, "x"), (2, "θ")] {
@@ -62,7 +74,11 @@ pub fn curvature_figure(field: &GridField<3>, gaits: &[Curve], subtitle: &str) -
             format!("d(−A), {name} component ({subtitle})")
         };
         let mut h = field_heatmap(field, k, &title, &format!("d(−A)_{name}"), scale, transform);
-        h.curves.push(diagonal(lo, hi));
+        h.x_label = axes[0].to_string();
+        h.y_label = axes[1].to_string();
+        if diagonal_line {
+            h.curves.push(diagonal(lo, hi));
+        }
         h.curves.extend(gaits.iter().cloned());
         panels.push(Panel::Heatmap(h));
     }

@@ -35,6 +35,8 @@ pub mod dynamics;
 pub mod figures;
 pub mod gait;
 pub mod lie;
+#[cfg(feature = "model")]
+pub mod model;
 pub mod ode;
 pub mod param;
 pub mod scalar;

@@ -16,7 +16,9 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 ///
 /// Only the methods of nalgebra's [`RealField`] are used in generic code (trigonometry, square
 /// roots, arithmetic), plus the methods below.
-pub trait Scalar: RealField + Copy + Send + Sync {
+pub trait Scalar:
+    RealField + Copy + Send + Sync + std::ops::Mul<f64, Output = Self> + std::ops::Add<f64, Output = Self>
+{
     /// The real (value) part.
     fn value(&self) -> f64;
     /// A constant (all derivative parts zero).

@@ -13,6 +13,7 @@
 pub mod grid;
 pub mod pfaffian;
 pub mod rotated;
+pub mod slice;
 
 use crate::Scalar;
 use crate::lie;
@@ -20,6 +21,7 @@ use nalgebra::{SMatrix, SVector};
 use num_dual::DualSVec64;
 
 pub use pfaffian::PfaffianSystem;
+pub use slice::{Slice, SliceError};
 
 /// Why a connection could not be evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -121,8 +123,45 @@ pub trait LocalConnection<const NG: usize, const NB: usize>: Sync {
         if NB < 2 {
             return Ok(SVector::zeros());
         }
-        let j = self.jacobian(b)?;
-        Ok(j.partials[0].column(1) - j.partials[1].column(0))
+        self.exterior_derivative_pair(b, 0, 1)
+    }
+
+    /// The `(b_i, b_j)` component of the exterior derivative,
+    /// `dA_ij = ∂A_{:,j}/∂b_i − ∂A_{:,i}/∂b_j`, exact (zero unless `i, j < NB`).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes.
+    fn exterior_derivative_pair(&self, b: [f64; NB], i: usize, j: usize) -> Result<SVector<f64, NG>, ConnectionError> {
+        if i >= NB || j >= NB {
+            return Ok(SVector::zeros());
+        }
+        let jac = self.jacobian(b)?;
+        Ok(jac.pair(i, j))
+    }
+}
+
+/// The joint pairs `(i, j)`, `i < j < NB`, in order: `(0, 1), (0, 2), …, (1, 2), …`.
+pub fn joint_pairs<const NB: usize>() -> impl Iterator<Item = (usize, usize)> {
+    (0..NB).flat_map(|i| (i + 1..NB).map(move |j| (i, j)))
+}
+
+impl<const NG: usize, const NB: usize> Jacobian<NG, NB> {
+    /// `dA_ij = ∂A_{:,j}/∂b_i − ∂A_{:,i}/∂b_j` (zero unless `i, j < NB`).
+    pub fn pair(&self, i: usize, j: usize) -> SVector<f64, NG> {
+        match (self.partials.get(i), self.partials.get(j)) {
+            (Some(pi), Some(pj)) if j < NB && i < NB => pi.column(j) - pj.column(i),
+            _ => SVector::zeros(),
+        }
+    }
+}
+
+impl<const NB: usize> Jacobian<3, NB> {
+    /// The se(2) bracket `[A_i, A_j]` of two columns (zero unless `i, j < NB`).
+    pub fn bracket(&self, i: usize, j: usize) -> SVector<f64, 3> {
+        if i >= NB || j >= NB {
+            return SVector::zeros();
+        }
+        lie::bracket(&self.value.column(i).into_owned(), &self.value.column(j).into_owned())
     }
 }
 

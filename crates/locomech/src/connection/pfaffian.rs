@@ -34,10 +34,62 @@ pub trait PfaffianSystem<const NB: usize>: Sync {
         1.0
     }
 
+    /// `(ω_ξ, ω_b)` and their partial derivatives `∂/∂b_k` at a numeric shape. The default
+    /// pushes dual numbers through [`Self::pfaffian`] ([`pfaffian_derivatives_by_duals`]);
+    /// systems with closed forms may supply them.
+    fn pfaffian_derivatives(&self, b: &SVector<f64, NB>) -> PfaffianDerivatives<NB> {
+        pfaffian_derivatives_by_duals(self, b)
+    }
+
     /// What degenerates where `ω_ξ` is singular (used in error messages).
     fn singularity_reason(&self) -> &'static str {
         "the constraints do not determine the body velocity"
     }
+}
+
+/// Reduced Pfaffian constraints and their first partial derivatives at a shape.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PfaffianDerivatives<const NB: usize> {
+    /// `ω_ξ`.
+    pub wx: SMatrix<f64, 3, 3>,
+    /// `ω_b`.
+    pub wb: SMatrix<f64, 3, NB>,
+    /// `∂ω_ξ/∂b_k`.
+    pub dwx: [SMatrix<f64, 3, 3>; NB],
+    /// `∂ω_b/∂b_k`.
+    pub dwb: [SMatrix<f64, 3, NB>; NB],
+}
+
+/// [`PfaffianSystem::pfaffian_derivatives`] by dual numbers through the system's `pfaffian`.
+pub fn pfaffian_derivatives_by_duals<S: PfaffianSystem<NB> + ?Sized, const NB: usize>(
+    sys: &S,
+    b: &SVector<f64, NB>,
+) -> PfaffianDerivatives<NB> {
+    let bd: SVector<DualSVec64<NB>, NB> = SVector::from_fn(|i, _| DualSVec64::<NB>::from_re(b[i]).derivative(i));
+    let (wx, wb) = sys.pfaffian(&bd);
+    let mut out = PfaffianDerivatives {
+        wx: SMatrix::zeros(),
+        wb: SMatrix::zeros(),
+        dwx: [SMatrix::zeros(); NB],
+        dwb: [SMatrix::zeros(); NB],
+    };
+    for (i, v) in wx.iter().enumerate() {
+        out.wx[i] = v.re;
+        if let Some(e) = v.eps.0 {
+            for k in 0..NB {
+                out.dwx[k][i] = e[k];
+            }
+        }
+    }
+    for (i, v) in wb.iter().enumerate() {
+        out.wb[i] = v.re;
+        if let Some(e) = v.eps.0 {
+            for k in 0..NB {
+                out.dwb[k][i] = e[k];
+            }
+        }
+    }
+    out
 }
 
 /// Re-expresses reduced Pfaffian constraints in another body frame `g' = g h(b)`.
@@ -116,7 +168,8 @@ fn with_units<T: Scalar, const C: usize>(mut m: SMatrix<T, 3, C>, l: f64) -> SMa
     m
 }
 
-/// Rejects a connection value that is not representable (overflow at extreme scales).
+/// Rejects a connection value that is not representable (overflow at extreme scales); the
+/// shape is copied only for the error.
 #[inline(always)]
 fn representable<T: Scalar, const R: usize, const C: usize>(
     b: &[f64],
@@ -126,6 +179,19 @@ fn representable<T: Scalar, const R: usize, const C: usize>(
         Ok(m)
     } else {
         Err(ConnectionError::NotRepresentable { shape: b.to_vec() })
+    }
+}
+
+/// [`representable`] for a shape of any scalar type.
+#[inline(always)]
+fn representable_at<T: Scalar, S: Scalar, const NB: usize, const R: usize, const C: usize>(
+    b: &SVector<S, NB>,
+    m: SMatrix<T, R, C>,
+) -> Result<SMatrix<T, R, C>, ConnectionError> {
+    if m.iter().all(|v| v.value().is_finite()) {
+        Ok(m)
+    } else {
+        Err(ConnectionError::NotRepresentable { shape: values(b) })
     }
 }
 
@@ -153,7 +219,7 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
     fn connection<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<SMatrix<T, 3, NB>, ConnectionError> {
         let (adj, det, wb) = solvable(self, b)?;
         let a = with_units(adj * wb * (T::one() / det), self.length_scale());
-        representable(&values(b), a)
+        representable_at(b, a)
     }
 
     /// `ξ = −adj(ω_ξ) (ω_b ḃ) / det ω_ξ`.
@@ -164,14 +230,14 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
     ) -> Result<SVector<T, 3>, ConnectionError> {
         let (adj, det, wb) = solvable(self, b)?;
         let v = with_units(adj * (wb * b_dot) * (-T::one() / det), self.length_scale());
-        representable(&values(b), v)
+        representable_at(b, v)
     }
 
     fn fraction<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<(SMatrix<T, 3, NB>, T), ConnectionError> {
         let (wx, wb) = self.pfaffian(b);
         let inv_scale = T::one() / row_norm_product(&wx);
         let n = with_units(adjugate3(&wx) * wb * inv_scale, self.length_scale());
-        Ok((representable(&values(b), n)?, det3(&wx) * inv_scale))
+        Ok((representable_at(b, n)?, det3(&wx) * inv_scale))
     }
 
     fn singularity_measure<T: Scalar>(&self, b: &SVector<T, NB>) -> T {
@@ -194,14 +260,14 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
         })
     }
 
-    /// `dA_{01} = ω_ξ⁻¹ [(∂_0 ω_b)_1 − (∂_1 ω_b)_0 − (∂_0 ω_ξ A_1 − ∂_1 ω_ξ A_0)]`: one solve.
-    fn exterior_derivative(&self, b: [f64; NB]) -> Result<SVector<f64, 3>, ConnectionError> {
-        if NB < 2 {
+    /// `dA_ij = ω_ξ⁻¹ [(∂_i ω_b)_j − (∂_j ω_b)_i − (∂_i ω_ξ A_j − ∂_j ω_ξ A_i)]`: one solve.
+    fn exterior_derivative_pair(&self, b: [f64; NB], i: usize, j: usize) -> Result<SVector<f64, 3>, ConnectionError> {
+        if i >= NB || j >= NB {
             return Ok(SVector::zeros());
         }
         let d = DualPfaffian::new(self, b)?;
         let rhs =
-            d.dwb[0].column(1) - d.dwb[1].column(0) - (d.dwx[0] * d.value.column(1) - d.dwx[1] * d.value.column(0));
+            d.dwb[i].column(j) - d.dwb[j].column(i) - (d.dwx[i] * d.value.column(j) - d.dwx[j] * d.value.column(i));
         representable(&b, with_units(d.inv * rhs, self.length_scale()))
     }
 }
@@ -218,28 +284,12 @@ impl<const NB: usize> DualPfaffian<NB> {
     #[inline]
     fn new<S: PfaffianSystem<NB> + ?Sized>(sys: &S, b: [f64; NB]) -> Result<Self, ConnectionError> {
         check_finite(&b)?;
-        let bd: SVector<DualSVec64<NB>, NB> = SVector::from_fn(|i, _| DualSVec64::<NB>::from_re(b[i]).derivative(i));
-        let (wx, wb) = sys.pfaffian(&bd);
-        let mut wx0 = SMatrix::<f64, 3, 3>::zeros();
-        let mut dwx = [SMatrix::<f64, 3, 3>::zeros(); NB];
-        for (i, v) in wx.iter().enumerate() {
-            wx0[i] = v.re;
-            if let Some(e) = v.eps.0 {
-                for k in 0..NB {
-                    dwx[k][i] = e[k];
-                }
-            }
-        }
-        let mut wb0 = SMatrix::<f64, 3, NB>::zeros();
-        let mut dwb = [SMatrix::<f64, 3, NB>::zeros(); NB];
-        for (i, v) in wb.iter().enumerate() {
-            wb0[i] = v.re;
-            if let Some(e) = v.eps.0 {
-                for k in 0..NB {
-                    dwb[k][i] = e[k];
-                }
-            }
-        }
+        let PfaffianDerivatives {
+            wx: wx0,
+            wb: wb0,
+            dwx,
+            dwb,
+        } = sys.pfaffian_derivatives(&SVector::from(b));
         let adj = adjugate3(&wx0);
         let det = wx0[(0, 0)] * adj[(0, 0)] + wx0[(0, 1)] * adj[(1, 0)] + wx0[(0, 2)] * adj[(2, 0)];
         if !regular(det, &wx0) {

@@ -20,6 +20,9 @@ pub enum FigureError {
     /// A parameter is out of range.
     #[error(transparent)]
     Parameter(#[from] InvalidParameter),
+    /// A chain cannot be built.
+    #[error(transparent)]
+    Chain(#[from] crate::system::wheeled_chain::ChainError),
     /// The grid is unusable.
     #[error(transparent)]
     Grid(#[from] GridError),

@@ -11,7 +11,6 @@ use crate::connection::rotated::{Rotated, ShapeRotated};
 use crate::gait::{EllipseGait, Pushed, push, trajectory};
 use crate::lie::Pose;
 use crate::ode::OdeOptions;
-use crate::param::InvalidParameter;
 use crate::system::platform::OnPlatform;
 use crate::system::wheeled_chain::{BodyFrame, WheeledChain};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -46,9 +45,9 @@ impl PlatformParams {
     ///
     /// # Errors
     /// [`InvalidParameter`] for non-positive lengths or masses or a negative inertia.
-    pub fn system(&self) -> Result<OnPlatform<WheeledChain, 3>, InvalidParameter> {
+    pub fn system(&self) -> Result<OnPlatform<WheeledChain, 3>, FigureError> {
         let chain = WheeledChain::three_link(self.r, BodyFrame::Link1)?;
-        OnPlatform::wheeled_chain(chain, self.ml, self.j, self.mp)
+        Ok(OnPlatform::wheeled_chain(chain, self.ml, self.j, self.mp)?)
     }
 }
 

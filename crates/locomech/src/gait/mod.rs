@@ -368,6 +368,29 @@ impl<const NB: usize> FourierGait<NB> {
         Ok(Self { mean, cos, sin, omega })
     }
 
+    /// The one-harmonic gait `b_i(s) = c_i + B_i cos(s − φ_i)` (for two joints with `φ = (0, φ)`,
+    /// the ellipse of [`EllipseGait`]).
+    ///
+    /// # Errors
+    /// [`InvalidGait`] for non-finite values, a bad frequency, or all amplitudes zero.
+    pub fn harmonic(
+        center: [f64; NB],
+        amplitude: [f64; NB],
+        phases: [f64; NB],
+        omega: f64,
+    ) -> Result<Self, InvalidGait> {
+        finite_all("amplitudes", &amplitude)?;
+        finite_all("phases", &phases)?;
+        let mut cos = [0.0; NB];
+        let mut sin = [0.0; NB];
+        for i in 0..NB {
+            let (s, c) = phases[i].sin_cos();
+            cos[i] = amplitude[i] * c;
+            sin[i] = amplitude[i] * s;
+        }
+        Self::new(center, vec![cos], vec![sin], omega)
+    }
+
     /// The mean shape.
     pub fn mean(&self) -> [f64; NB] {
         self.mean

@@ -16,8 +16,9 @@
 
 use super::Gait;
 use super::velocity::Crossing;
-use crate::connection::{LocalConnection, curl, lie_bracket};
+use crate::connection::{LocalConnection, joint_pairs};
 use gauss_quad::GaussLegendre;
+use nalgebra::SVector;
 use std::f64::consts::TAU;
 use std::num::NonZeroUsize;
 
@@ -51,7 +52,7 @@ pub enum StokesStatus {
     /// The enclosed region contains singular shapes (the gait does not cross them).
     EnclosesSingularShapes {
         /// A singular (or sign-changing) shape inside.
-        near: [f64; 2],
+        near: Vec<f64>,
     },
 }
 
@@ -75,8 +76,8 @@ impl std::fmt::Display for StokesStatus {
             ),
             Self::EnclosesSingularShapes { near } => write!(
                 f,
-                "no value: the enclosed region contains singular shapes (e.g. near ({:.6}, {:.6})) where dA grows like 1/dist²; the plain area integral diverges, and {finite_part}",
-                near[0], near[1]
+                "no value: the enclosed region contains singular shapes (e.g. near ({})) where dA grows like 1/dist²; the plain area integral diverges, and {finite_part}",
+                near.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(", ")
             ),
         }
     }
@@ -115,26 +116,35 @@ impl StokesEstimate {
 /// Finest quadrature level tried (radial nodes × angular nodes = 512 × 4096).
 const MAX_LEVEL: u32 = 6;
 
-/// Stokes estimates for `gait` (its removable `crossings` from the reconstruction, if any).
+/// Stokes estimates for `gait` (its removable `crossings` from the reconstruction, if any), in
+/// a shape space of any dimension: the 2-form `Σ_{i<j} (−dA + [A, A])_ij db_i ∧ db_j` over the
+/// cone from the gait's centroid.
 ///
 /// Never returns a non-finite value: where the integral does not exist or its evaluation
 /// fails, both estimates are `None` and the status says why.
-pub fn stokes<C, G>(conn: &C, gait: &G, crossings: &[Crossing], rtol: f64) -> StokesEstimate
+pub fn stokes<C, G, const NB: usize>(conn: &C, gait: &G, crossings: &[Crossing], rtol: f64) -> StokesEstimate
 where
-    C: LocalConnection<3, 2>,
-    G: Gait<2>,
+    C: LocalConnection<3, NB>,
+    G: Gait<NB>,
 {
     if let Some(c) = crossings.first() {
         return StokesEstimate::none(StokesStatus::CrossesSingularSet { crossing: c.clone() }, 0);
     }
     let nc = 512;
-    let mut centre = [0.0; 2];
+    let mut centre = SVector::<f64, NB>::zeros();
     for k in 0..nc {
-        let b = gait.shape_at_phase(TAU * k as f64 / nc as f64);
-        centre[0] += b[0] / nc as f64;
-        centre[1] += b[1] / nc as f64;
+        centre += gait.shape_at_phase(TAU * k as f64 / nc as f64) / nc as f64;
     }
-    let s_centre = conn.singularity_measure(&nalgebra::SVector::<f64, 2>::from(centre));
+    let s_centre = conn.singularity_measure(&centre);
+    let singular = |p: &SVector<f64, NB>, evaluations| {
+        StokesEstimate::none(
+            StokesStatus::EnclosesSingularShapes {
+                near: p.iter().copied().collect(),
+            },
+            evaluations,
+        )
+    };
+    let pairs: Vec<(usize, usize)> = joint_pairs::<NB>().collect();
     let mut evaluations = 0usize;
     let mut previous: Option<([f64; 3], [f64; 3])> = None;
     let mut change = f64::INFINITY;
@@ -148,30 +158,33 @@ where
         let ds = TAU / n_t as f64;
         for j in 0..n_t {
             let (g, gd) = gait.at_phase(ds * j as f64);
-            let d = [g[0] - centre[0], g[1] - centre[1]];
-            let cross = d[0] * gd[1] - d[1] * gd[0];
+            let d = g - centre;
             for &(x, w) in rule.as_node_weight_pairs() {
                 let r = 0.5 * (x + 1.0);
-                let p = [centre[0] + r * d[0], centre[1] + r * d[1]];
-                let s = conn.singularity_measure(&nalgebra::SVector::<f64, 2>::from(p));
+                let p = centre + d * r;
+                let s = conn.singularity_measure(&p);
                 if s == 0.0 || s.signum() != s_centre.signum() {
-                    return StokesEstimate::none(StokesStatus::EnclosesSingularShapes { near: p }, evaluations);
+                    return singular(&p, evaluations);
                 }
-                let Ok(jac) = conn.jacobian(p) else {
-                    return StokesEstimate::none(StokesStatus::EnclosesSingularShapes { near: p }, evaluations);
+                let Ok(jac) = conn.jacobian(p.into()) else {
+                    return singular(&p, evaluations);
                 };
                 evaluations += 1;
-                let da = curl(&jac);
-                let br = lie_bracket(&jac.value);
-                let weight = 0.5 * w * ds * r * cross;
-                for i in 0..3 {
-                    plain[i] -= weight * da[i];
-                    corrected[i] += weight * (br[i] - da[i]);
+                let base = 0.5 * w * ds * r;
+                for &(a, b) in &pairs {
+                    // ∂b/∂r ∧ ∂b/∂s = d ∧ r γ'
+                    let weight = base * (d[a] * gd[b] - d[b] * gd[a]);
+                    let da = jac.pair(a, b);
+                    let br = jac.bracket(a, b);
+                    for i in 0..3 {
+                        plain[i] -= weight * da[i];
+                        corrected[i] += weight * (br[i] - da[i]);
+                    }
                 }
             }
         }
         if plain.iter().chain(corrected.iter()).any(|v| !v.is_finite()) {
-            return StokesEstimate::none(StokesStatus::EnclosesSingularShapes { near: centre }, evaluations);
+            return singular(&centre, evaluations);
         }
         if let Some((pp, pc)) = previous {
             let scale = plain.iter().chain(corrected.iter()).fold(0.0f64, |m, v| m.max(v.abs()));

@@ -23,6 +23,19 @@ pub struct Body<T, const NB: usize> {
     pub d_heading: SVector<f64, NB>,
 }
 
+impl<T: crate::Scalar, const NB: usize> Body<T, NB> {
+    /// A body at the origin, heading 0, not moving with the shape.
+    pub fn zeros() -> Self {
+        Self {
+            position: SVector::zeros(),
+            heading: T::zero(),
+            direction: SVector::<T, 2>::new(T::one(), T::zero()),
+            d_position: SMatrix::zeros(),
+            d_heading: SVector::zeros(),
+        }
+    }
+}
+
 /// A robot made of `NK` rigid bodies whose poses in its body frame depend on its shape.
 pub trait RigidBodies<const NK: usize, const NB: usize>: Sync {
     /// The bodies at shape `b`.

@@ -1,194 +1,679 @@
-//! The three-link kinematic wheeled chain ("wheeled snake").
+//! Kinematic wheeled chains: `n` links joined end to end by revolute joints, some carrying a
+//! knife-edge wheel ("wheeled snakes"; the paper's robot has three links with a wheel at each
+//! link's centre).
 //!
-//! Links `i = 1, 2, 3` of lengths `R_i` carry a wheel at their centre that forbids motion
-//! perpendicular to the link. Shape `b = (α1, α2)`: relative joint angles, `θ2 = θ1 + α1`,
-//! `θ3 = θ2 + α2`. The fiber is the pose of the body frame: by default the paper's frame
-//! ([`BodyFrame::Link1`]: centre of link 1, x-axis along link 1 towards link 2), optionally the
-//! centre of the middle link ([`BodyFrame::Middle`], x-axis along link 2).
+//! Links `i = 1 … n` of lengths `R_i` are joined at their ends. Shape `b = (α1 … α_{n−1})`: the
+//! relative joint angles, `ψ_{i+1} = ψ_i + α_i` for the link headings. A wheel sits on a link
+//! at a distance `s` from the link's centre along it and rolls at an angle `β` to the link; it
+//! forbids the velocity of its contact point across its rolling direction. The fiber is the
+//! pose of the body frame: by default the paper's frame ([`BodyFrame::Link1`]: centre of link 1,
+//! x-axis along link 1 towards link 2), or the centre of any link at an offset along it, or the
+//! chain's centre of mass with its mean heading.
 //!
-//! The three wheel constraints give the reduced Pfaffian form `ω_ξ ξ + ω_b ḃ = 0` implemented
-//! here; the local connection follows from the generic engine in
-//! [`connection::pfaffian`](crate::connection::pfaffian). It is singular where the three
-//! wheel axles meet in a point or are parallel: `α1 = α2` for equal links, and `α_i = ±π`.
+//! The wheels give the reduced Pfaffian form `ω_ξ ξ + ω_b ḃ = 0` implemented here (three wheels
+//! are needed for an SE(2) fiber, and a chain with any other number is an error); the local
+//! connection, its exact derivatives and its singular set follow from the generic engine in
+//! [`connection::pfaffian`](crate::connection::pfaffian). For the paper's robot the connection is
+//! singular where the three wheel axles meet in a point or are parallel: `α1 = α2` for equal
+//! links, and `α_i = ±π`.
 
-// Indexing cannot panic here: fixed 2-vectors and 3×2 matrices indexed below their const dimensions.
+// Indexing cannot panic here: link and joint indices run below the validated link count
+// (n = NB + 1 ≤ MAX_LINKS) and the fixed 2-, 3- and NB-dimensional vectors and matrices.
 #![allow(clippy::indexing_slicing)]
 
 use crate::Scalar;
 use crate::connection::PfaffianSystem;
-use crate::param::{InvalidParameter, positive};
+use crate::connection::pfaffian::change_frame;
+use crate::lie::Pose;
+use crate::param::{InvalidParameter, finite, positive};
 use crate::system::{Body, RigidBodies};
 use nalgebra::{SMatrix, SVector};
 
-/// Where the body frame sits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
-pub enum BodyFrame {
-    /// Centre of link 1, x-axis along link 1 pointing to link 2 (the paper's frame).
-    #[default]
-    Link1,
-    /// Centre of link 2, x-axis along link 2.
-    Middle,
+/// The most links a chain may have.
+pub const MAX_LINKS: usize = 6;
+
+/// A knife-edge wheel on a link.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wheel {
+    /// Distance of the contact point from the link's centre, along the link towards its far end
+    /// (length units).
+    pub position: f64,
+    /// Angle of the rolling direction to the link (radians; 0 rolls along the link).
+    pub angle: f64,
 }
 
-/// The three-link wheeled chain.
+impl Wheel {
+    /// The paper's wheel: at the link's centre, rolling along the link.
+    pub const CENTRED: Wheel = Wheel {
+        position: 0.0,
+        angle: 0.0,
+    };
+}
+
+/// One link of a chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    /// Length `R`.
+    pub length: f64,
+    /// Its wheel, if it has one.
+    pub wheel: Option<Wheel>,
+}
+
+/// Where the body frame sits.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BodyFrame {
+    /// Centre of link 1, x-axis along link 1 pointing to link 2 (the paper's frame).
+    Link1,
+    /// Centre of link 2, x-axis along link 2 (the middle link of a three-link chain).
+    Middle,
+    /// On link `index` (0-based) at `offset` from its centre along it, x-axis along the link.
+    Link {
+        /// The link (0-based).
+        index: usize,
+        /// Distance from the link's centre along the link (length units).
+        offset: f64,
+    },
+    /// The centre of mass of the links (masses at their centres), x-axis at the mass-weighted
+    /// mean of the link headings.
+    CentreOfMass {
+        /// One mass per link.
+        masses: Vec<f64>,
+    },
+}
+
+/// Why a chain cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ChainError {
+    /// A length, position, angle or mass is out of range.
+    #[error(transparent)]
+    Parameter(#[from] InvalidParameter),
+    /// The number of links is not supported, or does not match the shape dimension.
+    #[error("a chain needs 2 to {MAX_LINKS} links{}, got {links}", expected.map_or(String::new(), |e| format!(" ({e} for this shape space)")))]
+    Links {
+        /// The links given.
+        links: usize,
+        /// The links the shape dimension implies.
+        expected: Option<usize>,
+    },
+    /// More than three wheels: the wheels constrain the joints too.
+    #[error(
+        "{wheels} wheels on a {links}-link chain over-constrain the joints: the shape velocities must then satisfy {} constraint{}",
+        wheels - 3,
+        if *wheels == 4 { "" } else { "s" }
+    )]
+    OverConstrained {
+        /// Wheels.
+        wheels: usize,
+        /// Links.
+        links: usize,
+    },
+    /// Fewer than three wheels: the body velocity is not determined by the joints.
+    #[error(
+        "{wheels} wheel{} on a {links}-link chain leave the body velocity undetermined: a kinematic chain needs exactly three wheels",
+        if *wheels == 1 { "" } else { "s" }
+    )]
+    UnderConstrained {
+        /// Wheels.
+        wheels: usize,
+        /// Links.
+        links: usize,
+    },
+    /// The three wheels' constraints are dependent at every shape.
+    #[error("the wheels' constraints are dependent at every shape (e.g. two wheels at the same point of one link)")]
+    Dependent,
+    /// The body frame names a link that does not exist.
+    #[error("the body frame is on link {index} (1-based), but the chain has {links} links", index = index + 1)]
+    FrameLink {
+        /// The link (0-based).
+        index: usize,
+        /// Links.
+        links: usize,
+    },
+    /// The centre-of-mass frame needs one mass per link.
+    #[error("the centre-of-mass frame needs one mass per link: {masses} given for {links} links")]
+    Masses {
+        /// Masses given.
+        masses: usize,
+        /// Links.
+        links: usize,
+    },
+}
+
+/// A kinematic wheeled chain with `NB + 1` links (`NB` joints).
 ///
 /// ```
-/// use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
+/// use locomech::system::wheeled_chain::{BodyFrame, Link, Wheel, WheeledChain};
 /// let snake = WheeledChain::new([1.0, 1.5, 1.0], BodyFrame::Link1).unwrap();
 /// assert_eq!(snake.lengths(), [1.0, 1.5, 1.0]);
 /// assert!(WheeledChain::three_link(-1.0, BodyFrame::Link1).is_err());
+/// // four links, wheels on three of them
+/// let wheeled = Link { length: 1.0, wheel: Some(Wheel::CENTRED) };
+/// let bare = Link { length: 1.0, wheel: None };
+/// let four = WheeledChain::<3>::from_links(vec![wheeled, bare, wheeled, wheeled], BodyFrame::Link1).unwrap();
+/// assert_eq!(four.links().len(), 4);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct WheeledChain {
-    lengths: [f64; 3],
+#[derive(Debug, Clone, PartialEq)]
+pub struct WheeledChain<const NB: usize = 2> {
+    links: Vec<Link>,
     frame: BodyFrame,
     /// The length scale `L` (the longest link) in whose units the constraints are written.
-    #[cfg_attr(feature = "serde", serde(skip))]
     scale: f64,
+    /// `(cos β, sin β)` of each wheel's rolling direction, precomputed.
+    wheel_directions: Vec<[f64; 2]>,
+    /// Half link lengths in units of `scale`, precomputed.
+    halves: Vec<f64>,
+    /// The centre-of-mass frame's normalised masses (empty for other frames).
+    weights: Vec<f64>,
+    /// Whether the body frame is the link-1 frame (no change of frame).
+    identity_frame: bool,
 }
 
-impl WheeledChain {
-    /// A chain with link lengths `[R1, R2, R3]`.
+impl WheeledChain<2> {
+    /// A three-link chain with link lengths `[R1, R2, R3]`, a wheel at each link's centre.
     ///
     /// # Errors
-    /// [`InvalidParameter`] for a link length that is not finite and positive.
-    pub fn new(lengths: [f64; 3], frame: BodyFrame) -> Result<Self, InvalidParameter> {
-        for (i, r) in lengths.iter().enumerate() {
-            positive(&format!("R{}", i + 1), *r)?;
-        }
-        let scale = lengths.iter().fold(0.0f64, |m, r| m.max(*r));
-        Ok(Self { lengths, frame, scale })
+    /// [`ChainError`] for a link length that is not finite and positive, or a frame the chain
+    /// does not admit.
+    pub fn new(lengths: [f64; 3], frame: BodyFrame) -> Result<Self, ChainError> {
+        let links = lengths
+            .iter()
+            .map(|&length| Link {
+                length,
+                wheel: Some(Wheel::CENTRED),
+            })
+            .collect();
+        Self::from_links(links, frame)
     }
 
     /// The paper's robot: three links of length `R`.
     ///
     /// # Errors
-    /// [`InvalidParameter`] for a link length that is not finite and positive.
-    pub fn three_link(r: f64, frame: BodyFrame) -> Result<Self, InvalidParameter> {
+    /// [`ChainError`] for a link length that is not finite and positive.
+    pub fn three_link(r: f64, frame: BodyFrame) -> Result<Self, ChainError> {
         positive("R", r)?;
         Self::new([r; 3], frame)
     }
+}
 
-    /// Link lengths `[R1, R2, R3]`.
-    pub fn lengths(&self) -> [f64; 3] {
-        self.lengths
+/// One link's direction `u_i`, centre `p_i` and `∂p_i/∂b` in the link-1 frame (lengths in the
+/// units of a walk along the chain).
+#[derive(Clone, Copy)]
+struct LinkState<T: Scalar, const NB: usize> {
+    u: SVector<T, 2>,
+    p: SVector<T, 2>,
+    dp: SMatrix<T, 2, NB>,
+}
+
+/// What a frame needs from a walk: the state of its link, or the mass-weighted sums of all.
+enum FrameSum<'a, T: Scalar, const NB: usize> {
+    Identity,
+    OnLink {
+        index: usize,
+        offset: f64,
+        at: Option<LinkState<T, NB>>,
+    },
+    CentreOfMass {
+        weights: &'a [f64],
+        p: SVector<T, 2>,
+        dp: SMatrix<T, 2, NB>,
+    },
+}
+
+fn perp<T: Scalar>(v: &SVector<T, 2>) -> SVector<T, 2> {
+    SVector::<T, 2>::new(-v[1], v[0])
+}
+
+/// `v · f` for a plain number `f` (cheaper than a constant of the scalar type for dual numbers).
+#[inline(always)]
+fn times<T: Scalar>(v: &SVector<T, 2>, f: f64) -> SVector<T, 2> {
+    SVector::<T, 2>::new(v[0] * f, v[1] * f)
+}
+
+impl<const NB: usize> WheeledChain<NB> {
+    /// A chain from its links (`NB + 1` of them, exactly three with a wheel) and body frame.
+    ///
+    /// # Errors
+    /// [`ChainError`] for a wrong number of links or wheels, invalid lengths, positions, angles
+    /// or masses, a frame on a link that does not exist, or wheels whose constraints are
+    /// dependent everywhere.
+    pub fn from_links(links: Vec<Link>, frame: BodyFrame) -> Result<Self, ChainError> {
+        let n = links.len();
+        if !(2..=MAX_LINKS).contains(&n) || n != NB + 1 {
+            return Err(ChainError::Links {
+                links: n,
+                expected: (NB < MAX_LINKS).then_some(NB + 1),
+            });
+        }
+        for (i, l) in links.iter().enumerate() {
+            positive(&format!("R{}", i + 1), l.length)?;
+            if let Some(w) = l.wheel {
+                finite(&format!("wheel position on link {}", i + 1), w.position)?;
+                finite(&format!("wheel angle on link {}", i + 1), w.angle)?;
+            }
+        }
+        let wheels = links.iter().filter(|l| l.wheel.is_some()).count();
+        if wheels > 3 {
+            return Err(ChainError::OverConstrained { wheels, links: n });
+        }
+        if wheels < 3 {
+            return Err(ChainError::UnderConstrained { wheels, links: n });
+        }
+        match &frame {
+            BodyFrame::Middle if n < 2 => return Err(ChainError::FrameLink { index: 1, links: n }),
+            BodyFrame::Link { index, offset } => {
+                if *index >= n {
+                    return Err(ChainError::FrameLink {
+                        index: *index,
+                        links: n,
+                    });
+                }
+                finite("frame offset", *offset)?;
+            }
+            BodyFrame::CentreOfMass { masses } => {
+                if masses.len() != n {
+                    return Err(ChainError::Masses {
+                        masses: masses.len(),
+                        links: n,
+                    });
+                }
+                for (i, m) in masses.iter().enumerate() {
+                    positive(&format!("m{}", i + 1), *m)?;
+                }
+            }
+            _ => {}
+        }
+        let scale = links.iter().fold(0.0f64, |m, l| m.max(l.length));
+        let wheel_directions = links
+            .iter()
+            .filter_map(|l| l.wheel)
+            .map(|w| {
+                let (s, c) = crate::scalar::sin_cos(w.angle);
+                [c, s]
+            })
+            .collect();
+        let halves = links.iter().map(|l| 0.5 * l.length / scale).collect();
+        let weights = match &frame {
+            BodyFrame::CentreOfMass { masses } => {
+                let total: f64 = masses.iter().sum();
+                masses.iter().map(|m| m / total).collect()
+            }
+            _ => Vec::new(),
+        };
+        let identity_frame = matches!(frame, BodyFrame::Link1) || frame == BodyFrame::Link { index: 0, offset: 0.0 };
+        let chain = Self {
+            links,
+            frame,
+            scale,
+            wheel_directions,
+            halves,
+            weights,
+            identity_frame,
+        };
+        // Dependent constraints everywhere (a singular chain) cannot be driven at all.
+        let probe = |k: usize| SVector::<f64, NB>::from_fn(|j, _| 0.37 + 0.61 * ((k * NB + j) as f64).sin());
+        if (0..8).all(|k| {
+            let (wx, _) = chain.pfaffian(&probe(k));
+            let norms: f64 = (0..3).map(|r| wx.row(r).norm()).product();
+            norms == 0.0 || (wx.determinant() / norms).abs() < 1e-9
+        }) {
+            return Err(ChainError::Dependent);
+        }
+        Ok(chain)
+    }
+
+    /// The links.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// Link lengths.
+    pub fn lengths(&self) -> Vec<f64> {
+        self.links.iter().map(|l| l.length).collect()
     }
 
     /// The body frame.
-    pub fn frame(&self) -> BodyFrame {
-        self.frame
+    pub fn frame(&self) -> &BodyFrame {
+        &self.frame
     }
 
     /// The same chain with another body frame.
-    pub fn with_frame(&self, frame: BodyFrame) -> Self {
-        Self { frame, ..*self }
+    ///
+    /// # Errors
+    /// [`ChainError`] for a frame the chain does not admit.
+    pub fn with_frame(&self, frame: BodyFrame) -> Result<Self, ChainError> {
+        Self::from_links(self.links.clone(), frame)
     }
 
-    /// Link-centre positions and headings in the body frame (with shape derivatives).
-    pub fn links<T: Scalar>(&self, b: &SVector<T, 2>) -> [Body<T, 2>; 3] {
-        let half = |r: f64| T::cst(0.5 * r);
-        let [r1, r2, r3] = self.lengths;
-        let (s1, c1) = b[0].sincos();
-        let (s2, c2) = b[1].sincos();
-        // Unit vectors along the links: headings 0, α1, α1 + α2 (addition formulas, no extra trig).
-        let u = [
-            SVector::<T, 2>::new(T::one(), T::zero()),
-            SVector::<T, 2>::new(c1, s1),
-            SVector::<T, 2>::new(c1 * c2 - s1 * s2, s1 * c2 + c1 * s2),
-        ];
-        let heading = [T::zero(), b[0], b[0] + b[1]];
-        let d_heading = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
-        let perp = |v: &SVector<T, 2>| SVector::<T, 2>::new(-v[1], v[0]);
-        let p1 = SVector::<T, 2>::zeros();
-        let p2 = u[0] * half(r1) + u[1] * half(r2);
-        let p3 = p2 + u[1] * half(r2) + u[2] * half(r3);
-        let z = SVector::<T, 2>::zeros();
-        let dp = [
-            SMatrix::<T, 2, 2>::zeros(),
-            SMatrix::<T, 2, 2>::from_columns(&[perp(&u[1]) * half(r2), z]),
-            SMatrix::<T, 2, 2>::from_columns(&[
-                perp(&u[1]) * T::cst(r2) + perp(&u[2]) * half(r3),
-                perp(&u[2]) * half(r3),
-            ]),
-        ];
-        let positions = [p1, p2, p3];
-        let link1: [Body<T, 2>; 3] = std::array::from_fn(|i| Body {
-            position: positions[i],
-            heading: heading[i],
-            direction: u[i],
-            d_position: dp[i],
-            d_heading: d_heading[i].into(),
-        });
-        match self.frame {
-            BodyFrame::Link1 => link1,
-            BodyFrame::Middle => {
-                // Re-express in the frame h = (p2, α1): q = Rot(−α1)(p − p2), ψ = heading − α1,
-                // ∂q/∂α_j = Rot(−α1)(∂p/∂α_j − ∂p2/∂α_j) − (∂α1/∂α_j) perp(q).
-                let frame = link1[1];
-                let (c, s) = (frame.direction[0], frame.direction[1]);
-                let rot_t = SMatrix::<T, 2, 2>::new(c, s, -s, c);
-                link1.map(|l| {
-                    let q = rot_t * (l.position - frame.position);
-                    let mut dq = rot_t * (l.d_position - frame.d_position);
-                    for j in 0..2 {
-                        let corr = perp(&q) * T::cst(frame.d_heading[j]);
-                        let mut col = dq.column_mut(j);
-                        col -= corr;
+    /// Walks the chain from link 1, handing each link's state (in the link-1 frame, lengths
+    /// multiplied by `unit`) to `visit`; no storage, one sine/cosine pair per joint.
+    #[inline(always)]
+    fn walk<T: Scalar>(&self, b: &SVector<T, NB>, unit: f64, mut visit: impl FnMut(usize, &LinkState<T, NB>)) {
+        let mut st = LinkState {
+            u: SVector::<T, 2>::new(T::one(), T::zero()),
+            p: SVector::<T, 2>::zeros(),
+            dp: SMatrix::<T, 2, NB>::zeros(),
+        };
+        visit(0, &st);
+        // n = NB + 1 links (validated): a constant bound the compiler can unroll
+        for i in 1..=NB {
+            // u_i = u_{i−1} rotated by α_i (complex multiplication)
+            let (s, c) = b[i - 1].sincos();
+            let prev = st.u;
+            let u = SVector::<T, 2>::new(prev[0] * c - prev[1] * s, prev[0] * s + prev[1] * c);
+            // unit is 1/L (constraints) or 1 (the caller's units)
+            let (h0, h1) = if unit == 1.0 {
+                (0.5 * self.links[i - 1].length, 0.5 * self.links[i].length)
+            } else {
+                (self.halves[i - 1], self.halves[i])
+            };
+            st.p += times(&prev, h0) + times(&u, h1);
+            // ∂u_m/∂α_j = perp(u_m) for j < m
+            let (q0, q1) = (times(&perp(&prev), h0), times(&perp(&u), h1));
+            for j in 0..NB.min(i) {
+                let mut col = st.dp.column_mut(j);
+                if j + 1 < i {
+                    col += q0;
+                }
+                col += q1;
+            }
+            st.u = u;
+            visit(i, &st);
+        }
+    }
+
+    /// The frame's accumulator for a walk.
+    fn frame_sum<T: Scalar>(&self) -> FrameSum<'_, T, NB> {
+        match &self.frame {
+            BodyFrame::Link1 => FrameSum::Identity,
+            BodyFrame::Link { index: 0, offset } if *offset == 0.0 => FrameSum::Identity,
+            BodyFrame::Middle => FrameSum::OnLink {
+                index: 1,
+                offset: 0.0,
+                at: None,
+            },
+            BodyFrame::Link { index, offset } => FrameSum::OnLink {
+                index: *index,
+                offset: *offset,
+                at: None,
+            },
+            BodyFrame::CentreOfMass { .. } => FrameSum::CentreOfMass {
+                weights: &self.weights,
+                p: SVector::zeros(),
+                dp: SMatrix::zeros(),
+            },
+        }
+    }
+
+    /// The pose `h(b)` of the frame in the link-1 frame and `J_h = h⁻¹ ∂h/∂b` after a walk
+    /// (`None` for the link-1 frame itself); `unit` as in the walk.
+    fn frame_map<T: Scalar>(
+        b: &SVector<T, NB>,
+        sum: FrameSum<'_, T, NB>,
+        unit: f64,
+    ) -> Option<(Pose<T>, SMatrix<T, 3, NB>)> {
+        match sum {
+            FrameSum::Identity => None,
+            FrameSum::OnLink { index: k, offset, at } => {
+                let st = at?;
+                let off = T::cst(offset * unit);
+                let pos = st.p + st.u * off;
+                let pu = perp(&st.u) * off;
+                let heading = (0..k).fold(T::zero(), |acc, j| acc + b[j]);
+                let mut jh = SMatrix::<T, 3, NB>::zeros();
+                for j in 0..NB {
+                    let mut v = st.dp.column(j).into_owned();
+                    if j < k {
+                        v += pu;
                     }
-                    Body {
-                        position: q,
-                        heading: l.heading - frame.heading,
-                        direction: rot_t * l.direction,
-                        d_position: dq,
-                        d_heading: l.d_heading - frame.d_heading,
-                    }
-                })
+                    // Rot(−ψ_k) v = (u_k · v, perp(u_k) · v)
+                    jh[(0, j)] = st.u.dot(&v);
+                    jh[(1, j)] = perp(&st.u).dot(&v);
+                    jh[(2, j)] = if j < k { T::one() } else { T::zero() };
+                }
+                Some((Pose::new(pos[0], pos[1], heading), jh))
+            }
+            FrameSum::CentreOfMass { weights, p, dp } => {
+                // mean heading Σ w_i ψ_i, ψ_i = α_1 + … + α_{i−1}: ∂/∂α_j = Σ_{i > j} w_i
+                let mut heading = T::zero();
+                let mut dheading = [0.0; NB];
+                for (j, dh) in dheading.iter_mut().enumerate() {
+                    *dh = weights.iter().skip(j + 1).sum();
+                    heading += b[j] * T::cst(*dh);
+                }
+                let (s, c) = heading.sincos();
+                let mut jh = SMatrix::<T, 3, NB>::zeros();
+                for j in 0..NB {
+                    let v = dp.column(j);
+                    jh[(0, j)] = c * v[0] + s * v[1];
+                    jh[(1, j)] = -s * v[0] + c * v[1];
+                    jh[(2, j)] = T::cst(dheading[j]);
+                }
+                Some((Pose::new(p[0], p[1], heading), jh))
             }
         }
     }
-}
 
-impl RigidBodies<3, 2> for WheeledChain {
-    /// The links, with their masses at the link centres.
-    fn bodies<T: Scalar>(&self, b: &SVector<T, 2>) -> [Body<T, 2>; 3] {
-        self.links(b)
+    /// Feeds one link's state to a frame accumulator.
+    #[inline(always)]
+    fn accumulate<T: Scalar>(sum: &mut FrameSum<'_, T, NB>, i: usize, st: &LinkState<T, NB>) {
+        match sum {
+            FrameSum::Identity => {}
+            FrameSum::OnLink { index, at, .. } => {
+                if *index == i {
+                    *at = Some(*st);
+                }
+            }
+            FrameSum::CentreOfMass { weights, p, dp } => {
+                let w = T::cst(weights[i]);
+                *p += st.p * w;
+                *dp += st.dp * w;
+            }
+        }
+    }
+
+    /// Link `i`'s centre and heading in the link-1 frame, from its state.
+    fn link_body<T: Scalar>(b: &SVector<T, NB>, st: &LinkState<T, NB>, i: usize) -> Body<T, NB> {
+        Body {
+            position: st.p,
+            heading: (0..i).fold(T::zero(), |acc, j| acc + b[j]),
+            direction: st.u,
+            d_position: st.dp,
+            d_heading: SVector::<f64, NB>::from_fn(|j, _| if j < i { 1.0 } else { 0.0 }),
+        }
+    }
+
+    /// A body given in the link-1 frame, re-expressed in the frame `h` (with `J_h`):
+    /// `q = Rot(−θ_h)(p − p_h)`, `ψ' = ψ − θ_h`,
+    /// `∂q/∂b_j = Rot(−θ_h)(∂p/∂b_j − ∂p_h/∂b_j) − (∂θ_h/∂b_j) perp(q)`.
+    fn in_frame<T: Scalar>(l: Body<T, NB>, h: &Pose<T>, jh: &SMatrix<T, 3, NB>) -> Body<T, NB> {
+        let (s, c) = h.theta.sincos();
+        let rot_t = SMatrix::<T, 2, 2>::new(c, s, -s, c);
+        let ph = SVector::<T, 2>::new(h.x, h.y);
+        // ∂p_h/∂b = Rot(θ_h) J_h[0..2]
+        let dph = rot_t.transpose() * jh.fixed_rows::<2>(0);
+        let dth: SVector<f64, NB> = SVector::from_fn(|j, _| jh[(2, j)].value());
+        let q = rot_t * (l.position - ph);
+        let mut dq = rot_t * (l.d_position - dph);
+        for j in 0..NB {
+            let corr = perp(&q) * T::cst(dth[j]);
+            let mut col = dq.column_mut(j);
+            col -= corr;
+        }
+        Body {
+            position: q,
+            heading: l.heading - h.theta,
+            direction: rot_t * l.direction,
+            d_position: dq,
+            d_heading: l.d_heading - dth,
+        }
+    }
+
+    /// The links' centres and headings in the body frame (lengths in the caller's units), with
+    /// their shape derivatives, handed to `each` in link order.
+    fn each_body<T: Scalar>(&self, b: &SVector<T, NB>, mut each: impl FnMut(usize, Body<T, NB>)) {
+        let mut sum = self.frame_sum::<T>();
+        if matches!(sum, FrameSum::Identity) {
+            self.walk(b, 1.0, |i, st| each(i, Self::link_body(b, st, i)));
+            return;
+        }
+        let mut link1 = [None; MAX_LINKS];
+        self.walk(b, 1.0, |i, st| {
+            Self::accumulate(&mut sum, i, st);
+            link1[i] = Some(Self::link_body(b, st, i));
+        });
+        let map = Self::frame_map(b, sum, 1.0);
+        for (i, l) in link1.into_iter().enumerate() {
+            if let Some(l) = l {
+                each(
+                    i,
+                    match &map {
+                        None => l,
+                        Some((h, jh)) => Self::in_frame(l, h, jh),
+                    },
+                );
+            }
+        }
+    }
+
+    /// The links' centres and headings in the body frame, with their shape derivatives.
+    pub fn bodies_in_frame<T: Scalar>(&self, b: &SVector<T, NB>) -> Vec<Body<T, NB>> {
+        let mut out = Vec::with_capacity(self.links.len());
+        self.each_body(b, |_, body| out.push(body));
+        out
     }
 }
 
-impl PfaffianSystem<2> for WheeledChain {
-    /// Row `i`: the velocity of wheel `i` perpendicular to its link vanishes,
-    /// `n_i · (ξ_lin + ξθ perp(p_i) + ∂p_i/∂b ḃ) = 0` with `n_i = (−sin ψ_i, cos ψ_i)`.
-    ///
-    /// In the link-1 frame, with `u_i` the unit vector along link `i`, the rows reduce to
-    /// `[−sin ψ_i, cos ψ_i, u_i · p_i | u_i · ∂p_i/∂α1, u_i · ∂p_i/∂α2]` (since
-    /// `n · perp(v) = u · v`); the middle-link frame follows by the change of body frame
+macro_rules! chain_bodies {
+    ($($nb:literal => $nk:literal),*) => {$(
+        impl RigidBodies<$nk, $nb> for WheeledChain<$nb> {
+            /// The links, with their masses at the link centres.
+            fn bodies<T: Scalar>(&self, b: &SVector<T, $nb>) -> [Body<T, $nb>; $nk] {
+                let mut out = [Body::zeros(); $nk];
+                self.each_body(b, |i, body| out[i] = body);
+                out
+            }
+        }
+    )*};
+}
+
+chain_bodies!(1 => 2, 2 => 3, 3 => 4, 4 => 5, 5 => 6);
+
+impl<const NB: usize> PfaffianSystem<NB> for WheeledChain<NB> {
+    /// Row `w` (one per wheel, on link `i` at distance `s` from its centre, rolling along
+    /// `e = Rot(β) u_i`): the contact point `P = p_i + s u_i` has no velocity along
+    /// `n = perp(e)`, i.e. `n · (ξ_lin + ξθ perp(P) + ∂P/∂b ḃ) = 0`, which is
+    /// `[−e_y, e_x, e · P | n · ∂P/∂b]` (since `n · perp(v) = e · v`). Written in the link-1 frame
+    /// and moved to the chosen body frame by
     /// [`change_frame`](crate::connection::pfaffian::change_frame).
     #[inline]
-    fn pfaffian<T: Scalar>(&self, b: &SVector<T, 2>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
-        let [r1, r2, r3] = self.lengths.map(|r| T::cst(r / self.scale));
-        let half = T::cst(0.5);
-        let (s1, c1) = b[0].sincos();
-        let (s2, c2) = b[1].sincos();
-        let (s12, c12) = (s1 * c2 + c1 * s2, c1 * c2 - s1 * s2);
-        let (o, l) = (T::zero(), T::one());
-        // u2 · p2, u3 · p3 (p2 = R1/2 u1 + R2/2 u2, p3 = p2 + R2/2 u2 + R3/2 u3)
-        let u2p2 = half * (r1 * c1 + r2);
-        let u3p3 = half * (r1 * c12 + r2 * c2) + half * r2 * c2 + half * r3;
-        let wx = SMatrix::<T, 3, 3>::new(o, l, o, -s1, c1, u2p2, -s12, c12, u3p3);
-        // u2 · ∂p2 = (R2/2, 0); u3 · ∂p3 = (R2 cos α2 + R3/2, R3/2)
-        let wb = SMatrix::<T, 3, 2>::new(o, o, half * r2, o, r2 * c2 + half * r3, half * r3);
-        match self.frame {
-            BodyFrame::Link1 => (wx, wb),
-            BodyFrame::Middle => {
-                // h = (p2, α1) in the link-1 frame; J_h = h⁻¹ ∂h/∂b = [[0, 0], [R2/2, 0], [1, 0]].
-                let p2 = [half * (r1 + r2 * c1), half * r2 * s1];
-                let jh = SMatrix::<T, 3, 2>::new(o, o, half * r2, o, l, o);
-                crate::connection::pfaffian::change_frame(&wx, &wb, &crate::lie::Pose::new(p2[0], p2[1], b[0]), &jh)
+    fn pfaffian<T: Scalar>(&self, b: &SVector<T, NB>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, NB>) {
+        let unit = 1.0 / self.scale;
+        let mut wx = SMatrix::<T, 3, 3>::zeros();
+        let mut wb = SMatrix::<T, 3, NB>::zeros();
+        let mut row = 0;
+        let mut sum = self.frame_sum::<T>();
+        let identity = self.identity_frame;
+        self.walk(b, unit, |i, st| {
+            if !identity {
+                Self::accumulate(&mut sum, i, st);
             }
+            let Some(wheel) = self.links[i].wheel else { return };
+            let [cb, sb] = self.wheel_directions[row];
+            let u = st.u;
+            // the rolling direction e = Rot(β) u and its normal n
+            let e = if sb == 0.0 && cb == 1.0 {
+                u
+            } else {
+                SVector::<T, 2>::new(u[0] * cb - u[1] * sb, u[0] * sb + u[1] * cb)
+            };
+            let n = perp(&e);
+            wx[(row, 0)] = n[0];
+            wx[(row, 1)] = n[1];
+            if wheel.position == 0.0 {
+                wx[(row, 2)] = e.dot(&st.p);
+                // ∂p_i/∂α_j = 0 for joints at or after link i
+                for j in 0..NB.min(i) {
+                    wb[(row, j)] = n.dot(&st.dp.column(j));
+                }
+            } else {
+                let s = wheel.position * unit;
+                wx[(row, 2)] = e.dot(&(st.p + times(&u, s)));
+                let pu = times(&perp(&u), s);
+                for j in 0..NB.min(i) {
+                    wb[(row, j)] = n.dot(&(st.dp.column(j) + pu));
+                }
+            }
+            row += 1;
+        });
+        match Self::frame_map(b, sum, unit) {
+            None => (wx, wb),
+            Some((h, jh)) => change_frame(&wx, &wb, &h, &jh),
         }
+    }
+
+    /// Closed forms in the link-1 frame (other frames push dual numbers through
+    /// [`Self::pfaffian`]). With the suffix sums `T(t) = Σ_{m > t} w_m u_m` of the contact
+    /// point `P = Σ_m w_m u_m` (so `∂P/∂α_j = perp(T(j))`, `∂²P/∂α_j∂α_k = −T(max(j, k))`) and
+    /// `∂e/∂α_k = n`, `∂n/∂α_k = −e` for joints before the wheel's link:
+    /// `∂(e·P)/∂α_k = n·P − n·T(k)`, `∂(e·T(j))/∂α_k = n·T(j) − n·T(max(j, k))`.
+    fn pfaffian_derivatives(&self, b: &SVector<f64, NB>) -> crate::connection::pfaffian::PfaffianDerivatives<NB> {
+        if !self.identity_frame {
+            return crate::connection::pfaffian::pfaffian_derivatives_by_duals(self, b);
+        }
+        let unit = 1.0 / self.scale;
+        let mut out = crate::connection::pfaffian::PfaffianDerivatives {
+            wx: SMatrix::zeros(),
+            wb: SMatrix::zeros(),
+            dwx: [SMatrix::zeros(); NB],
+            dwb: [SMatrix::zeros(); NB],
+        };
+        let mut u = SVector::<f64, 2>::new(1.0, 0.0);
+        let mut p = SVector::<f64, 2>::zeros();
+        let mut suffix = [SVector::<f64, 2>::zeros(); NB];
+        let mut row = 0;
+        for i in 0..=NB {
+            if i > 0 {
+                let (sn, cs) = crate::scalar::sin_cos(b[i - 1]);
+                let prev = u;
+                u = SVector::<f64, 2>::new(prev[0] * cs - prev[1] * sn, prev[0] * sn + prev[1] * cs);
+                let (h0, h1) = (0.5 * self.links[i - 1].length * unit, 0.5 * self.links[i].length * unit);
+                p += prev * h0 + u * h1;
+                for (t, st) in suffix.iter_mut().enumerate().take(i) {
+                    if t + 1 < i {
+                        *st += prev * h0;
+                    }
+                    *st += u * h1;
+                }
+            }
+            let Some(wheel) = self.links[i].wheel else { continue };
+            let [cb, sb] = self.wheel_directions[row];
+            let e = SVector::<f64, 2>::new(u[0] * cb - u[1] * sb, u[0] * sb + u[1] * cb);
+            let n = perp(&e);
+            let s = wheel.position * unit;
+            let pos = p + u * s;
+            let t: [SVector<f64, 2>; NB] = std::array::from_fn(|t| if t < i { suffix[t] + u * s } else { suffix[t] });
+            let nt: [f64; NB] = std::array::from_fn(|j| n.dot(&t[j]));
+            out.wx[(row, 0)] = n[0];
+            out.wx[(row, 1)] = n[1];
+            out.wx[(row, 2)] = e.dot(&pos);
+            for (j, tj) in t.iter().enumerate() {
+                out.wb[(row, j)] = e.dot(tj);
+            }
+            let np = n.dot(&pos);
+            for k in 0..NB {
+                let before = k < i;
+                if before {
+                    out.dwx[k][(row, 0)] = -e[0];
+                    out.dwx[k][(row, 1)] = -e[1];
+                }
+                out.dwx[k][(row, 2)] = if before { np } else { 0.0 } - nt[k];
+                for j in 0..NB {
+                    out.dwb[k][(row, j)] = if before { nt[j] } else { 0.0 } - nt[j.max(k)];
+                }
+            }
+            row += 1;
+        }
+        out
     }
 
     fn length_scale(&self) -> f64 {
@@ -196,6 +681,6 @@ impl PfaffianSystem<2> for WheeledChain {
     }
 
     fn singularity_reason(&self) -> &'static str {
-        "the three wheel axles meet in a point or are parallel (α1 = α2 for equal links, or α = ±π)"
+        "the three wheel axles meet in a point or are parallel (α1 = α2 for the paper's equal links, or α = ±π)"
     }
 }

@@ -188,7 +188,12 @@ fn servoed_snake_on_a_free_platform_reproduces_the_mechanical_connection() {
 fn servoed_snake(j: f64) {
     let chain = WheeledChain::three_link(1.0, BodyFrame::Link1).unwrap();
     let (ml, mp) = (1.0, 1.5);
-    let sys = SnakeOnPlatform { chain, ml, j, mp };
+    let sys = SnakeOnPlatform {
+        chain: chain.clone(),
+        ml,
+        j,
+        mp,
+    };
     let gait = Gait {
         b: 0.25,
         w: 1.3,
@@ -201,7 +206,7 @@ fn servoed_snake(j: f64) {
     let a_int = chain.connection_at(b0).unwrap();
     let xi = -(a_int * SVector::<f64, 2>::from(bd0));
     // the platform model, with a different J on purpose
-    let platform = OnPlatform::wheeled_chain(chain, ml, 0.5, mp).unwrap();
+    let platform = OnPlatform::wheeled_chain(chain.clone(), ml, 0.5, mp).unwrap();
     let xp = platform.platform_velocity(0.0, b0, bd0, [0.0, 0.0]).unwrap();
     let mut y0 = [0.0; 14];
     y0[5] = b0[0];

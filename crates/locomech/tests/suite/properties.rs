@@ -119,7 +119,7 @@ proptest! {
     ) {
         let chain = WheeledChain::three_link(1.0, BodyFrame::Link1).unwrap();
         prop_assume!((a1 - a2).abs() > 0.05);
-        let sys = OnPlatform::wheeled_chain(chain, ml, j, mp).unwrap();
+        let sys = OnPlatform::wheeled_chain(chain.clone(), ml, j, mp).unwrap();
         let b = [a1, a2];
         let bd = [b1d, b2d];
         let xi = -(chain.connection_at(b).unwrap() * SVector::<f64, 2>::from(bd));

@@ -118,7 +118,7 @@ fn fd_partial(snake: &WheeledChain, b: [f64; 2], k: usize, h: f64) -> SMatrix<f6
 #[test]
 fn exact_derivatives_match_high_order_finite_differences_away_from_the_singular_line() {
     for frame in [BodyFrame::Link1, BodyFrame::Middle] {
-        let snake = WheeledChain::new([1.0, 1.3, 0.8], frame).unwrap();
+        let snake = WheeledChain::new([1.0, 1.3, 0.8], frame.clone()).unwrap();
         for b in shapes().into_iter().step_by(7) {
             let s = snake.singularity_measure(&SVector::<f64, 2>::from(b));
             if s.abs() < 0.05 {
@@ -150,7 +150,7 @@ impl LocalConnection<3, 2> for Generic {
 #[test]
 fn fast_pfaffian_derivative_equals_dual_numbers_through_the_solve() {
     let snake = WheeledChain::new([1.0, 0.9, 1.4], BodyFrame::Middle).unwrap();
-    let generic = Generic(snake);
+    let generic = Generic(snake.clone());
     for b in shapes() {
         let fast = snake.jacobian(b).unwrap();
         let slow = generic.jacobian(b).unwrap();
@@ -164,7 +164,7 @@ fn fast_pfaffian_derivative_equals_dual_numbers_through_the_solve() {
 #[test]
 fn middle_frame_changes_a_but_not_da() {
     let link1 = WheeledChain::three_link(1.0, BodyFrame::Link1).unwrap();
-    let middle = link1.with_frame(BodyFrame::Middle);
+    let middle = link1.with_frame(BodyFrame::Middle).unwrap();
     let b = [0.4, -0.7];
     let a1 = link1.connection_at(b).unwrap();
     let a2 = middle.connection_at(b).unwrap();
