@@ -4,11 +4,12 @@
 //! (all generic over the scalar); the engine solves, at each state,
 //!
 //! ```text
-//! M q̈ + c(q, q̇) + ∂V/∂q = Wᵀ λ        c = Ṁ q̇ − ∂_q(½ q̇ᵀ M q̇)
+//! M q̈ + c(q, q̇) + ∂V/∂q = Q(q, q̇) + Wᵀ λ        c = Ṁ q̇ − ∂_q(½ q̇ᵀ M q̇)
 //! W q̈ + Ẇ q̇ = 0
 //! ```
 //!
-//! for the accelerations `q̈` and multipliers `λ` (one LU solve of the KKT matrix). Derivatives (`∂V/∂q`, `c`, `Ẇ q̇`) come from automatic differentiation unless a
+//! for the accelerations `q̈` and multipliers `λ` (one LU solve of the KKT matrix); `Q` holds
+//! the non-conservative generalized forces (viscous dampers), zero by default. Derivatives (`∂V/∂q`, `c`, `Ẇ q̇`) come from automatic differentiation unless a
 //! system supplies closed forms.
 //!
 //! **Prescribed (servo) coordinates**: the last `NS` coordinates may follow a [`ServoLaw`]
@@ -88,6 +89,13 @@ pub trait ConstrainedLagrangian<const N: usize, const K: usize>: Sync {
     fn constraint_drift(&self, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> SVector<f64, K> {
         let qe: SVector<Dual64, N> = SVector::from_fn(|i, _| Dual64::new(q[i], q_dot[i]));
         self.constraints(&qe).map(|v| v.eps) * q_dot
+    }
+
+    /// Non-conservative generalized forces `Q(q, q̇)` (dampers), `None` for a conservative
+    /// system (the default). The energy then changes at the rate `Q · q̇` (plus the work of any
+    /// servo).
+    fn generalized_force(&self, _q: &SVector<f64, N>, _q_dot: &SVector<f64, N>) -> Option<SVector<f64, N>> {
+        None
     }
 
     /// `(W(q), Ẇ q̇)` together (systems may share work between them).
@@ -292,7 +300,10 @@ where
         };
         let m = self.sys.mass_matrix(q);
         let (w, drift) = self.sys.constraints_and_drift(q, &v);
-        let rhs_dyn = -(self.sys.velocity_terms(q, &v) + self.sys.potential_gradient(q));
+        let mut rhs_dyn = -(self.sys.velocity_terms(q, &v) + self.sys.potential_gradient(q));
+        if let Some(force) = self.sys.generalized_force(q, &v) {
+            rhs_dyn += force;
+        }
         let x = self.solve(q, &m, &w, &rhs_dyn, &servo, &(-drift))?;
         let nf = N - NS;
         let mut q_ddot = SVector::<f64, N>::zeros();

@@ -359,9 +359,22 @@ impl<const K: usize> PlatformDrive<K> {
         self.leader
     }
 
-    /// Velocities `q̇_s` and `(J, γ)` with `q̈_s = J q̈ + γ`, sharing the trigonometry.
+    /// Velocities `q̇_s` and `(J, γ)` with `q̈_s = J q̈ + γ`, sharing the trigonometry, with the
+    /// leader's heading at coordinate `4 · leader + 2` (in range, since `N = 4K + 2` and
+    /// `leader < K`).
     fn kinematics<const N: usize>(
         &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        q_dot: &SVector<f64, N>,
+    ) -> (SVector<f64, 2>, SMatrix<f64, 2, N>, SVector<f64, 2>) {
+        self.kinematics_at(4 * self.leader + 2, t, q, q_dot)
+    }
+
+    /// [`Self::kinematics`] with the leader's heading at coordinate `i < N`.
+    pub(crate) fn kinematics_at<const N: usize>(
+        &self,
+        i: usize,
         t: f64,
         q: &SVector<f64, N>,
         q_dot: &SVector<f64, N>,
@@ -369,8 +382,6 @@ impl<const K: usize> PlatformDrive<K> {
         let mut j = SMatrix::<f64, 2, N>::zeros();
         let (a, w) = (self.amplitude, self.omega);
         let (sw, cw) = crate::scalar::sin_cos(w * t);
-        // the leader's heading: in range, since N = 4K + 2 and leader < K
-        let i = 4 * self.leader + 2;
         match self.law {
             DriveLaw::RotatedSine => {
                 // h = A sin ωt (−sin θ, cos θ):
@@ -436,11 +447,19 @@ where
     }
 
     fn positions(&self, t: f64, q: &SVector<f64, N>) -> Option<SVector<f64, 2>> {
+        self.positions_at(4 * self.leader + 2, t, q)
+    }
+}
+
+impl<const K: usize> PlatformDrive<K> {
+    /// The prescribed platform position of a position-level law, with the leader's heading at
+    /// coordinate `i < N`.
+    pub(crate) fn positions_at<const N: usize>(&self, i: usize, t: f64, q: &SVector<f64, N>) -> Option<SVector<f64, 2>> {
         let (a, w) = (self.amplitude, self.omega);
         let sw = crate::scalar::sin_cos(w * t).0;
         match self.law {
             DriveLaw::RotatedSine => {
-                let (s, c) = crate::scalar::sin_cos(q[4 * self.leader + 2]);
+                let (s, c) = crate::scalar::sin_cos(q[i]);
                 Some(SVector::<f64, 2>::new(-a * sw * s, a * sw * c))
             }
             DriveLaw::FixedSine => Some(SVector::<f64, 2>::new(0.0, a * sw)),
@@ -476,6 +495,16 @@ pub enum SimulationError {
     ConstraintViolation {
         /// Which beanie (1-based).
         beanie: usize,
+        /// The residual.
+        residual: f64,
+    },
+    /// The initial velocity violates a knife edge of a mechanical system.
+    #[error("the initial velocity violates knife edge {edge} (on body `{body}`): its sideways velocity is {residual:e} (must be 0)")]
+    KnifeEdgeViolation {
+        /// Which knife edge (1-based).
+        edge: usize,
+        /// The body it is on.
+        body: String,
         /// The residual.
         residual: f64,
     },
@@ -565,6 +594,41 @@ pub fn simulate<const K: usize, const N: usize, const DF: usize, const DD: usize
 where
     Beanies<K>: ConstrainedLagrangian<N, K>,
 {
+    let drive = match law {
+        PlatformLaw::Passive => None,
+        PlatformLaw::Driven(d) => Some(d),
+    };
+    simulate_system::<_, _, K, N, DF, DD, S>(
+        sys,
+        drive,
+        req,
+        progress,
+        &|q, qd| (0..K).filter_map(|i| sys.momenta(i, q, qd)).collect(),
+        &|i, residual| SimulationError::ConstraintViolation { beanie: i + 1, residual },
+    )
+}
+
+/// The momenta reported with each sample of a simulation.
+pub(crate) type MomentaOf<'a, const N: usize> = &'a dyn Fn(&SVector<f64, N>, &SVector<f64, N>) -> Vec<Momenta>;
+
+/// The error for an initial velocity that violates constraint `i` by `residual`.
+pub(crate) type ViolationOf<'a> = &'a dyn Fn(usize, f64) -> SimulationError;
+
+/// Simulates any constrained system whose last two coordinates are a platform's position
+/// (free when `drive` is `None`, else following it): the request's checks, the integration
+/// with velocity projection, and sampled states with their `momenta` and energy.
+pub(crate) fn simulate_system<Sys, L, const K: usize, const N: usize, const DF: usize, const DD: usize, const S: usize>(
+    sys: &Sys,
+    drive: Option<&L>,
+    req: &Request<N>,
+    progress: &mut dyn FnMut(f64),
+    momenta: MomentaOf<'_, N>,
+    violation: ViolationOf<'_>,
+) -> Result<Simulation, SimulationError>
+where
+    Sys: ConstrainedLagrangian<N, K>,
+    L: ServoLaw<N, 2>,
+{
     use crate::dynamics::{Dynamics, Free};
     if !(req.t_end > 0.0 && req.t_end <= MAX_T_END) {
         return Err(SimulationError::Times {
@@ -589,11 +653,11 @@ where
     }
     let mut q0 = req.q0;
     let mut qd0 = req.q_dot0;
-    if let PlatformLaw::Driven(d) = law {
-        let v = ServoLaw::<N, 2>::velocities(d, 0.0, &q0, &qd0);
+    if let Some(d) = drive {
+        let v = d.velocities(0.0, &q0, &qd0);
         qd0[N - 2] = v[0];
         qd0[N - 1] = v[1];
-        if let Some(p) = ServoLaw::<N, 2>::positions(d, 0.0, &q0) {
+        if let Some(p) = d.positions(0.0, &q0) {
             let given = [q0[N - 2], q0[N - 1]];
             if (given[0] - p[0]).abs() > 1e-12 || (given[1] - p[1]).abs() > 1e-12 {
                 return Err(SimulationError::PlatformPosition {
@@ -610,10 +674,7 @@ where
     let scale = 1.0 + qd0.amax();
     for i in 0..K {
         if residual[i].abs() > 1e-10 * scale {
-            return Err(SimulationError::ConstraintViolation {
-                beanie: i + 1,
-                residual: residual[i],
-            });
+            return Err(violation(i, residual[i]));
         }
     }
     let mut y0 = [0.0; S];
@@ -626,10 +687,10 @@ where
         crate::ode::Progress(progress),
     );
     // Samples come from the dense output between projected steps: project their velocities
-    // too, so every reported state satisfies the wheel constraints to round-off.
-    let (stats, states) = match law {
-        PlatformLaw::Passive => {
-            let dyn_sys: Dynamics<'_, Beanies<K>, Free, N, K, 0, DF> = Dynamics::new(sys, &Free);
+    // too, so every reported state satisfies the constraints to round-off.
+    let (stats, states) = match drive {
+        None => {
+            let dyn_sys: Dynamics<'_, Sys, Free, N, K, 0, DF> = Dynamics::new(sys, &Free);
             let mut y = y0;
             dyn_sys
                 .project(0.0, &mut y)
@@ -637,8 +698,8 @@ where
             let stats = crate::ode::integrate(&dyn_sys, 0.0, y, req.t_end, &req.ode, &mut observer)?.stats;
             (stats, report(&dyn_sys, &observer.0.samples)?)
         }
-        PlatformLaw::Driven(d) => {
-            let dyn_sys: Dynamics<'_, Beanies<K>, PlatformDrive<K>, N, K, 2, DD> = Dynamics::new(sys, d);
+        Some(d) => {
+            let dyn_sys: Dynamics<'_, Sys, L, N, K, 2, DD> = Dynamics::new(sys, d);
             let stats = crate::ode::integrate(&dyn_sys, 0.0, y0, req.t_end, &req.ode, &mut observer)?.stats;
             (stats, report(&dyn_sys, &observer.0.samples)?)
         }
@@ -649,7 +710,7 @@ where
             let s = Sample {
                 t,
                 state: q.iter().chain(qd.iter()).copied().collect(),
-                momenta: (0..K).filter_map(|i| sys.momenta(i, &q, &qd)).collect(),
+                momenta: momenta(&q, &qd),
                 energy: sys.energy(&q, &qd),
             };
             let bad = |quantity| Err(SimulationError::NotRepresentable { quantity, t });
@@ -675,12 +736,12 @@ type State<const N: usize> = (f64, SVector<f64, N>, SVector<f64, N>);
 
 /// Sampled states with servo positions and velocities from the law and velocities projected
 /// onto the constraints.
-fn report<const K: usize, const N: usize, const D: usize, const NS: usize, const S: usize, L: ServoLaw<N, NS>>(
-    dyn_sys: &crate::dynamics::Dynamics<'_, Beanies<K>, L, N, K, NS, D>,
+fn report<Sys, const K: usize, const N: usize, const D: usize, const NS: usize, const S: usize, L: ServoLaw<N, NS>>(
+    dyn_sys: &crate::dynamics::Dynamics<'_, Sys, L, N, K, NS, D>,
     samples: &[(f64, [f64; S])],
 ) -> Result<Vec<State<N>>, SimulationError>
 where
-    Beanies<K>: ConstrainedLagrangian<N, K>,
+    Sys: ConstrainedLagrangian<N, K>,
 {
     samples
         .iter()

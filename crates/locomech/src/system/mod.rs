@@ -2,6 +2,7 @@
 //! [`connection`](crate::connection) and [`dynamics`](crate::dynamics).
 
 pub mod beanie;
+pub mod mechanical;
 pub mod platform;
 pub mod wheeled_chain;
 

@@ -9,6 +9,7 @@ mod beanie_reduction;
 mod dynamics;
 mod gait;
 mod lie_laws;
+mod mechanical;
 mod ode;
 mod platform;
 mod probes;
