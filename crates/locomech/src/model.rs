@@ -7,12 +7,17 @@
 //! * `"kinematic-chain"` ([`ChainSpec`]) — links, knife-edge wheels, a body frame; becomes a
 //!   [`WheeledChain`];
 //! * `"on-platform"` ([`OnPlatformSpec`]) — such a chain with link masses and inertias on a
-//!   translating platform; becomes an [`OnPlatform`].
+//!   translating platform; becomes an [`OnPlatform`];
+//! * `"mechanical"` ([`MechanicalSpec`]) — rigid bodies, revolute joints with springs and
+//!   dampers, knife edges and an optional platform; becomes a [`Mechanical`] system (and, where
+//!   it has the paper's body plan, also the paper's [`Beanies`]).
 //!
 //! Every error names the key (a path such as `links[2].mass`), the line, and the reason. No
 //! file I/O happens here: callers pass the text.
 
 use crate::param::InvalidParameter;
+use crate::system::beanie::{BeanieParams, Beanies};
+use crate::system::mechanical::{KnifeEdge, Mechanical, MechanicalError, RevoluteJoint, RigidBody};
 use crate::system::platform::OnPlatform;
 use crate::system::wheeled_chain::{BodyFrame, ChainError, Link, MAX_LINKS, Wheel, WheeledChain};
 use serde::Deserialize;
@@ -46,6 +51,8 @@ pub enum Robot {
     Chain(ChainSpec),
     /// A kinematic chain on a translating platform.
     OnPlatform(OnPlatformSpec),
+    /// A nonholonomic mechanical system.
+    Mechanical(MechanicalSpec),
 }
 
 impl Robot {
@@ -54,12 +61,13 @@ impl Robot {
         match self {
             Robot::Chain(_) => "kinematic-chain",
             Robot::OnPlatform(_) => "on-platform",
+            Robot::Mechanical(_) => "mechanical",
         }
     }
 }
 
 /// The kinds of robot a file may describe.
-pub const KINDS: [&str; 2] = ["kinematic-chain", "on-platform"];
+pub const KINDS: [&str; 3] = ["kinematic-chain", "on-platform", "mechanical"];
 
 /// A wheel on a link (`wheel = {}` is the paper's wheel).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -153,6 +161,93 @@ pub struct OnPlatformSpec {
     pub platform: PlatformSpec,
 }
 
+/// A rigid body of a mechanical system.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Its name (unique; joints and knife edges refer to it).
+    pub name: String,
+    /// Mass (positive).
+    pub mass: f64,
+    /// Moment of inertia about the centre of mass (non-negative; default 0).
+    #[serde(default)]
+    pub inertia: f64,
+    /// The centre of mass in the body's frame (length units; default the frame's origin).
+    #[serde(default)]
+    pub centre_of_mass: [f64; 2],
+}
+
+/// A revolute joint between two bodies.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    /// The parent body's name.
+    pub parent: String,
+    /// The child body's name (listed after the parent).
+    pub child: String,
+    /// The joint in the parent's frame (default its origin).
+    #[serde(default)]
+    pub at_parent: [f64; 2],
+    /// The joint in the child's frame (default its origin).
+    #[serde(default)]
+    pub at_child: [f64; 2],
+    /// Torsional spring stiffness (torque per radian, non-negative; default 0).
+    #[serde(default)]
+    pub stiffness: f64,
+    /// The spring's rest angle (radians; default 0).
+    #[serde(default)]
+    pub rest_angle: f64,
+    /// Viscous damping (torque per radian per second, non-negative; default 0).
+    #[serde(default)]
+    pub damping: f64,
+}
+
+/// A knife edge on a body.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KnifeEdgeSpec {
+    /// The body's name.
+    pub body: String,
+    /// The contact point in the body's frame.
+    pub point: [f64; 2],
+    /// The rolling direction's angle to the body's x-axis (radians; default 0).
+    #[serde(default)]
+    pub angle: f64,
+}
+
+/// The platform under a mechanical system.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MechanicalPlatformSpec {
+    /// Mass (positive).
+    pub mass: f64,
+    /// The body whose heading a driven platform follows (a body that is no joint's child;
+    /// default the first such body).
+    #[serde(default)]
+    pub leader: Option<String>,
+}
+
+/// A nonholonomic mechanical system (`kind = "mechanical"`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MechanicalSpec {
+    /// `"mechanical"`.
+    pub kind: String,
+    /// A name (free text).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The bodies.
+    pub bodies: Vec<BodySpec>,
+    /// The joints (default none).
+    #[serde(default)]
+    pub joints: Vec<JointSpec>,
+    /// The knife edges.
+    pub knife_edges: Vec<KnifeEdgeSpec>,
+    /// The platform (default none: the system is on fixed ground).
+    #[serde(default)]
+    pub platform: Option<MechanicalPlatformSpec>,
+}
+
 /// The 1-based line of byte `offset` in `text`.
 fn line_of(text: &str, offset: usize) -> usize {
     1 + text.as_bytes().iter().take(offset).filter(|b| **b == b'\n').count()
@@ -206,6 +301,11 @@ pub fn parse(text: &str) -> Result<Robot, ModelError> {
     match kind.kind.as_deref() {
         Some("kinematic-chain") => Ok(Robot::Chain(deserialize(text)?)),
         Some("on-platform") => Ok(Robot::OnPlatform(deserialize(text)?)),
+        Some("mechanical") => {
+            let spec: MechanicalSpec = deserialize(text)?;
+            spec.validate()?;
+            Ok(Robot::Mechanical(spec))
+        }
         Some(other) => Err(ModelError::new(
             "kind",
             format!("unknown kind `{other}` (known: {})", KINDS.join(", ")),
@@ -424,6 +524,225 @@ impl OnPlatformSpec {
         check("platform.mass", self.platform.mass, true)?;
         OnPlatform::new(chain, masses, inertias, self.platform.mass)
             .map_err(|e| ModelError::new(e.name.clone(), format!("{} {}", e.value, e.reason)))
+    }
+}
+
+impl MechanicalSpec {
+    /// The index of the body named `name`, or an error at `key` listing the bodies.
+    fn body(&self, key: &str, name: &str) -> Result<usize, ModelError> {
+        self.bodies.iter().position(|b| b.name == name).ok_or_else(|| {
+            let names: Vec<&str> = self.bodies.iter().map(|b| b.name.as_str()).collect();
+            ModelError::new(key, format!("no body named `{name}` (bodies: {})", names.join(", ")))
+        })
+    }
+
+    /// Checks every value and reference, naming the key of the first problem.
+    fn validate(&self) -> Result<(), ModelError> {
+        if self.bodies.is_empty() {
+            return Err(ModelError::new(
+                "bodies",
+                "missing: a mechanical system needs at least one body",
+            ));
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            let key = |k: &str| format!("bodies[{i}].{k}");
+            if b.name.trim().is_empty() {
+                return Err(ModelError::new(key("name"), "must not be empty"));
+            }
+            if self.bodies.iter().take(i).any(|o| o.name == b.name) {
+                return Err(ModelError::new(key("name"), format!("`{}` names two bodies", b.name)));
+            }
+            check(&key("mass"), b.mass, true)?;
+            check(&key("inertia"), b.inertia, false)?;
+            for v in b.centre_of_mass {
+                finite_at(&key("centre_of_mass"), v)?;
+            }
+        }
+        for (j, joint) in self.joints.iter().enumerate() {
+            let key = |k: &str| format!("joints[{j}].{k}");
+            let parent = self.body(&key("parent"), &joint.parent)?;
+            let child = self.body(&key("child"), &joint.child)?;
+            if child == parent {
+                return Err(ModelError::new(key("child"), "a joint joins two different bodies"));
+            }
+            if child < parent {
+                return Err(ModelError::new(
+                    key("child"),
+                    format!(
+                        "`{}` must be listed after its parent `{}` in [[bodies]]",
+                        joint.child, joint.parent
+                    ),
+                ));
+            }
+            if self.joints.iter().take(j).any(|o| o.child == joint.child) {
+                return Err(ModelError::new(
+                    key("child"),
+                    format!("`{}` is already the child of another joint", joint.child),
+                ));
+            }
+            for v in joint.at_parent {
+                finite_at(&key("at_parent"), v)?;
+            }
+            for v in joint.at_child {
+                finite_at(&key("at_child"), v)?;
+            }
+            check(&key("stiffness"), joint.stiffness, false)?;
+            finite_at(&key("rest_angle"), joint.rest_angle)?;
+            check(&key("damping"), joint.damping, false)?;
+        }
+        if self.knife_edges.is_empty() {
+            return Err(ModelError::new(
+                "knife_edges",
+                "missing: a nonholonomic system needs at least one knife edge",
+            ));
+        }
+        for (k, e) in self.knife_edges.iter().enumerate() {
+            let key = |s: &str| format!("knife_edges[{k}].{s}");
+            self.body(&key("body"), &e.body)?;
+            for v in e.point {
+                finite_at(&key("point"), v)?;
+            }
+            finite_at(&key("angle"), e.angle)?;
+        }
+        if let Some(p) = &self.platform {
+            check("platform.mass", p.mass, true)?;
+            if let Some(l) = &p.leader {
+                self.body("platform.leader", l)?;
+                if self.joints.iter().any(|j| &j.child == l) {
+                    return Err(ModelError::new(
+                        "platform.leader",
+                        format!("`{l}` is a joint's child; the platform follows a body whose heading is a coordinate"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The number of coordinates (3 per body that is no joint's child, 1 per joint, 2 for a
+    /// platform) and of knife edges.
+    pub fn size(&self) -> (usize, usize) {
+        let roots = self.bodies.len() - self.joints.len().min(self.bodies.len());
+        let n = 3 * roots + self.joints.len() + if self.platform.is_some() { 2 } else { 0 };
+        (n, self.knife_edges.len())
+    }
+
+    /// The body a driven platform follows (index).
+    pub fn leader(&self) -> usize {
+        let named = self
+            .platform
+            .as_ref()
+            .and_then(|p| p.leader.as_ref())
+            .and_then(|l| self.bodies.iter().position(|b| &b.name == l));
+        named.unwrap_or_else(|| {
+            self.bodies
+                .iter()
+                .position(|b| !self.joints.iter().any(|j| j.child == b.name))
+                .unwrap_or(0)
+        })
+    }
+
+    /// The system, on an engine of `N` coordinates (at least [`Self::size`]'s; the rest are
+    /// inert) and exactly `K` knife edges.
+    ///
+    /// # Errors
+    /// [`ModelError`] naming the key of an invalid value, or the sizes when they do not fit.
+    pub fn system<const N: usize, const K: usize>(&self) -> Result<Mechanical<N, K>, ModelError> {
+        self.validate()?;
+        let index = |name: &str| self.bodies.iter().position(|b| b.name == name).unwrap_or(usize::MAX);
+        let bodies = self
+            .bodies
+            .iter()
+            .map(|b| RigidBody {
+                name: b.name.clone(),
+                mass: b.mass,
+                inertia: b.inertia,
+                center_of_mass: b.centre_of_mass,
+            })
+            .collect();
+        let joints = self
+            .joints
+            .iter()
+            .map(|j| RevoluteJoint {
+                parent: index(&j.parent),
+                child: index(&j.child),
+                at_parent: j.at_parent,
+                at_child: j.at_child,
+                stiffness: j.stiffness,
+                rest_angle: j.rest_angle,
+                damping: j.damping,
+            })
+            .collect();
+        let edges = self
+            .knife_edges
+            .iter()
+            .map(|e| KnifeEdge {
+                body: index(&e.body),
+                point: e.point,
+                angle: e.angle,
+            })
+            .collect();
+        Mechanical::new(bodies, joints, edges, self.platform.as_ref().map(|p| p.mass)).map_err(|e| match e {
+            MechanicalError::Size { .. } => ModelError::new("", e.to_string()),
+            other => ModelError::new("bodies", other.to_string()),
+        })
+    }
+
+    /// The paper's beanies, when the system has their body plan: on a platform, bodies in
+    /// pairs (a cart, then a rotor jointed to it at both centres of mass by a spring of positive
+    /// stiffness at rest angle 0, without a damper), each cart with one knife edge a distance
+    /// `a > 0` straight behind its centre of mass, rolling along its x-axis. Then `m` is the
+    /// pair's mass, `C` the cart's and `B` the rotor's inertia (both positive). `None` for any
+    /// other system (or a count of pairs other than `K`).
+    pub fn beanies<const K: usize>(&self) -> Option<Beanies<K>> {
+        let platform = self.platform.as_ref()?;
+        if platform
+            .leader
+            .as_ref()
+            .is_some_and(|l| Some(l) != self.bodies.first().map(|b| &b.name))
+        {
+            return None;
+        }
+        if self.bodies.len() != 2 * K || self.joints.len() != K || self.knife_edges.len() != K {
+            return None;
+        }
+        let mut params = [BeanieParams::default(); K];
+        let pairs = self.bodies.chunks_exact(2).zip(self.joints.iter().zip(&self.knife_edges));
+        for (p, (pair, (joint, edge))) in params.iter_mut().zip(pairs) {
+            let [cart, rotor] = pair else { return None };
+            let plan = joint.parent == cart.name
+                && joint.child == rotor.name
+                && joint.at_parent == [0.0, 0.0]
+                && joint.at_child == [0.0, 0.0]
+                && cart.centre_of_mass == [0.0, 0.0]
+                && rotor.centre_of_mass == [0.0, 0.0]
+                && joint.rest_angle == 0.0
+                && joint.damping == 0.0
+                && edge.body == cart.name
+                && edge.point[1] == 0.0
+                && edge.angle == 0.0;
+            if !plan {
+                return None;
+            }
+            *p = BeanieParams::new(
+                cart.mass + rotor.mass,
+                rotor.inertia,
+                cart.inertia,
+                joint.stiffness,
+                -edge.point[0],
+            )
+            .ok()?;
+        }
+        Beanies::new(params, platform.mass).ok()
+    }
+}
+
+/// Checks a finite number, naming its key.
+fn finite_at(key: &str, value: f64) -> Result<f64, ModelError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ModelError::new(key, format!("{value} must be finite")))
     }
 }
 

@@ -9,8 +9,9 @@
 
 use crate::ode::OdeOptions;
 use crate::system::beanie::{
-    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, SimulationError, simulate_one,
+    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, Simulation, SimulationError, simulate_one,
 };
+use crate::system::mechanical::{self, Mechanical};
 use nalgebra::SVector;
 #[cfg(feature = "rayon")]
 use rayon::prelude::*;
@@ -89,48 +90,63 @@ pub fn frequencies(lo: f64, hi: f64, n: usize) -> Result<Vec<f64>, SimulationErr
 /// [`SimulationError`] for invalid parameters, a `T` shorter than three forcing periods, or a failed simulation.
 pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, SimulationError> {
     let sys = Beanies::new([s.beanie], s.platform_mass)?;
-    let period = std::f64::consts::TAU / omega;
-    let window = 3.0 * period;
+    let q0 = SVector::<f64, 6>::new(0.0, 0.0, s.initial.0, s.initial.1, 0.0, 0.0);
+    let req = window_request(q0, s.t_end, omega, s.ode)?;
+    let drive = PlatformDrive::<1>::new(drive_law(s.velocity_law), s.amplitude, omega, 0)?;
+    let sim = simulate_one(&sys, &PlatformLaw::Driven(drive), &req)?;
+    window_mean(&sim, 0, omega, s.t_end)
+}
+
+/// The position law, or its velocity reading.
+fn drive_law(velocity_law: bool) -> DriveLaw {
+    if velocity_law {
+        DriveLaw::RotatedSineVelocity
+    } else {
+        DriveLaw::RotatedSine
+    }
+}
+
+/// A request from rest at `q0` sampled over the final three forcing periods before `t_end`.
+fn window_request<const N: usize>(
+    q0: SVector<f64, N>,
+    t_end: f64,
+    omega: f64,
+    ode: OdeOptions,
+) -> Result<Request<N>, SimulationError> {
     if !(omega > 0.0 && omega.is_finite()) {
         return Err(SimulationError::Frequencies {
             reason: format!("the frequency must be positive and finite, got {omega:?}"),
         });
     }
-    if window > s.t_end {
+    let window = 3.0 * std::f64::consts::TAU / omega;
+    if window > t_end {
         return Err(SimulationError::Times {
-            reason: format!(
-                "T = {} is shorter than three forcing periods (3·2π/ω = {window}) at ω = {omega}",
-                s.t_end
-            ),
+            reason: format!("T = {t_end} is shorter than three forcing periods (3·2π/ω = {window}) at ω = {omega}"),
         });
     }
     let n = 3 * WINDOW_SAMPLES_PER_PERIOD;
-    let t0 = s.t_end - window;
-    let times = crate::ode::linspace(t0, s.t_end, n + 1);
-    let q0 = SVector::<f64, 6>::new(0.0, 0.0, s.initial.0, s.initial.1, 0.0, 0.0);
-    let law = if s.velocity_law {
-        DriveLaw::RotatedSineVelocity
-    } else {
-        DriveLaw::RotatedSine
-    };
-    let drive = PlatformDrive::<1>::new(law, s.amplitude, omega, 0)?;
-    let req = Request {
+    Ok(Request {
         q0,
         q_dot0: SVector::zeros(),
-        t_end: s.t_end,
-        times,
-        ode: s.ode,
-    };
-    let sim = simulate_one(&sys, &PlatformLaw::Driven(drive), &req)?;
-    // Simpson's rule on the n (even) intervals of the n + 1 samples
+        t_end,
+        times: crate::ode::linspace(t_end - window, t_end, n + 1),
+        ode,
+    })
+}
+
+/// The mean of momentum `k`'s `J_LT` over the samples of a [`window_request`] (Simpson's rule on
+/// the `n` (even) intervals of the `n + 1` samples).
+fn window_mean(sim: &Simulation, k: usize, omega: f64, t_end: f64) -> Result<SweepPoint, SimulationError> {
+    let n = 3 * WINDOW_SAMPLES_PER_PERIOD;
+    let window = 3.0 * std::f64::consts::TAU / omega;
     let h = window / n as f64;
     let mut acc = 0.0;
     let mut count = 0;
-    for (k, x) in sim.samples.iter().enumerate() {
-        let j = x.momenta.first().map_or(f64::NAN, |m| m.j_lt);
-        let weight = if k == 0 || k == n {
+    for (i, x) in sim.samples.iter().enumerate() {
+        let j = x.momenta.get(k).map_or(f64::NAN, |m| m.j_lt);
+        let weight = if i == 0 || i == n {
             1.0
-        } else if k % 2 == 1 {
+        } else if i % 2 == 1 {
             4.0
         } else {
             2.0
@@ -141,7 +157,7 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
     if count != n + 1 || !acc.is_finite() {
         return Err(SimulationError::NotRepresentable {
             quantity: "mean forward momentum",
-            t: s.t_end,
+            t: t_end,
         });
     }
     Ok(SweepPoint {
@@ -149,6 +165,50 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
         mean_j_lt: acc * h / 3.0 / window,
         rhs_evals: sim.stats.rhs_evals,
     })
+}
+
+/// A frequency sweep of a [`Mechanical`] system on a driven platform: the mean forward momentum
+/// of the leader's first knife edge.
+#[derive(Debug, Clone)]
+pub struct MechanicalSweep<'a, const N: usize, const K: usize> {
+    /// The system (on a platform).
+    pub system: &'a Mechanical<N, K>,
+    /// The body whose heading the platform follows (a root body with a knife edge).
+    pub leader: usize,
+    /// The initial configuration (the system starts at rest relative to the platform).
+    pub q0: SVector<f64, N>,
+    /// Amplitude `A`.
+    pub amplitude: f64,
+    /// Final time `T`.
+    pub t_end: f64,
+    /// Integrator settings.
+    pub ode: OdeOptions,
+    /// Use the velocity reading of the platform law instead of the position law.
+    pub velocity_law: bool,
+}
+
+/// The mean `J_LT` of the leader's first knife edge over `[T − 3·2π/ω, T]` (sizes as for
+/// [`mechanical::simulate`]).
+///
+/// # Errors
+/// [`SimulationError`] for a leader without a knife edge, a system without a platform, invalid
+/// times or frequencies, or a failed simulation.
+pub fn mechanical_forward_momentum<const N: usize, const K: usize, const DF: usize, const DD: usize, const S: usize>(
+    s: &MechanicalSweep<'_, N, K>,
+    omega: f64,
+) -> Result<SweepPoint, SimulationError> {
+    let sys = s.system;
+    let k = sys
+        .momentum_edges()
+        .iter()
+        .position(|&e| sys.knife_edges().get(e).is_some_and(|e| e.body == s.leader))
+        .ok_or_else(|| SimulationError::NoMomentum {
+            body: sys.bodies().get(s.leader).map_or_else(String::new, |b| b.name.clone()),
+        })?;
+    let req = window_request(s.q0, s.t_end, omega, s.ode)?;
+    let drive = sys.drive(drive_law(s.velocity_law), s.amplitude, omega, s.leader)?;
+    let sim = mechanical::simulate::<N, K, DF, DD, S>(sys, Some(&drive), &req, &mut |_| {})?;
+    window_mean(&sim, k, omega, s.t_end)
 }
 
 /// A finished frequency: its index in the request and its result.
@@ -162,8 +222,17 @@ pub fn sweep(
     omegas: &[f64],
     on_done: &(dyn Fn(Finished<'_>) + Sync),
 ) -> Vec<Result<SweepPoint, SimulationError>> {
+    sweep_with(&|w| mean_forward_momentum(s, w), omegas, on_done)
+}
+
+/// [`sweep`] of any point function (e.g. [`mechanical_forward_momentum`]).
+pub fn sweep_with(
+    point: &(dyn Fn(f64) -> Result<SweepPoint, SimulationError> + Sync),
+    omegas: &[f64],
+    on_done: &(dyn Fn(Finished<'_>) + Sync),
+) -> Vec<Result<SweepPoint, SimulationError>> {
     let one = |(i, &w): (usize, &f64)| {
-        let r = mean_forward_momentum(s, w);
+        let r = point(w);
         on_done((i, &r));
         r
     };

@@ -454,7 +454,12 @@ where
 impl<const K: usize> PlatformDrive<K> {
     /// The prescribed platform position of a position-level law, with the leader's heading at
     /// coordinate `i < N`.
-    pub(crate) fn positions_at<const N: usize>(&self, i: usize, t: f64, q: &SVector<f64, N>) -> Option<SVector<f64, 2>> {
+    pub(crate) fn positions_at<const N: usize>(
+        &self,
+        i: usize,
+        t: f64,
+        q: &SVector<f64, N>,
+    ) -> Option<SVector<f64, 2>> {
         let (a, w) = (self.amplitude, self.omega);
         let sw = crate::scalar::sin_cos(w * t).0;
         match self.law {
@@ -499,7 +504,9 @@ pub enum SimulationError {
         residual: f64,
     },
     /// The initial velocity violates a knife edge of a mechanical system.
-    #[error("the initial velocity violates knife edge {edge} (on body `{body}`): its sideways velocity is {residual:e} (must be 0)")]
+    #[error(
+        "the initial velocity violates knife edge {edge} (on body `{body}`): its sideways velocity is {residual:e} (must be 0)"
+    )]
     KnifeEdgeViolation {
         /// Which knife edge (1-based).
         edge: usize,
@@ -507,6 +514,12 @@ pub enum SimulationError {
         body: String,
         /// The residual.
         residual: f64,
+    },
+    /// A momentum is asked of a body without a knife edge.
+    #[error("body `{body}` has no knife edge of its own, so its forward momentum J_LT is not defined")]
+    NoMomentum {
+        /// The body.
+        body: String,
     },
     /// The initial platform position disagrees with a position-level law.
     #[error("the platform law prescribes the initial platform position ({expected:?}); got ({given:?})")]
@@ -604,7 +617,10 @@ where
         req,
         progress,
         &|q, qd| (0..K).filter_map(|i| sys.momenta(i, q, qd)).collect(),
-        &|i, residual| SimulationError::ConstraintViolation { beanie: i + 1, residual },
+        &|i, residual| SimulationError::ConstraintViolation {
+            beanie: i + 1,
+            residual,
+        },
     )
 }
 
@@ -617,7 +633,15 @@ pub(crate) type ViolationOf<'a> = &'a dyn Fn(usize, f64) -> SimulationError;
 /// Simulates any constrained system whose last two coordinates are a platform's position
 /// (free when `drive` is `None`, else following it): the request's checks, the integration
 /// with velocity projection, and sampled states with their `momenta` and energy.
-pub(crate) fn simulate_system<Sys, L, const K: usize, const N: usize, const DF: usize, const DD: usize, const S: usize>(
+pub(crate) fn simulate_system<
+    Sys,
+    L,
+    const K: usize,
+    const N: usize,
+    const DF: usize,
+    const DD: usize,
+    const S: usize,
+>(
     sys: &Sys,
     drive: Option<&L>,
     req: &Request<N>,

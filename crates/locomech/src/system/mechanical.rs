@@ -431,7 +431,11 @@ impl<const N: usize, const K: usize> Mechanical<N, K> {
     }
 
     /// The inertial velocities of the centres of mass and the angular velocities of the bodies.
-    fn body_velocities(&self, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> (Vec<Frame<f64>>, Vec<SVector<f64, 2>>, Vec<f64>) {
+    fn body_velocities(
+        &self,
+        q: &SVector<f64, N>,
+        q_dot: &SVector<f64, N>,
+    ) -> (Vec<Frame<f64>>, Vec<SVector<f64, 2>>, Vec<f64>) {
         let frames = self.frames(q);
         let vp = match self.platform_index() {
             Some(p) => SVector::<f64, 2>::new(q_dot[p], q_dot[p + 1]),
@@ -487,7 +491,11 @@ impl<const N: usize, const K: usize> Mechanical<N, K> {
     /// Total linear momentum of the bodies and the platform (inertial frame).
     pub fn linear_momentum(&self, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> [f64; 2] {
         let (_, v, _) = self.body_velocities(q, q_dot);
-        let mut p = self.bodies.iter().zip(&v).fold(SVector::<f64, 2>::zeros(), |acc, (b, v)| acc + v * b.mass);
+        let mut p = self
+            .bodies
+            .iter()
+            .zip(&v)
+            .fold(SVector::<f64, 2>::zeros(), |acc, (b, v)| acc + v * b.mass);
         if let (Some(i), Some(m)) = (self.platform_index(), self.platform_mass) {
             p += SVector::<f64, 2>::new(q_dot[i], q_dot[i + 1]) * m;
         }
@@ -519,13 +527,27 @@ impl<const N: usize, const K: usize> Mechanical<N, K> {
     /// # Errors
     /// [`InvalidParameter`] without a platform, for a leader that is not a root body, or for a
     /// bad amplitude or frequency.
-    pub fn drive(&self, law: DriveLaw, amplitude: f64, omega: f64, leader: usize) -> Result<MechanicalDrive<N>, InvalidParameter> {
+    pub fn drive(
+        &self,
+        law: DriveLaw,
+        amplitude: f64,
+        omega: f64,
+        leader: usize,
+    ) -> Result<MechanicalDrive<N>, InvalidParameter> {
         if self.platform_mass.is_none() {
-            return Err(InvalidParameter::new("platform", f64::NAN, "is absent: a system on fixed ground has no platform to drive"));
+            return Err(InvalidParameter::new(
+                "platform",
+                f64::NAN,
+                "is absent: a system on fixed ground has no platform to drive",
+            ));
         }
-        let heading = self
-            .heading_index(leader)
-            .ok_or_else(|| InvalidParameter::new("leader", leader as f64, "is not a body whose heading is a coordinate (a root body)"))?;
+        let heading = self.heading_index(leader).ok_or_else(|| {
+            InvalidParameter::new(
+                "leader",
+                leader as f64,
+                "is not a body whose heading is a coordinate (a root body)",
+            )
+        })?;
         Ok(MechanicalDrive {
             drive: PlatformDrive::<1>::new(law, amplitude, omega, 0)?,
             heading,
@@ -656,12 +678,22 @@ impl<const N: usize> ServoLaw<N, 2> for MechanicalDrive<N> {
         self.drive.kinematics_at(self.heading, t, q, q_dot).0
     }
 
-    fn accelerations(&self, t: f64, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> (SMatrix<f64, 2, N>, SVector<f64, 2>) {
+    fn accelerations(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        q_dot: &SVector<f64, N>,
+    ) -> (SMatrix<f64, 2, N>, SVector<f64, 2>) {
         let (_, j, g) = self.drive.kinematics_at(self.heading, t, q, q_dot);
         (j, g)
     }
 
-    fn motion(&self, t: f64, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) -> (SVector<f64, 2>, SMatrix<f64, 2, N>, SVector<f64, 2>) {
+    fn motion(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        q_dot: &SVector<f64, N>,
+    ) -> (SVector<f64, 2>, SMatrix<f64, 2, N>, SVector<f64, 2>) {
         self.drive.kinematics_at(self.heading, t, q, q_dot)
     }
 
@@ -706,7 +738,11 @@ pub fn simulate<const N: usize, const K: usize, const DF: usize, const DD: usize
         &|q, qd| edges.iter().filter_map(|&k| sys.momenta(k, q, qd)).collect(),
         &|k, residual| SimulationError::KnifeEdgeViolation {
             edge: k + 1,
-            body: sys.edges.get(k).and_then(|e| sys.bodies.get(e.body)).map_or_else(String::new, |b| b.name.clone()),
+            body: sys
+                .edges
+                .get(k)
+                .and_then(|e| sys.bodies.get(e.body))
+                .map_or_else(String::new, |b| b.name.clone()),
             residual,
         },
     )

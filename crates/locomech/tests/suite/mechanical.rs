@@ -68,7 +68,10 @@ fn request<const N: usize>(q0: SVector<f64, N>, qd0: SVector<f64, N>, t_end: f64
 }
 
 fn close(a: f64, b: f64, tol: f64, what: &str) {
-    assert!((a - b).abs() <= tol * (1.0 + a.abs().max(b.abs())), "{what}: {a} vs {b}");
+    assert!(
+        (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs())),
+        "{what}: {a} vs {b}"
+    );
 }
 
 #[test]
@@ -79,15 +82,28 @@ fn the_beanie_as_bodies_has_the_beanies_equations() {
         let f = |i: usize| (0.37 * (k * 6 + i) as f64).sin() * 2.0;
         let q = SVector::<f64, 6>::from_fn(|i, _| f(i));
         let qd = SVector::<f64, 6>::from_fn(|i, _| f(i + 7));
-        let (m1, m2) = (mech.mass_matrix(&q), ConstrainedLagrangian::<6, 1>::mass_matrix(&bean, &q));
+        let (m1, m2) = (
+            mech.mass_matrix(&q),
+            ConstrainedLagrangian::<6, 1>::mass_matrix(&bean, &q),
+        );
         assert!((m1 - m2).amax() < 1e-14, "mass matrix {m1} {m2}");
         let (w1, w2): (SMatrix<f64, 1, 6>, SMatrix<f64, 1, 6>) = (mech.constraints(&q), bean.constraints(&q));
         assert!((w1 - w2).amax() < 1e-14, "constraints");
         assert!((mech.constraint_drift(&q, &qd) - bean.constraint_drift(&q, &qd)).amax() < 1e-13);
-        assert!((mech.potential_gradient(&q) - ConstrainedLagrangian::<6, 1>::potential_gradient(&bean, &q)).amax() < 1e-14);
-        assert!(mech.velocity_terms(&q, &qd).amax() < 1e-14, "a beanie's mass matrix is constant");
+        assert!(
+            (mech.potential_gradient(&q) - ConstrainedLagrangian::<6, 1>::potential_gradient(&bean, &q)).amax() < 1e-14
+        );
+        assert!(
+            mech.velocity_terms(&q, &qd).amax() < 1e-14,
+            "a beanie's mass matrix is constant"
+        );
         let (j1, j2) = (mech.momenta(0, &q, &qd).unwrap(), bean.momenta(0, &q, &qd).unwrap());
-        for (a, b) in [(j1.j_lt, j2.j_lt), (j1.j_rw, j2.j_rw), (j1.j_x, j2.j_x), (j1.j_y, j2.j_y)] {
+        for (a, b) in [
+            (j1.j_lt, j2.j_lt),
+            (j1.j_rw, j2.j_rw),
+            (j1.j_x, j2.j_x),
+            (j1.j_y, j2.j_y),
+        ] {
             close(a, b, 1e-14, "momenta");
         }
     }
@@ -115,7 +131,13 @@ fn the_beanie_as_bodies_moves_like_the_beanie() {
     // driven, by the position law that follows the beanie's heading
     let drive = mech.drive(DriveLaw::RotatedSine, 0.8, 1.7, 0).unwrap();
     let law = PlatformLaw::Driven(PlatformDrive::<1>::new(DriveLaw::RotatedSine, 0.8, 1.7, 0).unwrap());
-    let r = request(SVector::<f64, 6>::new(0.0, 0.0, 0.0, 0.4, 0.0, 0.0), SVector::zeros(), 30.0, 60, 1e-11);
+    let r = request(
+        SVector::<f64, 6>::new(0.0, 0.0, 0.0, 0.4, 0.0, 0.0),
+        SVector::zeros(),
+        30.0,
+        60,
+        1e-11,
+    );
     let a = simulate::<6, 1, 7, 5, 12>(&mech, Some(&drive), &r, &mut |_| {}).unwrap();
     let b = simulate_one(&bean, &law, &r).unwrap();
     for (x, y) in a.samples.iter().zip(&b.samples) {
@@ -166,7 +188,13 @@ fn the_chaplygin_sleigh_follows_its_closed_form_and_straightens_out() {
     .unwrap();
     let (v0, w0) = (0.2, 1.5);
     // at θ = 0 the constraint −ẋ sin θ + ẏ cos θ − a θ̇ = 0 gives ẏ = a ω
-    let r = request(SVector::zeros(), SVector::<f64, 3>::new(v0, a * w0, w0), 60.0, 120, 1e-12);
+    let r = request(
+        SVector::zeros(),
+        SVector::<f64, 3>::new(v0, a * w0, w0),
+        60.0,
+        120,
+        1e-12,
+    );
     let out = simulate::<3, 1, 4, 2, 6>(&sleigh, None, &r, &mut |_| {}).unwrap();
     let jj = inertia + m * a * a;
     let e = 0.5 * m * (v0 * v0 + a * a * w0 * w0) + 0.5 * inertia * w0 * w0;
@@ -236,13 +264,24 @@ fn an_articulated_system_conserves_energy_and_linear_momentum() {
     let r = request(q0, SVector::zeros(), 30.0, 60, 1e-12);
     let out = simulate::<7, 2, 9, 7, 14>(&sys, None, &r, &mut |_| {}).unwrap();
     let e0 = out.samples[0].energy;
-    let moved = out.samples.iter().map(|s| s.state[0].abs() + s.state[1].abs()).fold(0.0, f64::max);
+    let moved = out
+        .samples
+        .iter()
+        .map(|s| s.state[0].abs() + s.state[1].abs())
+        .fold(0.0, f64::max);
     assert!(moved > 1e-3, "the system moves: {moved}");
     for s in &out.samples {
         close(s.energy, e0, 1e-9, "energy");
-        let (q, qd) = (SVector::<f64, 7>::from_column_slice(&s.state[..7]), SVector::<f64, 7>::from_column_slice(&s.state[7..]));
+        let (q, qd) = (
+            SVector::<f64, 7>::from_column_slice(&s.state[..7]),
+            SVector::<f64, 7>::from_column_slice(&s.state[7..]),
+        );
         let p = sys.linear_momentum(&q, &qd);
-        assert!(p[0].abs() < 1e-9 && p[1].abs() < 1e-9, "linear momentum {p:?} at t = {}", s.t);
+        assert!(
+            p[0].abs() < 1e-9 && p[1].abs() < 1e-9,
+            "linear momentum {p:?} at t = {}",
+            s.t
+        );
         assert!((sys.constraints(&q) * qd).amax() < 1e-10);
     }
 }
@@ -263,7 +302,11 @@ fn velocity_terms_match_the_engine_default() {
             self.0.constraints(q)
         }
     }
-    let bodies = vec![body("a", 1.0, 0.1, [0.2, -0.1]), body("b", 0.5, 0.3, [0.1, 0.3]), body("c", 0.7, 0.2, [-0.1, 0.0])];
+    let bodies = vec![
+        body("a", 1.0, 0.1, [0.2, -0.1]),
+        body("b", 0.5, 0.3, [0.1, 0.3]),
+        body("c", 0.7, 0.2, [-0.1, 0.0]),
+    ];
     let j = |parent, child| RevoluteJoint {
         parent,
         child,
@@ -285,7 +328,10 @@ fn velocity_terms_match_the_engine_default() {
         let qd = SVector::<f64, 7>::from_fn(|i, _| f(i + 11));
         let ours = sys.velocity_terms(&q, &qd);
         let generic = Plain(&sys).velocity_terms(&q, &qd);
-        assert!((ours - generic).amax() < 1e-12 * (1.0 + generic.amax()), "{ours} vs {generic}");
+        assert!(
+            (ours - generic).amax() < 1e-12 * (1.0 + generic.amax()),
+            "{ours} vs {generic}"
+        );
         let g = Plain(&sys).potential_gradient(&q);
         assert!((sys.potential_gradient(&q) - g).amax() < 1e-13);
     }
@@ -298,7 +344,13 @@ fn a_damped_beanie_loses_energy_at_the_rate_c_phi_dot_squared() {
     let damping = 0.15;
     let sys = beanie_as_mechanical(params(), 2.3, damping);
     let n = 4000;
-    let r = request(SVector::<f64, 6>::new(0.0, 0.0, 0.0, 1.5, 0.0, 0.0), SVector::zeros(), 20.0, n, 1e-12);
+    let r = request(
+        SVector::<f64, 6>::new(0.0, 0.0, 0.0, 1.5, 0.0, 0.0),
+        SVector::zeros(),
+        20.0,
+        n,
+        1e-12,
+    );
     let out = simulate::<6, 1, 7, 5, 12>(&sys, None, &r, &mut |_| {}).unwrap();
     let h = 20.0 / n as f64;
     let power: Vec<f64> = out
@@ -329,9 +381,22 @@ fn bad_descriptions_are_typed_errors() {
         angle: 0.0,
     };
     let e = Mechanical::<3, 1>::new(vec![body("a", -1.0, 0.1, [0.0, 0.0])], vec![], vec![edge(0)], None).unwrap_err();
-    assert!(matches!(e, MechanicalError::Parameter(ref p) if p.name == "a.mass"), "{e}");
+    assert!(
+        matches!(e, MechanicalError::Parameter(ref p) if p.name == "a.mass"),
+        "{e}"
+    );
     let e = Mechanical::<3, 1>::new(vec![ok()], vec![], vec![edge(3)], None).unwrap_err();
-    assert!(matches!(e, MechanicalError::NoSuchBody { index: 3, bodies: 1, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            MechanicalError::NoSuchBody {
+                index: 3,
+                bodies: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = Mechanical::<4, 1>::new(vec![ok(), ok()], vec![rotor_joint(1, 1.0, 0.0)], vec![edge(0)], None).unwrap_err();
     assert!(matches!(e, MechanicalError::NoSuchBody { index: 2, .. }), "{e}");
     let mut back = rotor_joint(0, 1.0, 0.0);
@@ -341,18 +406,30 @@ fn bad_descriptions_are_typed_errors() {
     let e = Mechanical::<3, 1>::new(vec![ok()], vec![], vec![edge(0)], Some(1.0)).unwrap_err();
     assert!(matches!(e, MechanicalError::Size { coordinates: 5, .. }), "{e}");
     let e = Mechanical::<3, 1>::new(vec![ok()], vec![], vec![edge(0)], Some(f64::NAN)).unwrap_err();
-    assert!(matches!(e, MechanicalError::Size { .. } | MechanicalError::Parameter(_)), "{e}");
+    assert!(
+        matches!(e, MechanicalError::Size { .. } | MechanicalError::Parameter(_)),
+        "{e}"
+    );
     let e = Mechanical::<5, 1>::new(vec![ok()], vec![], vec![edge(0)], Some(f64::NAN)).unwrap_err();
-    assert!(matches!(e, MechanicalError::Parameter(ref p) if p.name == "platform mass"), "{e}");
+    assert!(
+        matches!(e, MechanicalError::Parameter(ref p) if p.name == "platform mass"),
+        "{e}"
+    );
     // a drive needs a platform and a root leader
     let sleigh = Mechanical::<3, 1>::new(vec![ok()], vec![], vec![edge(0)], None).unwrap();
     assert!(sleigh.drive(DriveLaw::RotatedSine, 1.0, 1.0, 0).is_err());
     let beanie = beanie_as_mechanical(params(), 1.0, 0.0);
-    assert!(beanie.drive(DriveLaw::RotatedSine, 1.0, 1.0, 1).is_err(), "the rotor's heading is no coordinate");
+    assert!(
+        beanie.drive(DriveLaw::RotatedSine, 1.0, 1.0, 1).is_err(),
+        "the rotor's heading is no coordinate"
+    );
     // an initial velocity across a knife edge names it
     let r = request(SVector::zeros(), SVector::<f64, 3>::new(0.0, 1.0, 0.0), 1.0, 2, 1e-9);
     let e = simulate::<3, 1, 4, 2, 6>(&sleigh, None, &r, &mut |_| {}).unwrap_err();
-    assert!(matches!(e, SimulationError::KnifeEdgeViolation { edge: 1, ref body, .. } if body == "a"), "{e}");
+    assert!(
+        matches!(e, SimulationError::KnifeEdgeViolation { edge: 1, ref body, .. } if body == "a"),
+        "{e}"
+    );
 }
 
 /// A larger engine than the description needs: the inert coordinates stay at rest and the
@@ -369,8 +446,20 @@ fn inert_coordinates_change_nothing() {
     for (k, &i) in big.coordinate_indices().iter().enumerate() {
         q_big[i] = q_small[k];
     }
-    let a = simulate::<6, 1, 7, 5, 12>(&small, None, &request(q_small, SVector::zeros(), 10.0, 20, 1e-11), &mut |_| {}).unwrap();
-    let b = simulate::<9, 1, 10, 8, 18>(&big, None, &request(q_big, SVector::zeros(), 10.0, 20, 1e-11), &mut |_| {}).unwrap();
+    let a = simulate::<6, 1, 7, 5, 12>(
+        &small,
+        None,
+        &request(q_small, SVector::zeros(), 10.0, 20, 1e-11),
+        &mut |_| {},
+    )
+    .unwrap();
+    let b = simulate::<9, 1, 10, 8, 18>(
+        &big,
+        None,
+        &request(q_big, SVector::zeros(), 10.0, 20, 1e-11),
+        &mut |_| {},
+    )
+    .unwrap();
     for (x, y) in a.samples.iter().zip(&b.samples) {
         for (k, &i) in big.coordinate_indices().iter().enumerate() {
             close(x.state[k], y.state[i], 1e-9, "inert padding");

@@ -1,12 +1,16 @@
-//! `locomech beanie …`: the Chaplygin beanie on a platform.
+//! `locomech beanie …`: the Chaplygin beanie on a platform, and (with `--robot`) any
+//! mechanical system of a robot file.
+
+mod general;
 
 use crate::common::Ui;
 use crate::common::{self, Format, Numbers, print_csv, print_json};
 use crate::journal::Journal;
 use crate::output::{self, fmt, num};
+use crate::robot::BeanieSystem;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
-use locomech::analysis::frequency::{Sweep, SweepPoint, frequencies, sweep};
+use locomech::analysis::frequency::{Sweep, SweepPoint, frequencies, mean_forward_momentum, sweep_with};
 use locomech::analysis::stability::stability;
 use locomech::ode::OdeOptions;
 use locomech::system::beanie::{
@@ -23,15 +27,36 @@ pub struct BeanieArgs {
     command: BeanieCommand,
 }
 
-/// The beanie and platform parameters.
+/// The system: a robot file, or the paper's beanie with its parameters.
 #[derive(Args, Debug, Clone)]
 pub struct ParamArgs {
+    /// A robot file (TOML, kind = "mechanical"; see docs/robot-files.md) instead of the paper's
+    /// beanie.
+    #[arg(long, value_name = "FILE.toml")]
+    robot: Option<std::path::PathBuf>,
     /// Parameters m, B, C, k, a (beanie) and M (platform mass); default 1.
-    #[arg(long = "param", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    #[arg(
+        long = "param",
+        value_name = "NAME=VALUE",
+        allow_hyphen_values = true,
+        conflicts_with = "robot"
+    )]
     params: Vec<String>,
 }
 
 impl ParamArgs {
+    /// The system: the paper's beanie (from `--param`, or a file with its body plan) or a
+    /// general mechanical system.
+    fn system(&self) -> Result<BeanieSystem> {
+        match &self.robot {
+            Some(path) => BeanieSystem::from_file(path),
+            None => {
+                let (b, m) = self.parse()?;
+                Ok(BeanieSystem::Paper(b, m))
+            }
+        }
+    }
+
     fn parse(&self) -> Result<(BeanieParams, f64)> {
         let p = common::params(&self.params, &["m", "B", "C", "k", "a", "M"])?;
         let g = |k: &str| p.get(k).copied().unwrap_or(1.0);
@@ -174,6 +199,45 @@ fn t_end(s: &str) -> std::result::Result<f64, String> {
     Ok(t)
 }
 
+/// The platform law of `--platform`, `--amplitude`, `--frequency`: `None` for a free platform,
+/// else the law, its amplitude and its frequency.
+fn drive_flags(
+    platform: Platform,
+    amplitude: Option<f64>,
+    frequency: Option<f64>,
+) -> Result<Option<(DriveLaw, f64, f64)>> {
+    let law = match platform {
+        Platform::Passive => {
+            if amplitude.is_some() || frequency.is_some() {
+                bail!("--amplitude and --frequency apply to driven platforms; --platform passive has neither");
+            }
+            return Ok(None);
+        }
+        Platform::RotatedSine => DriveLaw::RotatedSine,
+        Platform::RotatedSineVelocity => DriveLaw::RotatedSineVelocity,
+        Platform::FixedSine => DriveLaw::FixedSine,
+    };
+    let amplitude = amplitude.unwrap_or(1.0);
+    let omega = frequency.context("a driven platform needs --frequency W")?;
+    if omega <= 0.0 {
+        bail!("invalid --frequency '{omega:?}': must be positive");
+    }
+    Ok(Some((law, amplitude, omega)))
+}
+
+/// The output times of `--times` (checked against `t_end`), or 101 evenly spaced.
+fn output_times(times: Option<Numbers>, t_end: f64) -> Result<Vec<f64>> {
+    Ok(match times {
+        Some(v) => {
+            if v.iter().any(|x| *x < 0.0 || *x > t_end) || v.windows(2).any(|w| w[1] < w[0]) {
+                bail!("invalid --times: times must be increasing and lie in [0, {t_end:?}]");
+            }
+            v.0
+        }
+        None => locomech::ode::linspace(0.0, t_end, 101),
+    })
+}
+
 /// Runs `locomech beanie …`.
 pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
     match args.command {
@@ -188,38 +252,27 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
             rtol,
             format,
         } => {
-            let (beanie, mm) = params.parse()?;
-            let law = match platform {
-                Platform::Passive => {
-                    if amplitude.is_some() || frequency.is_some() {
-                        bail!("--amplitude and --frequency apply to driven platforms; --platform passive has neither");
-                    }
-                    PlatformLaw::Passive
-                }
-                driven => {
-                    let amplitude = amplitude.unwrap_or(1.0);
-                    let omega = frequency.context("a driven platform needs --frequency W")?;
-                    if omega <= 0.0 {
-                        bail!("invalid --frequency '{omega:?}': must be positive");
-                    }
-                    let law = match driven {
-                        Platform::RotatedSine => DriveLaw::RotatedSine,
-                        Platform::RotatedSineVelocity => DriveLaw::RotatedSineVelocity,
-                        _ => DriveLaw::FixedSine,
+            let drive = drive_flags(platform, amplitude, frequency)?;
+            let times = output_times(times, t_end)?;
+            let (beanie, mm) = match params.system()? {
+                BeanieSystem::Paper(b, m) => (b, m),
+                BeanieSystem::General(g) => {
+                    let run = general::Run {
+                        drive,
+                        initial: &initial,
+                        t_end,
+                        times,
+                        rtol,
+                        format,
                     };
-                    PlatformLaw::Driven(PlatformDrive::new(law, amplitude, omega, 0)?)
+                    return general::simulate(&g, &run, ui);
                 }
+            };
+            let law = match drive {
+                None => PlatformLaw::Passive,
+                Some((law, amplitude, omega)) => PlatformLaw::Driven(PlatformDrive::new(law, amplitude, omega, 0)?),
             };
             let y0 = initial_state(&initial)?;
-            let times = match times {
-                Some(v) => {
-                    if v.iter().any(|x| *x < 0.0 || *x > t_end) || v.windows(2).any(|w| w[1] < w[0]) {
-                        bail!("invalid --times: times must be increasing and lie in [0, {t_end:?}]");
-                    }
-                    v.0
-                }
-                None => locomech::ode::linspace(0.0, t_end, 101),
-            };
             let sys = Beanies::new([beanie], mm)?;
             let req = Request {
                 q0: SVector::from_fn(|i, _| y0[i]),
@@ -311,7 +364,6 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
             resume,
             format,
         } => {
-            let (beanie, mm) = params.parse()?;
             let (lo, hi, n) = common::frequency_spec(&spec)?;
             let omegas = frequencies(lo, hi, n).map_err(|e| match e {
                 locomech::system::beanie::SimulationError::Frequencies { reason } => {
@@ -319,6 +371,21 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 }
                 other => anyhow::anyhow!("invalid --frequencies '{spec}': {other}"),
             })?;
+            let ode = OdeOptions::with_tolerances(rtol, rtol * 1e-2);
+            let set = SweepSettings {
+                omegas: &omegas,
+                range: (lo, hi, n),
+                t_end,
+                amplitude,
+                rtol,
+                out: out.as_deref(),
+                resume,
+                format,
+            };
+            let (beanie, mm) = match params.system()? {
+                BeanieSystem::Paper(b, m) => (b, m),
+                BeanieSystem::General(g) => return general::sweep(&g, &initial, velocity_law, ode, &set, ui),
+            };
             let init = common::params(&initial, &["theta", "phi"])
                 .map_err(|e| anyhow::anyhow!("{}", e.to_string().replace("--param", "--initial")))?;
             let s = Sweep {
@@ -330,142 +397,30 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                     init.get("theta").copied().unwrap_or(0.0),
                     init.get("phi").copied().unwrap_or(0.0),
                 ),
-                ode: OdeOptions::with_tolerances(rtol, rtol * 1e-2),
+                ode,
                 velocity_law,
             };
-            // every frequency must fit three periods before T
-            if let Some(w) = omegas.iter().find(|w| 3.0 * std::f64::consts::TAU / **w > t_end) {
-                bail!("invalid --t-end {t_end:?}: shorter than three forcing periods at ω = {w:?}");
-            }
             // the run's identity, for resuming: every setting that changes the numbers
-            let header = format!(
+            let identity = format!(
                 "locomech beanie sweep v1 params={beanie:?} M={mm} A={amplitude} T={t_end} initial={:?} velocity_law={velocity_law} rtol={rtol} frequencies={lo}:{hi}:{n}",
                 s.initial
             );
-            let mut known: Vec<Option<SweepPoint>> = vec![None; omegas.len()];
-            // the points file: JSON for a .json name, CSV otherwise
-            let file_format = match &out {
-                Some(path) => match common::file_format(path, None, Format::Csv) {
-                    Format::Json => Format::Json,
-                    _ => Format::Csv,
-                },
-                None => Format::Csv,
-            };
-            let journal = match &out {
-                Some(path) => {
-                    output::check_out_file(path, &[])?;
-                    if resume && path.exists() && !crate::journal::journal_path(path).exists() {
-                        ui.info(format!(
-                            "{} was completed by an earlier run; nothing to resume (delete it to recompute)",
-                            path.display()
-                        ));
-                        return Ok(ExitCode::SUCCESS);
-                    }
-                    // a journal line is kept only if it is this frequency's finite result
-                    let mut valid = |i: usize, payload: &str| match serde_json::from_str::<SweepPoint>(payload) {
-                        Ok(p)
-                            if i < omegas.len()
-                                && p.omega.to_bits() == omegas[i].to_bits()
-                                && p.mean_j_lt.is_finite() =>
-                        {
-                            known[i] = Some(p);
-                            true
-                        }
-                        _ => false,
-                    };
-                    Some(Journal::open(path, &header, resume, &mut valid)?.0)
-                }
-                None => None,
-            };
-            let missing: Vec<usize> = (0..omegas.len()).filter(|i| known[*i].is_none()).collect();
-            if resume {
-                ui.info(format!(
-                    "resuming: {} of {} frequencies already done",
-                    omegas.len() - missing.len(),
-                    omegas.len()
-                ));
-            }
-            let todo: Vec<f64> = missing.iter().map(|&i| omegas[i]).collect();
-            let bar = ui.progress(todo.len(), "frequencies");
-            let failure: std::sync::Mutex<Option<anyhow::Error>> = std::sync::Mutex::new(None);
-            let started = std::time::Instant::now();
-            let results = sweep(&s, &todo, &|(k, r)| {
-                if let (Some(j), Ok(p)) = (&journal, r) {
-                    let line = serde_json::to_string(p).unwrap_or_default();
-                    if let Err(e) = j.record(missing[k], &line)
-                        && let Ok(mut f) = failure.lock()
-                    {
-                        f.get_or_insert(e);
-                    }
-                }
-                bar.inc(1);
-            });
-            bar.finish_and_clear();
-            if let Some(e) = failure.into_inner().ok().flatten() {
-                return Err(e);
-            }
-            for (k, r) in results.into_iter().enumerate() {
-                known[missing[k]] = Some(r.with_context(|| format!("frequency ω = {}", todo[k]))?);
-            }
-            let points: Vec<SweepPoint> = known.into_iter().map(|p| p.expect("every point computed")).collect();
-            ui.detail(format!(
-                "{} frequencies in {:.3} s, {} right-hand-side evaluations",
-                todo.len(),
-                started.elapsed().as_secs_f64(),
-                points.iter().map(|p| p.rhs_evals).sum::<usize>()
-            ));
-            if let (Some(j), Some(path)) = (journal, &out) {
-                let n = points.len();
-                j.finish(path, n, &mut |w, i, payload| {
-                    let p = &points[i];
-                    if file_format == Format::Json {
-                        w.write_all(if i == 0 { b"[\n" } else { b",\n" })?;
-                        w.write_all(payload.as_bytes())?;
-                        if i + 1 == n {
-                            w.write_all(b"\n]\n")?;
-                        }
-                        return Ok(());
-                    }
-                    if i == 0 {
-                        writeln!(w, "omega,mean_J_LT,rhs_evals")?;
-                    }
-                    writeln!(w, "{},{},{}", num(p.omega), num(p.mean_j_lt), p.rhs_evals)?;
-                    Ok(())
-                })?;
-                ui.info(format!("wrote {}", path.display()));
-            }
-            match format {
-                Format::Json => print_json(&SweepSummary {
-                    omega_nat: beanie.omega_nat(),
-                    omega_mod: beanie.omega_mod(),
-                    t_end,
-                    amplitude,
-                    points: &points,
-                    rhs_evals: points.iter().map(|p| p.rhs_evals).sum::<usize>(),
-                })?,
-                Format::Csv => print_csv(
-                    &["omega", "mean_J_LT", "rhs_evals"],
-                    &points
-                        .iter()
-                        .map(|p| vec![num(p.omega), num(p.mean_j_lt), p.rhs_evals.to_string()])
-                        .collect::<Vec<_>>(),
-                )?,
-                Format::Table => {
-                    outln!(
-                        "ω_nat = {}, ω_mod = {}, T = {t_end:?}",
-                        fmt(beanie.omega_nat()),
-                        fmt(beanie.omega_mod())
-                    );
-                    outln!("{:>12} {:>14}", "ω", "mean J_LT");
-                    for p in &points {
-                        outln!("{:>12} {:>14}", fmt(p.omega), fmt(p.mean_j_lt));
-                    }
-                }
-            }
-            Ok(ExitCode::SUCCESS)
+            run_sweep(
+                &|w| mean_forward_momentum(&s, w),
+                &identity,
+                Some((beanie.omega_nat(), beanie.omega_mod())),
+                &set,
+                ui,
+            )
         }
         BeanieCommand::Stability { params, phi0, format } => {
-            let (beanie, mm) = params.parse()?;
+            let (beanie, mm) = match params.system()? {
+                BeanieSystem::Paper(b, m) => (b, m),
+                BeanieSystem::General(g) => bail!(
+                    "stability: the paper's reduction applies to a single beanie on a free platform (a cart with one knife edge straight behind its centre of mass and a spring-loaded rotor, without damper, at that centre); {} describes another system, so there is no stability result for it (simulate it instead)",
+                    g.file()
+                ),
+            };
             let st = stability(&beanie, mm, phi0)?;
             match format {
                 Format::Json => print_json(&st)?,
@@ -504,11 +459,163 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
     }
 }
 
+/// What a sweep computes and writes, whatever the system.
+struct SweepSettings<'a> {
+    omegas: &'a [f64],
+    range: (f64, f64, usize),
+    t_end: f64,
+    amplitude: f64,
+    rtol: f64,
+    out: Option<&'a std::path::Path>,
+    resume: bool,
+    format: Format,
+}
+
+/// Runs a frequency sweep of `point` (journalled under `identity` with `--out`) and prints it;
+/// `natural` holds `(ω_nat, ω_mod)` where the system has them.
+fn run_sweep(
+    point: &(dyn Fn(f64) -> Result<SweepPoint, locomech::system::beanie::SimulationError> + Sync),
+    identity: &str,
+    natural: Option<(f64, f64)>,
+    set: &SweepSettings<'_>,
+    ui: &Ui,
+) -> Result<ExitCode> {
+    let SweepSettings {
+        omegas,
+        t_end,
+        amplitude,
+        out,
+        resume,
+        format,
+        ..
+    } = *set;
+    // every frequency must fit three periods before T
+    if let Some(w) = omegas.iter().find(|w| 3.0 * std::f64::consts::TAU / **w > t_end) {
+        bail!("invalid --t-end {t_end:?}: shorter than three forcing periods at ω = {w:?}");
+    }
+    let mut known: Vec<Option<SweepPoint>> = vec![None; omegas.len()];
+    // the points file: JSON for a .json name, CSV otherwise
+    let file_format = match &out {
+        Some(path) => match common::file_format(path, None, Format::Csv) {
+            Format::Json => Format::Json,
+            _ => Format::Csv,
+        },
+        None => Format::Csv,
+    };
+    let journal = match &out {
+        Some(path) => {
+            output::check_out_file(path, &[])?;
+            if resume && path.exists() && !crate::journal::journal_path(path).exists() {
+                ui.info(format!(
+                    "{} was completed by an earlier run; nothing to resume (delete it to recompute)",
+                    path.display()
+                ));
+                return Ok(ExitCode::SUCCESS);
+            }
+            // a journal line is kept only if it is this frequency's finite result
+            let mut valid = |i: usize, payload: &str| match serde_json::from_str::<SweepPoint>(payload) {
+                Ok(p) if i < omegas.len() && p.omega.to_bits() == omegas[i].to_bits() && p.mean_j_lt.is_finite() => {
+                    known[i] = Some(p);
+                    true
+                }
+                _ => false,
+            };
+            Some(Journal::open(path, identity, resume, &mut valid)?.0)
+        }
+        None => None,
+    };
+    let missing: Vec<usize> = (0..omegas.len()).filter(|i| known[*i].is_none()).collect();
+    if resume {
+        ui.info(format!(
+            "resuming: {} of {} frequencies already done",
+            omegas.len() - missing.len(),
+            omegas.len()
+        ));
+    }
+    let todo: Vec<f64> = missing.iter().map(|&i| omegas[i]).collect();
+    let bar = ui.progress(todo.len(), "frequencies");
+    let failure: std::sync::Mutex<Option<anyhow::Error>> = std::sync::Mutex::new(None);
+    let started = std::time::Instant::now();
+    let results = sweep_with(point, &todo, &|(k, r)| {
+        if let (Some(j), Ok(p)) = (&journal, r) {
+            let line = serde_json::to_string(p).unwrap_or_default();
+            if let Err(e) = j.record(missing[k], &line)
+                && let Ok(mut f) = failure.lock()
+            {
+                f.get_or_insert(e);
+            }
+        }
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    if let Some(e) = failure.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    for (k, r) in results.into_iter().enumerate() {
+        known[missing[k]] = Some(r.with_context(|| format!("frequency ω = {}", todo[k]))?);
+    }
+    let points: Vec<SweepPoint> = known.into_iter().map(|p| p.expect("every point computed")).collect();
+    ui.detail(format!(
+        "{} frequencies in {:.3} s, {} right-hand-side evaluations",
+        todo.len(),
+        started.elapsed().as_secs_f64(),
+        points.iter().map(|p| p.rhs_evals).sum::<usize>()
+    ));
+    if let (Some(j), Some(path)) = (journal, &out) {
+        let n = points.len();
+        j.finish(path, n, &mut |w, i, payload| {
+            let p = &points[i];
+            if file_format == Format::Json {
+                w.write_all(if i == 0 { b"[\n" } else { b",\n" })?;
+                w.write_all(payload.as_bytes())?;
+                if i + 1 == n {
+                    w.write_all(b"\n]\n")?;
+                }
+                return Ok(());
+            }
+            if i == 0 {
+                writeln!(w, "omega,mean_J_LT,rhs_evals")?;
+            }
+            writeln!(w, "{},{},{}", num(p.omega), num(p.mean_j_lt), p.rhs_evals)?;
+            Ok(())
+        })?;
+        ui.info(format!("wrote {}", path.display()));
+    }
+    match format {
+        Format::Json => print_json(&SweepSummary {
+            omega_nat: natural.map(|n| n.0),
+            omega_mod: natural.map(|n| n.1),
+            t_end,
+            amplitude,
+            points: &points,
+            rhs_evals: points.iter().map(|p| p.rhs_evals).sum::<usize>(),
+        })?,
+        Format::Csv => print_csv(
+            &["omega", "mean_J_LT", "rhs_evals"],
+            &points
+                .iter()
+                .map(|p| vec![num(p.omega), num(p.mean_j_lt), p.rhs_evals.to_string()])
+                .collect::<Vec<_>>(),
+        )?,
+        Format::Table => {
+            match natural {
+                Some((nat, modal)) => outln!("ω_nat = {}, ω_mod = {}, T = {t_end:?}", fmt(nat), fmt(modal)),
+                None => outln!("T = {t_end:?}"),
+            }
+            outln!("{:>12} {:>14}", "ω", "mean J_LT");
+            for p in &points {
+                outln!("{:>12} {:>14}", fmt(p.omega), fmt(p.mean_j_lt));
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// The JSON document of a sweep (serialised without an intermediate value tree).
 #[derive(serde::Serialize)]
 struct SweepSummary<'a> {
-    omega_nat: f64,
-    omega_mod: f64,
+    omega_nat: Option<f64>,
+    omega_mod: Option<f64>,
     t_end: f64,
     amplitude: f64,
     points: &'a [SweepPoint],
