@@ -33,13 +33,20 @@ pub struct ParamArgs {
 
 impl ParamArgs {
     fn parse(&self) -> Result<(BeanieParams, f64)> {
-        let p = common::params(&self.params, &["m", "B", "C", "k", "a", "M"])?;
-        let g = |k: &str| p.get(k).copied().unwrap_or(1.0);
-        let beanie = BeanieParams::new(g("m"), g("B"), g("C"), g("k"), g("a"))?;
-        let mm = g("M");
-        locomech::param::positive("M", mm)?;
-        Ok((beanie, mm))
+        system(&common::params(&self.params, &PARAM_NAMES)?)
     }
+}
+
+/// The names of the beanie and platform parameters (each 1 unless given).
+pub const PARAM_NAMES: [&str; 6] = ["m", "B", "C", "k", "a", "M"];
+
+/// The beanie and the platform mass from named parameters ([`PARAM_NAMES`], others ignored).
+pub fn system(p: &std::collections::BTreeMap<String, f64>) -> Result<(BeanieParams, f64)> {
+    let g = |k: &str| p.get(k).copied().unwrap_or(1.0);
+    let beanie = BeanieParams::new(g("m"), g("B"), g("C"), g("k"), g("a"))?;
+    let mm = g("M");
+    locomech::param::positive("M", mm)?;
+    Ok((beanie, mm))
 }
 
 /// How the platform moves, as a flag value.
@@ -56,7 +63,8 @@ pub enum Platform {
     FixedSine,
 }
 
-const STATE_NAMES: [&str; 12] = [
+/// The names of the state entries `[q, q̇]` of one beanie on its platform.
+pub const STATE_NAMES: [&str; 12] = [
     "x", "y", "theta", "phi", "xp", "yp", "xd", "yd", "thetad", "phid", "xpd", "ypd",
 ];
 
@@ -158,7 +166,11 @@ enum BeanieCommand {
 
 /// A relative tolerance in `[1e-14, 1e-3]` (a clap value parser).
 fn rtol(s: &str) -> std::result::Result<f64, String> {
-    let r = common::finite(s)?;
+    check_rtol(common::finite(s)?)
+}
+
+/// Checks a relative tolerance: `[1e-14, 1e-3]`.
+pub fn check_rtol(r: f64) -> std::result::Result<f64, String> {
     if !(1e-14..=1e-3).contains(&r) {
         return Err("must lie in [1e-14, 1e-3]".into());
     }
@@ -167,11 +179,48 @@ fn rtol(s: &str) -> std::result::Result<f64, String> {
 
 /// A final time in `(0, MAX_T_END]` (a clap value parser).
 fn t_end(s: &str) -> std::result::Result<f64, String> {
-    let t = common::finite(s)?;
+    check_t_end(common::finite(s)?)
+}
+
+/// Checks a final time: `(0, MAX_T_END]`.
+pub fn check_t_end(t: f64) -> std::result::Result<f64, String> {
     if !(t > 0.0 && t <= MAX_T_END) {
         return Err(format!("must lie in (0, {MAX_T_END:e}]"));
     }
     Ok(t)
+}
+
+/// The platform law of `--platform`, `--amplitude`, `--frequency` (`flag` prefixes their
+/// names in messages: `--` on the command line).
+pub fn platform_law(
+    platform: Platform,
+    amplitude: Option<f64>,
+    frequency: Option<f64>,
+    flag: &str,
+) -> Result<PlatformLaw<1>> {
+    Ok(match platform {
+        Platform::Passive => {
+            if amplitude.is_some() || frequency.is_some() {
+                bail!(
+                    "{flag}amplitude and {flag}frequency apply to driven platforms; {flag}platform passive has neither"
+                );
+            }
+            PlatformLaw::Passive
+        }
+        driven => {
+            let amplitude = amplitude.unwrap_or(1.0);
+            let omega = frequency.with_context(|| format!("a driven platform needs {flag}frequency W"))?;
+            if omega <= 0.0 {
+                bail!("invalid {flag}frequency '{omega:?}': must be positive");
+            }
+            let law = match driven {
+                Platform::RotatedSine => DriveLaw::RotatedSine,
+                Platform::RotatedSineVelocity => DriveLaw::RotatedSineVelocity,
+                _ => DriveLaw::FixedSine,
+            };
+            PlatformLaw::Driven(PlatformDrive::new(law, amplitude, omega, 0)?)
+        }
+    })
 }
 
 /// Runs `locomech beanie …`.
@@ -189,27 +238,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
             format,
         } => {
             let (beanie, mm) = params.parse()?;
-            let law = match platform {
-                Platform::Passive => {
-                    if amplitude.is_some() || frequency.is_some() {
-                        bail!("--amplitude and --frequency apply to driven platforms; --platform passive has neither");
-                    }
-                    PlatformLaw::Passive
-                }
-                driven => {
-                    let amplitude = amplitude.unwrap_or(1.0);
-                    let omega = frequency.context("a driven platform needs --frequency W")?;
-                    if omega <= 0.0 {
-                        bail!("invalid --frequency '{omega:?}': must be positive");
-                    }
-                    let law = match driven {
-                        Platform::RotatedSine => DriveLaw::RotatedSine,
-                        Platform::RotatedSineVelocity => DriveLaw::RotatedSineVelocity,
-                        _ => DriveLaw::FixedSine,
-                    };
-                    PlatformLaw::Driven(PlatformDrive::new(law, amplitude, omega, 0)?)
-                }
-            };
+            let law = platform_law(platform, amplitude, frequency, "--")?;
             let y0 = initial_state(&initial)?;
             let times = match times {
                 Some(v) => {

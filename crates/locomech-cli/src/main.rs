@@ -30,6 +30,7 @@ mod platform;
 mod plots;
 mod reproduce;
 mod snake;
+mod study;
 
 use clap::{Parser, Subcommand};
 use std::io::Write as _;
@@ -88,6 +89,8 @@ enum Command {
     Beanie(beanie::BeanieArgs),
     /// Reproduces the paper's figures (data, pictures, captions, index.html).
     Reproduce(reproduce::ReproduceArgs),
+    /// Parameter studies from a TOML file: plan, run (resumably, in shards), merge, Slurm job arrays.
+    Study(study::StudyArgs),
 }
 
 /// Reports a command-line error as one line naming the offending input (help and version are
@@ -136,6 +139,7 @@ fn main() -> ExitCode {
         Command::Platform(a) => platform::run(a, &ui),
         Command::Beanie(a) => beanie::run(a, &ui),
         Command::Reproduce(a) => reproduce::run(a, &ui),
+        Command::Study(a) => study::run(a, &ui),
     };
     match result {
         Ok(code) => code,

@@ -13,7 +13,7 @@ use locomech::gait::{EllipseGait, push_each};
 use locomech::ode::OdeOptions;
 use locomech::system::platform::INVERTIBILITY_TOLERANCE;
 use locomech::system::platform::OnPlatform;
-use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
+use locomech::system::wheeled_chain::WheeledChain;
 use nalgebra::SMatrix;
 use serde_json::json;
 use std::io::Write;
@@ -37,26 +37,24 @@ pub struct SystemArgs {
 
 impl SystemArgs {
     fn system(&self) -> Result<OnPlatform<WheeledChain, 3>> {
-        let p = common::params(&self.params, &["R", "R1", "R2", "R3", "Ml", "Mp", "J"])?;
-        let individual = ["R1", "R2", "R3"].iter().any(|k| p.contains_key(*k));
-        if p.contains_key("R") && individual {
-            bail!("give either R (equal links) or R1,R2,R3, not both");
-        }
-        let chain = match p.get("R") {
-            Some(r) => WheeledChain::three_link(*r, BodyFrame::Link1)?,
-            None => {
-                let len = |k: &str| p.get(k).copied().unwrap_or(1.0);
-                WheeledChain::new([len("R1"), len("R2"), len("R3")], BodyFrame::Link1)?
-            }
-        };
-        let get = |k: &str, d: f64| p.get(k).copied().unwrap_or(d);
-        Ok(OnPlatform::wheeled_chain(
-            chain,
-            get("Ml", 1.0),
-            get("J", 0.1),
-            get("Mp", 1.0),
-        )?)
+        system(&common::params(&self.params, &PARAM_NAMES)?)
     }
+}
+
+/// The names of the robot and platform parameters.
+pub const PARAM_NAMES: [&str; 7] = ["R", "R1", "R2", "R3", "Ml", "Mp", "J"];
+
+/// The robot on its platform from named parameters ([`PARAM_NAMES`], others ignored;
+/// defaults R = 1, Ml = 1, Mp = 1, J = 0.1).
+pub fn system(p: &std::collections::BTreeMap<String, f64>) -> Result<OnPlatform<WheeledChain, 3>> {
+    let chain = crate::snake::chain(p, crate::snake::Frame::Link1)?;
+    let get = |k: &str, d: f64| p.get(k).copied().unwrap_or(d);
+    Ok(OnPlatform::wheeled_chain(
+        chain,
+        get("Ml", 1.0),
+        get("J", 0.1),
+        get("Mp", 1.0),
+    )?)
 }
 
 #[derive(Subcommand)]
@@ -162,6 +160,22 @@ fn det2(m: &SMatrix<f64, 2, 2>) -> f64 {
 
 fn rows(m: &SMatrix<f64, 2, 2>) -> [[f64; 2]; 2] {
     [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]]
+}
+
+/// Checks a drive's frequency, final time and sampling interval (`flag` prefixes their names
+/// in messages: `--` on the command line).
+pub fn check_drive(inputs: &PlatformInputs, t_end: f64, dt: f64, flag: &str) -> Result<()> {
+    let frequency = inputs.omega;
+    if frequency <= 0.0 {
+        bail!("invalid {flag}frequency '{frequency:?}': must be positive");
+    }
+    if !(t_end > 0.0 && t_end <= MAX_T_END) {
+        bail!("invalid {flag}t-end '{t_end:?}': must lie in (0, {MAX_T_END:e}]");
+    }
+    if dt <= 0.0 || t_end / dt > MAX_SAMPLES {
+        bail!("invalid {flag}dt '{dt:?}': must be positive and give at most {MAX_SAMPLES:e} samples");
+    }
+    Ok(())
 }
 
 /// The exit status of a drive that stopped at a singular shape before its final time (its
@@ -348,15 +362,7 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
                 phase,
                 phase_rate,
             };
-            if inputs.omega <= 0.0 {
-                bail!("invalid --frequency '{frequency:?}': must be positive");
-            }
-            if !(t_end > 0.0 && t_end <= MAX_T_END) {
-                bail!("invalid --t-end '{t_end:?}': must lie in (0, {MAX_T_END:e}]");
-            }
-            if dt <= 0.0 || t_end / dt > MAX_SAMPLES {
-                bail!("invalid --dt '{dt:?}': must be positive and give at most {MAX_SAMPLES:e} samples");
-            }
+            check_drive(&inputs, t_end, dt, "--")?;
             let mut spill = Spill::new()?;
             let mut first = true;
             let mut failed: Option<std::io::Error> = None;

@@ -50,21 +50,37 @@ pub struct RobotArgs {
 impl RobotArgs {
     /// The wheeled chain these arguments describe.
     pub fn chain(&self) -> Result<WheeledChain> {
-        let p = common::params(&self.params, &["R", "R1", "R2", "R3"])?;
-        let frame = match self.frame {
-            Frame::Link1 => BodyFrame::Link1,
-            Frame::Middle => BodyFrame::Middle,
-        };
-        let individual = ["R1", "R2", "R3"].iter().any(|k| p.contains_key(*k));
-        if p.contains_key("R") && individual {
-            bail!("give either R (equal links) or R1,R2,R3, not both");
-        }
-        if let Some(r) = p.get("R") {
-            return Ok(WheeledChain::three_link(*r, frame)?);
-        }
-        let len = |k: &str| p.get(k).copied().unwrap_or(1.0);
-        Ok(WheeledChain::new([len("R1"), len("R2"), len("R3")], frame)?)
+        chain(&common::params(&self.params, &LENGTH_NAMES)?, self.frame)
     }
+}
+
+/// The names of the link-length parameters: `R` (equal links) or `R1`, `R2`, `R3` (each 1
+/// unless given).
+pub const LENGTH_NAMES: [&str; 4] = ["R", "R1", "R2", "R3"];
+
+/// The wheeled chain of named link lengths ([`LENGTH_NAMES`], others ignored) in `frame`.
+pub fn chain(p: &std::collections::BTreeMap<String, f64>, frame: Frame) -> Result<WheeledChain> {
+    let frame = match frame {
+        Frame::Link1 => BodyFrame::Link1,
+        Frame::Middle => BodyFrame::Middle,
+    };
+    let individual = ["R1", "R2", "R3"].iter().any(|k| p.contains_key(*k));
+    if p.contains_key("R") && individual {
+        bail!("give either R (equal links) or R1,R2,R3, not both");
+    }
+    if let Some(r) = p.get("R") {
+        return Ok(WheeledChain::three_link(*r, frame)?);
+    }
+    let len = |k: &str| p.get(k).copied().unwrap_or(1.0);
+    Ok(WheeledChain::new([len("R1"), len("R2"), len("R3")], frame)?)
+}
+
+/// Checks the relative tolerance of a gait's integration: `[1e-14, 1e-2]`.
+pub fn check_rtol(rtol: f64) -> Result<()> {
+    if !(1e-14..=1e-2).contains(&rtol) {
+        bail!("invalid --rtol '{rtol:?}': must lie in [1e-14, 1e-2]");
+    }
+    Ok(())
 }
 
 #[derive(Subcommand)]
@@ -162,9 +178,7 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
         } => {
             let chain = robot.chain()?;
             let omega = frequency;
-            if !(1e-14..=1e-2).contains(&rtol) {
-                bail!("invalid --rtol '{rtol:?}': must lie in [1e-14, 1e-2]");
-            }
+            check_rtol(rtol)?;
             match batch {
                 Some(file) => {
                     let format = match &out {
@@ -271,19 +285,27 @@ pub struct GaitRow {
     /// Batch row number (1-based), only in batch output.
     #[serde(skip_serializing_if = "Option::is_none")]
     row: Option<usize>,
-    displacement: [f64; 3],
-    loop_integral: [f64; 3],
-    stokes: Option<[f64; 3]>,
-    stokes_note: String,
+    /// The net displacement `g(T)`.
+    pub displacement: [f64; 3],
+    /// The loop integral `−∮A`.
+    pub loop_integral: [f64; 3],
+    /// `∬(−dA)`, where it exists.
+    pub stokes: Option<[f64; 3]>,
+    /// How the Stokes estimate was obtained, or why there is none.
+    pub stokes_note: String,
     #[serde(skip_deserializing, skip_serializing_if = "Option::is_none")]
     stokes_status: Option<StokesStatus>,
-    stokes_bracket: Option<[f64; 3]>,
-    crossings: Vec<locomech::gait::Crossing>,
-    rhs_evals: usize,
+    /// `∬(−dA + [A1, A2])`, where it exists.
+    pub stokes_bracket: Option<[f64; 3]>,
+    /// Removable crossings of the singular set.
+    pub crossings: Vec<locomech::gait::Crossing>,
+    /// Right-hand-side evaluations of the reconstruction.
+    pub rhs_evals: usize,
     gait: EllipseGait,
 }
 
-fn evaluate_gait(chain: &WheeledChain, gait: &EllipseGait, rtol: f64) -> Result<GaitRow, GaitError> {
+/// Reconstructs one gait and its Stokes estimates (what `snake gait` prints).
+pub fn evaluate_gait(chain: &WheeledChain, gait: &EllipseGait, rtol: f64) -> Result<GaitRow, GaitError> {
     let opts = OdeOptions::with_tolerances(rtol, rtol * 1e-3);
     let out = reconstruct(chain, gait, &opts)?;
     let st = stokes(chain, gait, &out.crossings, rtol.max(1e-12));

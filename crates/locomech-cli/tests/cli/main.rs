@@ -12,4 +12,6 @@ mod platform_cli;
 mod progress;
 mod readme;
 mod resume;
+mod slurm;
 mod snake_cli;
+mod study;

@@ -93,9 +93,11 @@ fn kill_and_resume(args: &[&str], out: &Path, delay: Duration, reference: &[u8])
 }
 
 /// Runs kill-and-resume trials at increasing fractions of a full run's duration until
-/// `needed` of them interrupted the run mid-way (at most 24 trials).
-fn interrupted_trials(
+/// `needed` of them interrupted the run mid-way (at most 24 trials). Trial `k` runs
+/// `make_args(dir/trialk.out)`, whose output file is `output_of` that path.
+pub fn interrupted_trials(
     make_args: &dyn Fn(&Path) -> Vec<String>,
+    output_of: &dyn Fn(&Path) -> std::path::PathBuf,
     dir: &Path,
     full_run: Duration,
     reference: &[u8],
@@ -110,7 +112,7 @@ fn interrupted_trials(
         let args = make_args(&out);
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         trials += 1;
-        if kill_and_resume(&args, &out, full_run.mul_f64(f), reference) {
+        if kill_and_resume(&args, &output_of(&out), full_run.mul_f64(f), reference) {
             interrupted += 1;
         }
         if interrupted >= needed {
@@ -141,7 +143,7 @@ fn killed_sweeps_resume_to_an_identical_file() {
             .map(|s| s.to_string())
             .collect()
     };
-    interrupted_trials(&make, dir.path(), full_run, &reference, 4);
+    interrupted_trials(&make, &|p| p.to_path_buf(), dir.path(), full_run, &reference, 4);
 }
 
 /// Starts a sweep into `out` and kills it mid-run: retries with longer delays until the kill
@@ -267,7 +269,7 @@ fn killed_gait_batches_resume_to_an_identical_file() {
         .map(|s| s.to_string())
         .collect()
     };
-    interrupted_trials(&make, dir.path(), full_run, &reference, 3);
+    interrupted_trials(&make, &|p| p.to_path_buf(), dir.path(), full_run, &reference, 3);
 }
 
 #[test]
