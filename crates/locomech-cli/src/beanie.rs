@@ -209,7 +209,10 @@ pub fn platform_law(
         }
         driven => {
             let amplitude = amplitude.unwrap_or(1.0);
-            let omega = frequency.with_context(|| format!("a driven platform needs {flag}frequency W"))?;
+            let omega = frequency.with_context(|| {
+                let value = if flag.is_empty() { "" } else { " W" };
+                format!("a driven platform needs {flag}frequency{value}")
+            })?;
             if omega <= 0.0 {
                 bail!("invalid {flag}frequency '{omega:?}': must be positive");
             }

@@ -130,8 +130,9 @@ pub fn run(args: StudyArgs, ui: &Ui) -> Result<ExitCode> {
             let s = run::run(&study, &out, shard, resume, ui)?;
             if s.computed > 0 {
                 ui.info(format!(
-                    "{} points in {:.2} s ({:.1} points/s){}",
+                    "{} point{} in {:.2} s ({:.1} points/s){}",
                     s.computed,
+                    if s.computed == 1 { "" } else { "s" },
                     s.seconds,
                     s.computed as f64 / s.seconds.max(1e-9),
                     match shard {
@@ -142,8 +143,10 @@ pub fn run(args: StudyArgs, ui: &Ui) -> Result<ExitCode> {
             }
             if let Some((i, msg)) = &s.first_error {
                 ui.info(format!(
-                    "note: {} of {} points have an error in their error column (first: point {i}: {msg})",
-                    s.errors, s.points
+                    "note: {} of {} points {} an error in their error column (first: point {i}: {msg})",
+                    s.errors,
+                    s.points,
+                    if s.errors == 1 { "has" } else { "have" }
                 ));
             }
             let written = match shard {
@@ -157,8 +160,9 @@ pub fn run(args: StudyArgs, ui: &Ui) -> Result<ExitCode> {
             let (study, errors) = run::merge(&dir, ui)?;
             if errors > 0 {
                 ui.info(format!(
-                    "note: {errors} of {} points have an error in their error column",
-                    study.points
+                    "note: {errors} of {} points {} an error in their error column",
+                    study.points,
+                    if errors == 1 { "has" } else { "have" }
                 ));
             }
             ui.info(format!("wrote {}", dir.join(results::RESULTS_CSV).display()));
@@ -200,9 +204,8 @@ fn default_folder(file: &Path) -> PathBuf {
 
 /// Times `n` points spread over the study (one thread) and extrapolates.
 fn plan(study: &Study, n: usize, shards: Option<usize>, cpus: usize, format: Format, ui: &Ui) -> Result<ExitCode> {
-    use rayon::prelude::*;
     let p = study.points;
-    (0..p).into_par_iter().try_for_each(|i| study.check_point(i))?;
+    run::check_points(study, Shard::ALL, ui)?;
     let n = n.clamp(1, p);
     let picks: Vec<usize> = (0..n).map(|k| if n == 1 { 0 } else { k * (p - 1) / (n - 1) }).collect();
     let bar = ui.progress(n, "points timed");

@@ -107,34 +107,74 @@ pub fn compute_row(study: &Study, i: usize) -> Result<(String, bool)> {
         }
         Err(err) => {
             row.extend(study.outputs.iter().map(|_| String::new()));
-            row.push(one_line(&format!("{err:#}")));
+            let msg = one_line(&format!("{err:#}"));
+            // never empty: an empty error cell means success
+            row.push(if msg.is_empty() { "failed".into() } else { msg });
         }
     }
     Ok((record(&row)?, failed))
 }
 
-/// Whether a journalled row is point `i`'s (its index and axis values) with every column.
-pub fn row_matches(study: &Study, i: usize, line: &str) -> bool {
-    let want = prefix(i, &study.axis_values(i));
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .from_reader(line.as_bytes());
-    let mut rec = csv::StringRecord::new();
-    match r.read_record(&mut rec) {
-        Ok(true) => {
-            rec.len() == want.len() + study.outputs.len() + 1 && want.iter().zip(rec.iter()).all(|(a, b)| a == b)
+/// The cells of one row as [`compute_row`] writes them (RFC 4180: a cell holding a comma or a
+/// quote is quoted, its quotes doubled); `None` for a malformed row.
+pub fn cells(line: &str) -> Option<Vec<String>> {
+    let mut out = Vec::new();
+    let mut chars = line.chars().peekable();
+    loop {
+        let mut cell = String::new();
+        if chars.peek() == Some(&'"') {
+            chars.next();
+            loop {
+                match chars.next()? {
+                    '"' if chars.peek() == Some(&'"') => {
+                        chars.next();
+                        cell.push('"');
+                    }
+                    '"' => break,
+                    c => cell.push(c),
+                }
+            }
+            match chars.next() {
+                None => {
+                    out.push(cell);
+                    return Some(out);
+                }
+                Some(',') => out.push(cell),
+                Some(_) => return None,
+            }
+        } else {
+            loop {
+                match chars.next() {
+                    None => {
+                        out.push(cell);
+                        return Some(out);
+                    }
+                    Some(',') => break,
+                    Some('"') => return None,
+                    Some(c) => cell.push(c),
+                }
+            }
+            out.push(cell);
         }
-        _ => false,
     }
 }
 
-/// Whether a row (a CSV line) has a non-empty `error` column (its last).
+/// Whether a journalled row is point `i`'s (its index and axis values) with every column.
+pub fn row_matches(study: &Study, i: usize, line: &str) -> bool {
+    let want = prefix(i, &study.axis_values(i));
+    cells(line)
+        .is_some_and(|c| c.len() == want.len() + study.outputs.len() + 1 && want.iter().zip(&c).all(|(a, b)| a == b))
+}
+
+/// Whether a row has a non-empty `error` column (its last: an empty one leaves the row ending
+/// in a comma).
 pub fn row_failed(line: &str) -> bool {
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .from_reader(line.as_bytes());
-    let mut rec = csv::StringRecord::new();
-    matches!(r.read_record(&mut rec), Ok(true)) && rec.iter().next_back().is_some_and(|e| !e.is_empty())
+    !line.ends_with(',')
+}
+
+/// The `error` cell of a row.
+pub fn error_of(line: &str) -> String {
+    cells(line).and_then(|mut c| c.pop()).unwrap_or_default()
 }
 
 /// The manifest: what the results are, for tools that read CSV.
@@ -166,12 +206,18 @@ fn manifest(study: &Study, errors: usize, parquet: bool) -> Result<Vec<u8>> {
 fn count_errors(csv_path: &Path) -> Result<usize> {
     let f = std::fs::File::open(csv_path).with_context(|| format!("cannot read {}", csv_path.display()))?;
     let mut n = 0;
-    for line in std::io::BufReader::new(f).lines().skip(1) {
-        if row_failed(&line?) {
+    let mut r = std::io::BufReader::with_capacity(1 << 20, f);
+    let mut line = Vec::new();
+    r.read_until(b'\n', &mut line)?;
+    loop {
+        line.clear();
+        if r.read_until(b'\n', &mut line)? == 0 {
+            return Ok(n);
+        }
+        if !line.ends_with(b",\n") {
             n += 1;
         }
     }
-    Ok(n)
 }
 
 /// What a finished folder holds besides `results.csv`: the Parquet file (when asked for and
@@ -214,4 +260,26 @@ pub fn write_results(study: &Study, dir: &Path, rows: &mut dyn FnMut(&mut dyn Wr
     writeln!(p.writer(), "{}", header(study)?)?;
     rows(p.writer())?;
     p.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_read_back_what_records_write() {
+        for row in [
+            vec!["0", "1.5", "", "x"],
+            vec!["1", "a,b", "say \"hi\"", ""],
+            vec!["2", "", "", "the frequency, ω = 0.1, is \"low\","],
+        ] {
+            let line = record(&row).unwrap();
+            assert_eq!(cells(&line).unwrap(), row, "{line}");
+            assert_eq!(row_failed(&line), !row[3].is_empty(), "{line}");
+            assert_eq!(error_of(&line), row[3]);
+        }
+        assert!(cells("1,\"open").is_none());
+        assert!(cells("1,a\"b").is_none());
+        assert!(cells("1,\"a\"b").is_none());
+    }
 }

@@ -176,6 +176,25 @@ pub fn folder_study(dir: &Path) -> Result<Study> {
     Study::load(&copy)
 }
 
+/// Checks the parameters of every point of `shard` in parallel (a spinner says so on large
+/// studies).
+///
+/// # Errors
+/// The first point (by index) with an invalid parameter.
+pub fn check_points(study: &Study, shard: Shard, ui: &Ui) -> Result<()> {
+    let count = shard.len(study.points);
+    let spinner = (count >= 100_000).then(|| ui.spinner(&format!("checking the parameters of {count} points")));
+    let result = (0..count)
+        .into_par_iter()
+        .map(|j| study.check_point(shard.index(j)))
+        .find_first(Result::is_err)
+        .unwrap_or(Ok(()));
+    if let Some(s) = spinner {
+        s.finish_and_clear();
+    }
+    result
+}
+
 /// What a finished run did.
 pub struct Summary {
     /// Points computed by this run.
@@ -232,9 +251,7 @@ pub fn run(study: &Study, dir: &Path, shard: Option<Shard>, resume: bool, ui: &U
         });
     }
     // every point's parameters, before any work (or any file)
-    (0..count)
-        .into_par_iter()
-        .try_for_each(|j| study.check_point(shard.index(j)))?;
+    check_points(study, shard, ui)?;
     adopt_folder(study, dir)?;
     if sharded {
         crate::output::create_dir(&shards_dir(dir))?;
@@ -248,7 +265,7 @@ pub fn run(study: &Study, dir: &Path, shard: Option<Shard>, resume: bool, ui: &U
         if let Ok(mut f) = first_error.lock()
             && f.as_ref().is_none_or(|(j, _)| i < *j)
         {
-            *f = Some((i, error_of(line)));
+            *f = Some((i, results::error_of(line)));
         }
     };
     let mut valid = |j: usize, line: &str| {
@@ -301,18 +318,6 @@ pub fn run(study: &Study, dir: &Path, shard: Option<Shard>, resume: bool, ui: &U
         first_error: first_error.into_inner().ok().flatten(),
         seconds,
     })
-}
-
-/// The `error` cell of a row.
-fn error_of(line: &str) -> String {
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .from_reader(line.as_bytes());
-    let mut rec = csv::StringRecord::new();
-    match r.read_record(&mut rec) {
-        Ok(true) => rec.iter().next_back().unwrap_or("").to_string(),
-        _ => String::new(),
-    }
 }
 
 /// What a results folder holds for the shards of one count `n`.

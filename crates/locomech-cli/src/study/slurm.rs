@@ -147,12 +147,7 @@ pub struct Scripts {
 pub fn slurm(study: &Study, dir: &Path, o: &Options, ui: &Ui) -> Result<Option<Scripts>> {
     check_options(o)?;
     Shard::check_count(o.shards, study.points)?;
-    {
-        use rayon::prelude::*;
-        (0..study.points)
-            .into_par_iter()
-            .try_for_each(|i| study.check_point(i))?;
-    }
+    run::check_points(study, Shard::ALL, ui)?;
     run::adopt_folder(study, dir)?;
     let dir = std::fs::canonicalize(dir).with_context(|| format!("cannot resolve {}", dir.display()))?;
     if dir

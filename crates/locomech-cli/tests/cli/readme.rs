@@ -23,6 +23,37 @@ fn readme_commands(readme: &str) -> Vec<String> {
     out
 }
 
+/// Whether a Slurm controller answers (`scontrol ping`).
+fn slurm_answers() -> bool {
+    Command::new("scontrol")
+        .arg("ping")
+        .output()
+        .is_ok_and(|o| o.status.success() && String::from_utf8_lossy(&o.stdout).contains("UP"))
+}
+
+/// The results folder of a `study slurm` command: `--out DIR`, or the study file's stem.
+fn study_folder(cmd: &str) -> String {
+    let words: Vec<&str> = cmd.split_whitespace().collect();
+    if let Some(k) = words.iter().position(|w| *w == "--out") {
+        return words[k + 1].to_string();
+    }
+    let file = words.iter().find(|w| w.ends_with(".toml")).unwrap();
+    Path::new(file).file_stem().unwrap().to_string_lossy().into_owned()
+}
+
+/// Waits (at most five minutes) for a submitted study's merge job to write its results.
+fn wait_for_merge(dir: &Path) {
+    let started = std::time::Instant::now();
+    while !dir.join("results.csv").exists() {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(300),
+            "the Slurm jobs of {} did not finish within five minutes",
+            dir.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(500));
+    }
+}
+
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
@@ -49,7 +80,17 @@ fn every_readme_command_runs_as_written() {
         .unwrap()
         .to_path_buf();
     let path = format!("{}:{}", bin_dir.display(), std::env::var("PATH").unwrap_or_default());
+    let slurm = slurm_answers();
     for cmd in &commands {
+        // a submission needs a Slurm cluster: with one (scripts/test starts one) it runs as
+        // written and is waited for; without, the scripts are written but not submitted
+        let submits = cmd.contains(" --submit");
+        let cmd = &if submits && !slurm {
+            eprintln!("no Slurm cluster here: `{cmd}` runs without --submit");
+            cmd.replace(" --submit", "")
+        } else {
+            cmd.clone()
+        };
         let out = Command::new("sh")
             .arg("-c")
             .arg(cmd)
@@ -63,6 +104,9 @@ fn every_readme_command_runs_as_written() {
             out.status.code(),
             String::from_utf8_lossy(&out.stderr)
         );
+        if submits && slurm {
+            wait_for_merge(&dir.path().join(study_folder(cmd)));
+        }
     }
     // what the README says these commands write
     for file in [
@@ -71,6 +115,9 @@ fn every_readme_command_runs_as_written() {
         "sweep.csv",
         "out/index.html",
         "out/TL-ED/TL-ED.png",
+        "band/results.csv",
+        "gaits/results.csv",
+        "beanie-band/slurm/array.sbatch",
     ] {
         assert!(dir.path().join(file).is_file(), "{file} was not written");
     }

@@ -229,6 +229,19 @@ fn bad_study_files_and_shards_are_one_line_errors() {
             SMALL.replace("t_end = 60", "t_end = 1"),
             "shorter than three forcing periods",
         ),
+        (SMALL.replace("t_end = 60", "t_end = 1e300"), "must lie in (0, 1e6]"),
+        (
+            SMALL.replace("count = 8", "count = 1000000000"),
+            "count is more than 100000000",
+        ),
+        (
+            format!("{SMALL}deep = {}{}\n", "[".repeat(100_000), "]".repeat(100_000)),
+            "recursion",
+        ),
+        (
+            format!("{SMALL}# {}\n", "x".repeat(2 << 20)),
+            "larger than 1048576 bytes",
+        ),
     ];
     for (k, (text, want)) in cases.iter().enumerate() {
         let f = write_study(d, &format!("bad{k}.toml"), text);
@@ -283,6 +296,30 @@ fn bad_study_files_and_shards_are_one_line_errors() {
     assert!(line.contains("not a regular file"), "{line}");
     let line = fails(&["study", "plan", s(d)]);
     assert!(line.contains("is a folder"), "{line}");
+}
+
+/// Extreme magnitudes run to rows with finite numbers or an error, never NaN or inf.
+#[test]
+fn extreme_parameters_give_finite_rows_or_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write_study(
+        dir.path(),
+        "extreme.toml",
+        "command = \"platform drive\"\n[params]\nalpha1 = 0.5\nalpha2 = -0.2\namplitude = 0.0005\nfrequency = 1\n\
+         phase = 1.57\nt_end = 10\n[[axes]]\nname = \"Mp\"\nvalues = [1, 1e300, 1e-300]\n[[axes]]\nname = \"J\"\n\
+         values = [1e-300, 0.1, 1e300]\n",
+    );
+    let out = dir.path().join("out");
+    let stderr = ok(&["study", "run", s(&f), "--out", s(&out)], "2");
+    let text = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    assert_eq!(text.lines().count(), 10);
+    for line in text.lines().skip(1) {
+        let bad = line
+            .split(',')
+            .any(|c| ["nan", "inf", "-inf", "infinity"].contains(&c.to_ascii_lowercase().as_str()));
+        assert!(!bad, "a non-finite number: {line}");
+    }
+    assert!(stderr.contains("an error in their error column"), "{stderr}");
 }
 
 #[test]
