@@ -707,7 +707,10 @@ impl MechanicalSpec {
             return None;
         }
         let mut params = [BeanieParams::default(); K];
-        let pairs = self.bodies.chunks_exact(2).zip(self.joints.iter().zip(&self.knife_edges));
+        let pairs = self
+            .bodies
+            .chunks_exact(2)
+            .zip(self.joints.iter().zip(&self.knife_edges));
         for (p, (pair, (joint, edge))) in params.iter_mut().zip(pairs) {
             let [cart, rotor] = pair else { return None };
             let plan = joint.parent == cart.name

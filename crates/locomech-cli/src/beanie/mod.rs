@@ -58,13 +58,20 @@ impl ParamArgs {
     }
 
     fn parse(&self) -> Result<(BeanieParams, f64)> {
-        let p = common::params(&self.params, &["m", "B", "C", "k", "a", "M"])?;
-        let g = |k: &str| p.get(k).copied().unwrap_or(1.0);
-        let beanie = BeanieParams::new(g("m"), g("B"), g("C"), g("k"), g("a"))?;
-        let mm = g("M");
-        locomech::param::positive("M", mm)?;
-        Ok((beanie, mm))
+        system(&common::params(&self.params, &PARAM_NAMES)?)
     }
+}
+
+/// The names of the beanie and platform parameters (each 1 unless given).
+pub const PARAM_NAMES: [&str; 6] = ["m", "B", "C", "k", "a", "M"];
+
+/// The beanie and the platform mass from named parameters ([`PARAM_NAMES`], others ignored).
+pub fn system(p: &std::collections::BTreeMap<String, f64>) -> Result<(BeanieParams, f64)> {
+    let g = |k: &str| p.get(k).copied().unwrap_or(1.0);
+    let beanie = BeanieParams::new(g("m"), g("B"), g("C"), g("k"), g("a"))?;
+    let mm = g("M");
+    locomech::param::positive("M", mm)?;
+    Ok((beanie, mm))
 }
 
 /// How the platform moves, as a flag value.
@@ -81,7 +88,8 @@ pub enum Platform {
     FixedSine,
 }
 
-const STATE_NAMES: [&str; 12] = [
+/// The names of the state entries `[q, q̇]` of one beanie on its platform.
+pub const STATE_NAMES: [&str; 12] = [
     "x", "y", "theta", "phi", "xp", "yp", "xd", "yd", "thetad", "phid", "xpd", "ypd",
 ];
 
@@ -183,7 +191,11 @@ enum BeanieCommand {
 
 /// A relative tolerance in `[1e-14, 1e-3]` (a clap value parser).
 fn rtol(s: &str) -> std::result::Result<f64, String> {
-    let r = common::finite(s)?;
+    check_rtol(common::finite(s)?)
+}
+
+/// Checks a relative tolerance: `[1e-14, 1e-3]`.
+pub fn check_rtol(r: f64) -> std::result::Result<f64, String> {
     if !(1e-14..=1e-3).contains(&r) {
         return Err("must lie in [1e-14, 1e-3]".into());
     }
@@ -192,7 +204,11 @@ fn rtol(s: &str) -> std::result::Result<f64, String> {
 
 /// A final time in `(0, MAX_T_END]` (a clap value parser).
 fn t_end(s: &str) -> std::result::Result<f64, String> {
-    let t = common::finite(s)?;
+    check_t_end(common::finite(s)?)
+}
+
+/// Checks a final time: `(0, MAX_T_END]`.
+pub fn check_t_end(t: f64) -> std::result::Result<f64, String> {
     if !(t > 0.0 && t <= MAX_T_END) {
         return Err(format!("must lie in (0, {MAX_T_END:e}]"));
     }
@@ -200,16 +216,20 @@ fn t_end(s: &str) -> std::result::Result<f64, String> {
 }
 
 /// The platform law of `--platform`, `--amplitude`, `--frequency`: `None` for a free platform,
-/// else the law, its amplitude and its frequency.
+/// else the law, its amplitude and its frequency (`flag` prefixes their names in messages: `--`
+/// on the command line).
 fn drive_flags(
     platform: Platform,
     amplitude: Option<f64>,
     frequency: Option<f64>,
+    flag: &str,
 ) -> Result<Option<(DriveLaw, f64, f64)>> {
     let law = match platform {
         Platform::Passive => {
             if amplitude.is_some() || frequency.is_some() {
-                bail!("--amplitude and --frequency apply to driven platforms; --platform passive has neither");
+                bail!(
+                    "{flag}amplitude and {flag}frequency apply to driven platforms; {flag}platform passive has neither"
+                );
             }
             return Ok(None);
         }
@@ -218,11 +238,28 @@ fn drive_flags(
         Platform::FixedSine => DriveLaw::FixedSine,
     };
     let amplitude = amplitude.unwrap_or(1.0);
-    let omega = frequency.context("a driven platform needs --frequency W")?;
+    let omega = frequency.with_context(|| {
+        let value = if flag.is_empty() { "" } else { " W" };
+        format!("a driven platform needs {flag}frequency{value}")
+    })?;
     if omega <= 0.0 {
-        bail!("invalid --frequency '{omega:?}': must be positive");
+        bail!("invalid {flag}frequency '{omega:?}': must be positive");
     }
     Ok(Some((law, amplitude, omega)))
+}
+
+/// The platform law of one paper beanie from `--platform`, `--amplitude`, `--frequency` (as
+/// [`drive_flags`]).
+pub fn platform_law(
+    platform: Platform,
+    amplitude: Option<f64>,
+    frequency: Option<f64>,
+    flag: &str,
+) -> Result<PlatformLaw<1>> {
+    Ok(match drive_flags(platform, amplitude, frequency, flag)? {
+        None => PlatformLaw::Passive,
+        Some((law, amplitude, omega)) => PlatformLaw::Driven(PlatformDrive::new(law, amplitude, omega, 0)?),
+    })
 }
 
 /// The output times of `--times` (checked against `t_end`), or 101 evenly spaced.
@@ -252,7 +289,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
             rtol,
             format,
         } => {
-            let drive = drive_flags(platform, amplitude, frequency)?;
+            let drive = drive_flags(platform, amplitude, frequency, "--")?;
             let times = output_times(times, t_end)?;
             let (beanie, mm) = match params.system()? {
                 BeanieSystem::Paper(b, m) => (b, m),

@@ -65,21 +65,41 @@ impl RobotArgs {
 
     /// The paper's snake with the `--frame` and `--param` given.
     fn paper_chain(&self) -> Result<WheeledChain> {
-        let p = common::params(&self.params, &["R", "R1", "R2", "R3"])?;
-        let frame = match self.frame.unwrap_or_default() {
-            Frame::Link1 => BodyFrame::Link1,
-            Frame::Middle => BodyFrame::Middle,
-        };
-        let individual = ["R1", "R2", "R3"].iter().any(|k| p.contains_key(*k));
-        if p.contains_key("R") && individual {
-            bail!("give either R (equal links) or R1,R2,R3, not both");
-        }
-        if let Some(r) = p.get("R") {
-            return Ok(WheeledChain::three_link(*r, frame)?);
-        }
-        let len = |k: &str| p.get(k).copied().unwrap_or(1.0);
-        Ok(WheeledChain::new([len("R1"), len("R2"), len("R3")], frame)?)
+        chain(
+            &common::params(&self.params, &LENGTH_NAMES)?,
+            self.frame.unwrap_or_default(),
+        )
     }
+}
+
+/// The names of the link-length parameters: `R` (equal links) or `R1`, `R2`, `R3` (each 1
+/// unless given).
+pub const LENGTH_NAMES: [&str; 4] = ["R", "R1", "R2", "R3"];
+
+/// The paper's three-link snake of named link lengths ([`LENGTH_NAMES`], others ignored) in
+/// `frame`.
+pub fn chain(p: &std::collections::BTreeMap<String, f64>, frame: Frame) -> Result<WheeledChain> {
+    let frame = match frame {
+        Frame::Link1 => BodyFrame::Link1,
+        Frame::Middle => BodyFrame::Middle,
+    };
+    let individual = ["R1", "R2", "R3"].iter().any(|k| p.contains_key(*k));
+    if p.contains_key("R") && individual {
+        bail!("give either R (equal links) or R1,R2,R3, not both");
+    }
+    if let Some(r) = p.get("R") {
+        return Ok(WheeledChain::three_link(*r, frame)?);
+    }
+    let len = |k: &str| p.get(k).copied().unwrap_or(1.0);
+    Ok(WheeledChain::new([len("R1"), len("R2"), len("R3")], frame)?)
+}
+
+/// Checks the relative tolerance of a gait's integration: `[1e-14, 1e-2]`.
+pub fn check_rtol(rtol: f64) -> Result<()> {
+    if !(1e-14..=1e-2).contains(&rtol) {
+        bail!("invalid --rtol '{rtol:?}': must lie in [1e-14, 1e-2]");
+    }
+    Ok(())
 }
 
 #[derive(Subcommand)]
@@ -192,9 +212,7 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
             format,
         } => {
             let chain = robot.chain()?;
-            if !(1e-14..=1e-2).contains(&rtol) {
-                bail!("invalid --rtol '{rtol:?}': must lie in [1e-14, 1e-2]");
-            }
+            check_rtol(rtol)?;
             if let Some(file) = batch {
                 let Chain::J2(chain) = chain else {
                     bail!(
@@ -459,19 +477,27 @@ pub struct GaitRow<G> {
     /// Batch row number (1-based), only in batch output.
     #[serde(skip_serializing_if = "Option::is_none")]
     row: Option<usize>,
-    displacement: [f64; 3],
-    loop_integral: [f64; 3],
-    stokes: Option<[f64; 3]>,
-    stokes_note: String,
+    /// The net displacement `g(T)`.
+    pub displacement: [f64; 3],
+    /// The loop integral `−∮A`.
+    pub loop_integral: [f64; 3],
+    /// `∬(−dA)`, where it exists.
+    pub stokes: Option<[f64; 3]>,
+    /// How the Stokes estimate was obtained, or why there is none.
+    pub stokes_note: String,
     #[serde(skip_deserializing, skip_serializing_if = "Option::is_none")]
     stokes_status: Option<StokesStatus>,
-    stokes_bracket: Option<[f64; 3]>,
-    crossings: Vec<locomech::gait::Crossing>,
-    rhs_evals: usize,
+    /// `∬(−dA + [A, A])`, where it exists.
+    pub stokes_bracket: Option<[f64; 3]>,
+    /// Removable crossings of the singular set.
+    pub crossings: Vec<locomech::gait::Crossing>,
+    /// Right-hand-side evaluations of the reconstruction.
+    pub rhs_evals: usize,
     gait: G,
 }
 
-fn evaluate_gait<const NB: usize, G: Gait<NB> + Clone>(
+/// Reconstructs one gait and its Stokes estimates (what `snake gait` prints).
+pub fn evaluate_gait<const NB: usize, G: Gait<NB> + Clone>(
     chain: &WheeledChain<NB>,
     gait: &G,
     rtol: f64,
