@@ -104,7 +104,7 @@ pub struct LinkSpec {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrameSpec {
-    /// `"link"` (default) or `"centre-of-mass"`.
+    /// `"link"` (default), `"centre-of-mass"` or `"minimum-perturbation"`.
     #[serde(default = "link_kind")]
     pub kind: String,
     /// For `"link"`: the link, 1-based (default 1).
@@ -113,6 +113,30 @@ pub struct FrameSpec {
     /// For `"link"`: distance from the link's centre along it (length units; default 0).
     #[serde(default)]
     pub offset: Option<f64>,
+    /// For `"minimum-perturbation"`: the lower corner of the region of shape space (one joint
+    /// angle per joint, radians).
+    #[serde(default)]
+    pub lo: Option<Vec<f64>>,
+    /// For `"minimum-perturbation"`: the upper corner of the region.
+    #[serde(default)]
+    pub hi: Option<Vec<f64>>,
+    /// For `"minimum-perturbation"`: the polynomial degree of the frame (1 to 6; default 3).
+    #[serde(default)]
+    pub degree: Option<usize>,
+    /// For `"minimum-perturbation"`: samples per joint (default 41, 15, 9, 7 for 2, 3, 4, 5
+    /// joints).
+    #[serde(default)]
+    pub samples: Option<usize>,
+}
+
+/// The default samples per joint of a minimum-perturbation fit.
+fn default_samples(joints: usize) -> usize {
+    match joints {
+        0..=2 => 41,
+        3 => 15,
+        4 => 9,
+        _ => 7,
+    }
 }
 
 fn link_kind() -> String {
@@ -343,8 +367,46 @@ fn chain_error(e: ChainError) -> ModelError {
     }
 }
 
+/// A body frame as a file describes it: given, or to be fitted once the chain exists.
+enum FrameChoice {
+    /// A frame of the chain's own kinds.
+    Frame(BodyFrame),
+    /// The minimum-perturbation frame over the box `lo`–`hi`.
+    Fit {
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        degree: usize,
+        samples: usize,
+    },
+}
+
+/// The chain of validated links in the frame a file asks for.
+fn build_chain<const NB: usize>(links: Vec<Link>, frame: FrameChoice) -> Result<WheeledChain<NB>, ModelError> {
+    match frame {
+        FrameChoice::Frame(f) => WheeledChain::<NB>::from_links(links, f).map_err(chain_error),
+        FrameChoice::Fit {
+            lo,
+            hi,
+            degree,
+            samples,
+        } => {
+            let chain = WheeledChain::<NB>::from_links(links, BodyFrame::Link1).map_err(chain_error)?;
+            let corner = |v: &[f64]| -> [f64; NB] { std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0)) };
+            let region = crate::connection::optimal::Region {
+                lo: corner(&lo),
+                hi: corner(&hi),
+                samples,
+            };
+            chain
+                .minimum_perturbation(&region, degree)
+                .map(|(c, _)| c)
+                .map_err(|e| ModelError::new("frame", e.to_string()))
+        }
+    }
+}
+
 /// The links and frame of a chain description, validated.
-fn links_and_frame(links: &[LinkSpec], frame: &Option<FrameSpec>) -> Result<(Vec<Link>, BodyFrame), ModelError> {
+fn links_and_frame(links: &[LinkSpec], frame: &Option<FrameSpec>) -> Result<(Vec<Link>, FrameChoice), ModelError> {
     if links.len() < 3 || links.len() > MAX_LINKS {
         return Err(ModelError::new(
             "links",
@@ -424,6 +486,60 @@ fn links_and_frame(links: &[LinkSpec], frame: &Option<FrameSpec>) -> Result<(Vec
                     }
                 }
             }
+            "minimum-perturbation" => {
+                if f.link.is_some() || f.offset.is_some() {
+                    return Err(ModelError::new(
+                        "frame",
+                        "a minimum-perturbation frame takes no link or offset (it is fitted relative to link 1)",
+                    ));
+                }
+                let joints = links.len() - 1;
+                let corner = |key: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>, ModelError> {
+                    let v = v.as_ref().ok_or_else(|| {
+                        ModelError::new(format!("frame.{key}"), format!("missing: a minimum-perturbation frame needs the region's corners lo and hi ({joints} angles each)"))
+                    })?;
+                    if v.len() != joints {
+                        return Err(ModelError::new(
+                            format!("frame.{key}"),
+                            format!("{} angles given; the chain has {joints} joints", v.len()),
+                        ));
+                    }
+                    for x in v {
+                        finite_at(&format!("frame.{key}"), *x)?;
+                    }
+                    Ok(v.clone())
+                };
+                let (lo, hi) = (corner("lo", &f.lo)?, corner("hi", &f.hi)?);
+                if lo.iter().zip(&hi).any(|(a, b)| a >= b) {
+                    return Err(ModelError::new(
+                        "frame.hi",
+                        "every upper corner angle must exceed the lower one",
+                    ));
+                }
+                let degree = f.degree.unwrap_or(3);
+                if !(1..=6).contains(&degree) {
+                    return Err(ModelError::new(
+                        "frame.degree",
+                        format!("{degree} is not a degree from 1 to 6"),
+                    ));
+                }
+                let samples = f.samples.unwrap_or(default_samples(joints));
+                if !(2..=201).contains(&samples) || (samples as f64).powi(joints as i32) > 1e6 {
+                    return Err(ModelError::new(
+                        "frame.samples",
+                        format!("{samples} samples per joint: expected 2 to 201, at most 10⁶ in all"),
+                    ));
+                }
+                return Ok((
+                    out,
+                    FrameChoice::Fit {
+                        lo,
+                        hi,
+                        degree,
+                        samples,
+                    },
+                ));
+            }
             "centre-of-mass" => {
                 if f.link.is_some() || f.offset.is_some() {
                     return Err(ModelError::new(
@@ -448,12 +564,12 @@ fn links_and_frame(links: &[LinkSpec], frame: &Option<FrameSpec>) -> Result<(Vec
             other => {
                 return Err(ModelError::new(
                     "frame.kind",
-                    format!("unknown frame `{other}` (known: link, centre-of-mass)"),
+                    format!("unknown frame `{other}` (known: link, centre-of-mass, minimum-perturbation)"),
                 ));
             }
         },
     };
-    Ok((out, frame))
+    Ok((out, FrameChoice::Frame(frame)))
 }
 
 impl ChainSpec {
@@ -468,7 +584,7 @@ impl ChainSpec {
     /// [`ModelError`] naming the key of any invalid value, or a wrong number of wheels.
     pub fn chain<const NB: usize>(&self) -> Result<WheeledChain<NB>, ModelError> {
         let (links, frame) = links_and_frame(&self.links, &self.frame)?;
-        WheeledChain::<NB>::from_links(links, frame).map_err(chain_error)
+        build_chain(links, frame)
     }
 }
 
@@ -498,7 +614,7 @@ impl OnPlatformSpec {
         WheeledChain<NB>: crate::system::RigidBodies<NK, NB>,
     {
         let (links, frame) = links_and_frame(&self.links, &self.frame)?;
-        let chain = WheeledChain::<NB>::from_links(links, frame).map_err(chain_error)?;
+        let chain = build_chain::<NB>(links, frame)?;
         let mut masses = [0.0; NK];
         let mut inertias = [0.0; NK];
         if self.links.len() != NK {

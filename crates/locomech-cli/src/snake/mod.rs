@@ -329,6 +329,7 @@ fn frame_name(f: &BodyFrame) -> String {
         BodyFrame::Link { index, offset } if *offset == 0.0 => format!("link{}", index + 1),
         BodyFrame::Link { index, offset } => format!("link{} offset {}", index + 1, num(*offset)),
         BodyFrame::CentreOfMass { .. } => "centre-of-mass".into(),
+        BodyFrame::Polynomial(_) => "minimum-perturbation".into(),
     }
 }
 

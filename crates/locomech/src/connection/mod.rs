@@ -11,6 +11,7 @@
 #![allow(clippy::indexing_slicing)]
 
 pub mod grid;
+pub mod optimal;
 pub mod pfaffian;
 pub mod rotated;
 pub mod slice;

@@ -23,6 +23,7 @@
 
 use crate::Scalar;
 use crate::connection::PfaffianSystem;
+use crate::connection::optimal::{FrameFit, FrameFitError, PolynomialFrame, Region, minimum_perturbation};
 use crate::connection::pfaffian::change_frame;
 use crate::lie::Pose;
 use crate::param::{InvalidParameter, finite, positive};
@@ -79,6 +80,9 @@ pub enum BodyFrame {
         /// One mass per link.
         masses: Vec<f64>,
     },
+    /// A shape-dependent frame `h(b)` relative to the link-1 frame, e.g. the
+    /// minimum-perturbation frame of [`WheeledChain::minimum_perturbation`].
+    Polynomial(PolynomialFrame),
 }
 
 /// Why a chain cannot be built.
@@ -128,6 +132,14 @@ pub enum ChainError {
         index: usize,
         /// Links.
         links: usize,
+    },
+    /// A shape-dependent frame for another number of joints.
+    #[error("the body frame is defined for {joints} joints, but the chain has {expected}")]
+    FrameJoints {
+        /// The frame's joints.
+        joints: usize,
+        /// The chain's.
+        expected: usize,
     },
     /// The centre-of-mass frame needs one mass per link.
     #[error("the centre-of-mass frame needs one mass per link: {masses} given for {links} links")]
@@ -217,6 +229,7 @@ enum FrameSum<'a, T: Scalar, const NB: usize> {
         p: SVector<T, 2>,
         dp: SMatrix<T, 2, NB>,
     },
+    Polynomial(&'a PolynomialFrame),
 }
 
 fn perp<T: Scalar>(v: &SVector<T, 2>) -> SVector<T, 2> {
@@ -280,6 +293,12 @@ impl<const NB: usize> WheeledChain<NB> {
                     positive(&format!("m{}", i + 1), *m)?;
                 }
             }
+            BodyFrame::Polynomial(f) if f.joints() != NB => {
+                return Err(ChainError::FrameJoints {
+                    joints: f.joints(),
+                    expected: NB,
+                });
+            }
             _ => {}
         }
         let scale = links.iter().fold(0.0f64, |m, l| m.max(l.length));
@@ -334,6 +353,21 @@ impl<const NB: usize> WheeledChain<NB> {
     /// The body frame.
     pub fn frame(&self) -> &BodyFrame {
         &self.frame
+    }
+
+    /// The chain in its minimum-perturbation frame over `region` (polynomial `degree`), with the
+    /// fit's figures: the frame that makes `∫‖A‖²` over the region smallest (translation in
+    /// units of the longest link), relative to the link-1 frame.
+    ///
+    /// # Errors
+    /// [`FrameFitError`] for a bad region or degree, or a region too close to the singular set.
+    pub fn minimum_perturbation(&self, region: &Region<NB>, degree: usize) -> Result<(Self, FrameFit), FrameFitError> {
+        let base = Self::from_links(self.links.clone(), BodyFrame::Link1)
+            .map_err(|e| FrameFitError::Region { reason: e.to_string() })?;
+        let fit = minimum_perturbation(&base, region, degree, self.scale)?;
+        let chain = Self::from_links(self.links.clone(), BodyFrame::Polynomial(fit.frame.clone()))
+            .map_err(|e| FrameFitError::Region { reason: e.to_string() })?;
+        Ok((chain, fit))
     }
 
     /// The same chain with another body frame.
@@ -401,6 +435,7 @@ impl<const NB: usize> WheeledChain<NB> {
                 p: SVector::zeros(),
                 dp: SMatrix::zeros(),
             },
+            BodyFrame::Polynomial(f) => FrameSum::Polynomial(f),
         }
     }
 
@@ -450,6 +485,7 @@ impl<const NB: usize> WheeledChain<NB> {
                 }
                 Some((Pose::new(p[0], p[1], heading), jh))
             }
+            FrameSum::Polynomial(f) => Some(f.pose_and_jacobian(b, unit)),
         }
     }
 
@@ -457,7 +493,7 @@ impl<const NB: usize> WheeledChain<NB> {
     #[inline(always)]
     fn accumulate<T: Scalar>(sum: &mut FrameSum<'_, T, NB>, i: usize, st: &LinkState<T, NB>) {
         match sum {
-            FrameSum::Identity => {}
+            FrameSum::Identity | FrameSum::Polynomial(_) => {}
             FrameSum::OnLink { index, at, .. } => {
                 if *index == i {
                     *at = Some(*st);

@@ -11,6 +11,7 @@ mod gait;
 mod lie_laws;
 mod mechanical;
 mod ode;
+mod optimal_frames;
 mod platform;
 mod probes;
 mod properties;
