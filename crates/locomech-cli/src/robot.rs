@@ -1,7 +1,7 @@
 //! `--robot FILE`: reading a robot file and turning it into the library's systems, with the
 //! shape dimension fixed at compile time by dispatching on the number of joints.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use locomech::model::{self, ChainSpec, MechanicalSpec, Robot};
 use locomech::system::beanie::BeanieParams;
 use locomech::system::mechanical::Mechanical;
@@ -14,18 +14,7 @@ const MAX_FILE: u64 = 1 << 20;
 
 /// Reads and parses a robot file; errors name the file, the key and the line.
 pub fn load(path: &Path) -> Result<Robot> {
-    let meta = std::fs::metadata(path).with_context(|| format!("cannot read robot file {}", path.display()))?;
-    if meta.is_dir() {
-        bail!("cannot read robot file {}: it is a folder", path.display());
-    }
-    if meta.len() > MAX_FILE {
-        bail!(
-            "robot file {} is {} bytes; robot files are at most {MAX_FILE} bytes",
-            path.display(),
-            meta.len()
-        );
-    }
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read robot file {}", path.display()))?;
+    let text = crate::common::read_text(path, "robot file", MAX_FILE)?;
     model::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 

@@ -24,7 +24,7 @@ use serde::Deserialize;
 
 /// Why a robot description is not usable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{key}: {reason}{}", line.map_or(String::new(), |l| format!(" (line {l})")))]
+#[error("{}{reason}{}", if key.is_empty() { String::new() } else { format!("{key}: ") }, line.map_or(String::new(), |l| format!(" (line {l})")))]
 pub struct ModelError {
     /// The key (a path like `links[2].mass`; empty for the whole file).
     pub key: String,

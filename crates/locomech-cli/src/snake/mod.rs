@@ -7,7 +7,7 @@ mod curvature;
 use crate::common::{self, Format, Numbers, Ui, exactly, print_csv, print_json};
 use crate::output::{fmt, num};
 use crate::robot::{Chain, with_chain};
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use locomech::connection::{LocalConnection, joint_pairs};
 use locomech::gait::{EllipseGait, FourierGait, Gait, GaitError, StokesStatus, reconstruct, stokes};
@@ -434,19 +434,8 @@ const MAX_GAIT_FILE: u64 = 1 << 20;
 
 /// Reads a Fourier gait from a JSON file, naming the file in errors.
 fn read_gait<const NB: usize>(path: &Path) -> Result<FourierGait<NB>> {
-    let name = path.display();
-    let meta = std::fs::metadata(path).with_context(|| format!("cannot read gait file {name}"))?;
-    if !meta.is_file() {
-        bail!("cannot read gait file {name}: not a regular file");
-    }
-    if meta.len() > MAX_GAIT_FILE {
-        bail!(
-            "gait file {name} is {} bytes; gait files are at most {MAX_GAIT_FILE} bytes",
-            meta.len()
-        );
-    }
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read gait file {name}"))?;
-    serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("gait file {name}: {e}"))
+    let text = common::read_text(path, "gait file", MAX_GAIT_FILE)?;
+    serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("gait file {}: {e}", path.display()))
 }
 
 fn single_gait<const NB: usize>(

@@ -12,6 +12,7 @@ mod platform_cli;
 mod progress;
 mod readme;
 mod resume;
+mod robots;
 mod slurm;
 mod snake_cli;
 mod study;
