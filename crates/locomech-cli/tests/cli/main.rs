@@ -12,4 +12,5 @@ mod platform_cli;
 mod progress;
 mod readme;
 mod resume;
+mod robot_oracle;
 mod snake_cli;

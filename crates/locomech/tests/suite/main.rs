@@ -6,6 +6,7 @@
 
 mod beanie;
 mod beanie_reduction;
+mod chain_oracle;
 mod dynamics;
 mod gait;
 mod lie_laws;
