@@ -12,6 +12,7 @@ mod platform_cli;
 mod progress;
 mod readme;
 mod resume;
+mod robot_oracle;
 mod robots;
 mod slurm;
 mod snake_cli;
