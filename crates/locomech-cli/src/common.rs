@@ -276,6 +276,29 @@ pub fn table_csv(table: &locomech::figures::Table) -> Result<Vec<u8>> {
     Ok(out)
 }
 
+/// The text of a small input file (`what` names it in errors): a regular file of at most `max`
+/// bytes of UTF-8, read in bounded memory whatever the file turns out to be.
+pub fn read_text(path: &std::path::Path, what: &str, max: u64) -> Result<String> {
+    use std::io::Read;
+    let name = path.display();
+    let meta = std::fs::metadata(path).with_context(|| format!("cannot read {what} {name}"))?;
+    if meta.is_dir() {
+        bail!("cannot read {what} {name}: it is a folder");
+    }
+    if !meta.is_file() {
+        bail!("cannot read {what} {name}: not a regular file");
+    }
+    // at most one byte past the limit (a file may grow while it is read)
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(max + 1).read_to_string(&mut text))
+        .with_context(|| format!("cannot read {what} {name} (it must be UTF-8 text)"))?;
+    if text.len() as u64 > max {
+        bail!("{what} {name} is larger than {max} bytes, the most accepted");
+    }
+    Ok(text)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -364,27 +387,4 @@ mod tests {
         assert!(params(&["R=1,R=2".into()], &["R"]).is_err());
         assert!(params(&["R=NaN".into()], &["R"]).is_err());
     }
-}
-
-/// The text of a small input file (`what` names it in errors): a regular file of at most `max`
-/// bytes of UTF-8, read in bounded memory whatever the file turns out to be.
-pub fn read_text(path: &std::path::Path, what: &str, max: u64) -> Result<String> {
-    use std::io::Read;
-    let name = path.display();
-    let meta = std::fs::metadata(path).with_context(|| format!("cannot read {what} {name}"))?;
-    if meta.is_dir() {
-        bail!("cannot read {what} {name}: it is a folder");
-    }
-    if !meta.is_file() {
-        bail!("cannot read {what} {name}: not a regular file");
-    }
-    // at most one byte past the limit (a file may grow while it is read)
-    let mut text = String::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(max + 1).read_to_string(&mut text))
-        .with_context(|| format!("cannot read {what} {name} (it must be UTF-8 text)"))?;
-    if text.len() as u64 > max {
-        bail!("{what} {name} is larger than {max} bytes, the most accepted");
-    }
-    Ok(text)
 }

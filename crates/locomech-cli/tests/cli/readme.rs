@@ -112,6 +112,7 @@ fn every_readme_command_runs_as_written() {
     for file in [
         "results.json",
         "curv/curvature.csv",
+        "curv4/curvature.png",
         "sweep.csv",
         "out/index.html",
         "out/TL-ED/TL-ED.png",

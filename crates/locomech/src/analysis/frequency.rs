@@ -118,7 +118,7 @@ fn window_request<const N: usize>(
             reason: format!("the frequency must be positive and finite, got {omega:?}"),
         });
     }
-    let window = 3.0 * std::f64::consts::TAU / omega;
+    let window = 3.0 * (std::f64::consts::TAU / omega);
     if window > t_end {
         return Err(SimulationError::Times {
             reason: format!("T = {t_end} is shorter than three forcing periods (3·2π/ω = {window}) at ω = {omega}"),
@@ -138,7 +138,7 @@ fn window_request<const N: usize>(
 /// the `n` (even) intervals of the `n + 1` samples).
 fn window_mean(sim: &Simulation, k: usize, omega: f64, t_end: f64) -> Result<SweepPoint, SimulationError> {
     let n = 3 * WINDOW_SAMPLES_PER_PERIOD;
-    let window = 3.0 * std::f64::consts::TAU / omega;
+    let window = 3.0 * (std::f64::consts::TAU / omega);
     let h = window / n as f64;
     let mut acc = 0.0;
     let mut count = 0;

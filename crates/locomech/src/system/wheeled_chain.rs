@@ -571,6 +571,52 @@ impl<const NB: usize> WheeledChain<NB> {
         }
     }
 
+    /// The Pfaffian rows in the link-1 frame, in units of the longest link, without shape
+    /// derivatives of the link positions: a wheel's row needs only `∂P/∂α_j = perp(P − J_j)`
+    /// for the joints `J_j` before its link, so `n · ∂P/∂α_j = e · (P − J_j)`.
+    #[inline(always)]
+    fn pfaffian_in_link1<T: Scalar>(&self, b: &SVector<T, NB>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, NB>) {
+        let unit = 1.0 / self.scale;
+        let mut wx = SMatrix::<T, 3, 3>::zeros();
+        let mut wb = SMatrix::<T, 3, NB>::zeros();
+        let mut u = SVector::<T, 2>::new(T::one(), T::zero());
+        let mut p = SVector::<T, 2>::zeros();
+        let mut joints = [SVector::<T, 2>::zeros(); MAX_LINKS];
+        let mut row = 0;
+        for (i, link) in self.links.iter().enumerate() {
+            if i > 0 {
+                // u_i = u_{i−1} rotated by α_i (complex multiplication); the joint at the end of
+                // link i − 1, then the centre of link i
+                let (sn, cs) = b[i - 1].sincos();
+                let prev = u;
+                u = SVector::<T, 2>::new(prev[0] * cs - prev[1] * sn, prev[0] * sn + prev[1] * cs);
+                let joint = p + times(&prev, self.halves[i - 1]);
+                joints[i - 1] = joint;
+                p = joint + times(&u, self.halves[i]);
+            }
+            let Some(wheel) = link.wheel else { continue };
+            let [cb, sb] = self.wheel_directions[row];
+            let e = if sb == 0.0 && cb == 1.0 {
+                u
+            } else {
+                SVector::<T, 2>::new(u[0] * cb - u[1] * sb, u[0] * sb + u[1] * cb)
+            };
+            let contact = if wheel.position == 0.0 {
+                p
+            } else {
+                p + times(&u, wheel.position * unit)
+            };
+            wx[(row, 0)] = -e[1];
+            wx[(row, 1)] = e[0];
+            wx[(row, 2)] = e.dot(&contact);
+            for (j, joint) in joints.iter().enumerate().take(i.min(NB)) {
+                wb[(row, j)] = e.dot(&(contact - joint));
+            }
+            row += 1;
+        }
+        (wx, wb)
+    }
+
     /// The links' centres and headings in the body frame, with their shape derivatives.
     pub fn bodies_in_frame<T: Scalar>(&self, b: &SVector<T, NB>) -> Vec<Body<T, NB>> {
         let mut out = Vec::with_capacity(self.links.len());
@@ -603,16 +649,16 @@ impl<const NB: usize> PfaffianSystem<NB> for WheeledChain<NB> {
     /// [`change_frame`](crate::connection::pfaffian::change_frame).
     #[inline]
     fn pfaffian<T: Scalar>(&self, b: &SVector<T, NB>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, NB>) {
+        if self.identity_frame {
+            return self.pfaffian_in_link1(b);
+        }
         let unit = 1.0 / self.scale;
         let mut wx = SMatrix::<T, 3, 3>::zeros();
         let mut wb = SMatrix::<T, 3, NB>::zeros();
         let mut row = 0;
         let mut sum = self.frame_sum::<T>();
-        let identity = self.identity_frame;
         self.walk(b, unit, |i, st| {
-            if !identity {
-                Self::accumulate(&mut sum, i, st);
-            }
+            Self::accumulate(&mut sum, i, st);
             let Some(wheel) = self.links[i].wheel else { return };
             let [cb, sb] = self.wheel_directions[row];
             let u = st.u;

@@ -126,14 +126,21 @@ fn the_fit_minimises_the_mean_perturbation() {
             let h = 1e-4;
             let slope = (bump(h) - bump(-h)) / (2.0 * h);
             assert!(slope.abs() < 1e-8, "∂cost/∂c[{component}][{k}] = {slope}");
-            assert!(bump(0.01) > c0 && bump(-0.01) >= c0);
+            let (up, down) = (bump(0.01), bump(-0.01));
+            if component == 2 && k == 0 {
+                // a constant rotation turns the whole frame rigidly: the cost cannot change
+                assert!((up - c0).abs() < 1e-12 * c0 && (down - c0).abs() < 1e-12 * c0);
+            } else {
+                assert!(up > c0 && down > c0, "c[{component}][{k}]: {up} {down} {c0}");
+            }
         }
     }
 }
 
 /// What the frame is for: the plain Stokes estimate `∬(−dA)` of gaits in the region, measured
 /// against their exact displacement, is far better in the minimum-perturbation frame than in
-/// the paper's link-1 frame (where it misses 37 % to 69 % of the translation).
+/// the paper's link-1 frame: 37 % to 69 % of the translation there, 0.05 % to 1.7 % here (the
+/// figures docs/robot-files.md states).
 #[test]
 fn stokes_estimates_are_far_better_in_the_minimum_perturbation_frame() {
     let base = snake();
@@ -150,8 +157,8 @@ fn stokes_estimates_are_far_better_in_the_minimum_perturbation_frame() {
     for amp in [0.1, 0.2, 0.3, 0.4, 0.5] {
         let g = EllipseGait::new([0.6, -0.6], [amp, amp], -FRAC_PI_2, 1.0).unwrap();
         let (before, after) = (error(&base, &g), error(&mp, &g));
-        assert!(before > 0.3, "link-1 frame error {before}");
-        assert!(after < 0.05 * before, "amplitude {amp}: {before} → {after}");
+        assert!((0.36..0.70).contains(&before), "link-1 frame error {before}");
+        assert!((0.0004..0.0175).contains(&after), "amplitude {amp}: {before} → {after}");
     }
 }
 
