@@ -9,7 +9,8 @@
 
 use crate::ode::OdeOptions;
 use crate::system::beanie::{
-    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, Simulation, SimulationError, simulate_one,
+    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, Simulation, SimulationError,
+    simulate_one_reduced,
 };
 use crate::system::mechanical::{self, Mechanical};
 use nalgebra::SVector;
@@ -93,7 +94,7 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
     let q0 = SVector::<f64, 6>::new(0.0, 0.0, s.initial.0, s.initial.1, 0.0, 0.0);
     let req = window_request(q0, s.t_end, omega, s.ode)?;
     let drive = PlatformDrive::<1>::new(drive_law(s.velocity_law), s.amplitude, omega, 0)?;
-    let sim = simulate_one(&sys, &PlatformLaw::Driven(drive), &req)?;
+    let sim = simulate_one_reduced(&sys, &PlatformLaw::Driven(drive), &req)?;
     window_mean(&sim, 0, omega, s.t_end)
 }
 

@@ -17,12 +17,24 @@
 /// Pivots below this, in the equilibrated system, mean a singular system.
 const PIVOT_TOLERANCE: f64 = 1e-13;
 
-/// The power of two nearest `x > 0` (finite), as an exact scale factor.
+/// The power of two nearest `x > 0` (finite), as an exact scale factor: `2^round(log₂ x)`,
+/// clamped to `2^±1000` so that the factor and its inverse stay finite. Read off the bits of
+/// `x` (its exponent, plus one when the mantissa is at least √2), without `log₂` or `powi`.
 #[inline(always)]
 fn pow2_near(x: f64) -> f64 {
-    // frexp-like: the exponent of x, clamped so that the factor and its inverse stay finite
-    let e = x.log2().round().clamp(-1000.0, 1000.0) as i32;
-    2f64.powi(e)
+    // the mantissa bits of √2 = 1.6A09E667F3BCC9…₁₆: a mantissa at or above them rounds up
+    const SQRT2_MANTISSA: u64 = 0x6_A09E_667F_3BCD;
+    const MANTISSA: u64 = (1 << 52) - 1;
+    let bits = x.to_bits();
+    let biased = (bits >> 52) & 0x7ff;
+    let e = if biased == 0 {
+        // subnormal: rare, so the slow path
+        x.log2().round().clamp(-1000.0, 1000.0) as i64
+    } else {
+        let up = i64::from(bits & MANTISSA >= SQRT2_MANTISSA);
+        (biased as i64 - 1023 + up).clamp(-1000, 1000)
+    };
+    f64::from_bits(((e + 1023) as u64) << 52)
 }
 
 /// Solves `A x = b` for a row-major `A`; `None` when `A` is singular (to working precision)
@@ -99,4 +111,46 @@ pub fn solve<const D: usize>(
 ) -> Option<nalgebra::SVector<f64, D>> {
     let rows: [[f64; D]; D] = std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)]));
     solve_rows(rows, b.into()).map(nalgebra::SVector::from)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pow2_near;
+
+    /// The definition: `2^round(log₂ x)` clamped to `2^±1000`, for normal and subnormal `x`,
+    /// across the whole exponent range and on both sides of every `√2 · 2^k` boundary.
+    #[test]
+    fn pow2_near_is_the_nearest_power_of_two() {
+        let reference = |x: f64| 2f64.powi(x.log2().round().clamp(-1000.0, 1000.0) as i32);
+        let mut xs = vec![
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0,
+            5e-324,
+            f64::MAX,
+            1.0,
+            1.5,
+            0.75,
+        ];
+        for k in -1074..=1023 {
+            let b = std::f64::consts::SQRT_2 * 2f64.powi(k);
+            if b.is_finite() && b > 0.0 {
+                xs.extend([
+                    b,
+                    b.next_up(),
+                    b.next_down(),
+                    2f64.powi(k),
+                    1.2 * 2f64.powi(k),
+                    1.9 * 2f64.powi(k),
+                ]);
+            }
+        }
+        for x in xs.into_iter().filter(|x| x.is_finite() && *x > 0.0) {
+            let (p, r) = (pow2_near(x), reference(x));
+            // log₂ may round an argument within an ulp of √2 · 2^k either way
+            let boundary = (x / (std::f64::consts::SQRT_2 * r)).ln().abs() < 1e-15
+                || (x / (std::f64::consts::SQRT_2 * r / 2.0)).ln().abs() < 1e-15;
+            assert!(p == r || boundary, "{x:e}: {p:e} vs {r:e}");
+            assert!(p.is_finite() && p > 0.0 && (1.0 / p).is_finite());
+        }
+    }
 }

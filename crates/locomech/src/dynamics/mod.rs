@@ -26,6 +26,7 @@
 #![allow(clippy::indexing_slicing)]
 
 pub mod kkt;
+pub mod reduced;
 
 use crate::Scalar;
 use crate::ode::OdeSystem;

@@ -18,7 +18,8 @@
 #![allow(clippy::indexing_slicing)]
 
 use crate::Scalar;
-use crate::dynamics::{ConstrainedLagrangian, ServoLaw};
+use crate::dynamics::reduced::{self, QuasiVelocities, Reduced};
+use crate::dynamics::{ConstrainedLagrangian, Free, ServoLaw};
 use crate::ode::OdeSystem;
 use crate::param::{InvalidParameter, finite, positive};
 use nalgebra::{SMatrix, SVector};
@@ -272,6 +273,54 @@ macro_rules! beanies_lagrangian {
 }
 
 beanies_lagrangian!(1 => 6, 2 => 10, 3 => 14, 4 => 18);
+
+impl<const K: usize> Beanies<K> {
+    /// The admissible velocities of each beanie in its own frame, in columns `3i..3i + 3`:
+    /// forward speed `u` (`ẋ, ẏ = u (cos θ, sin θ)`), heading rate `ω` (with the sideways
+    /// speed `a ω` the wheel constraint asks for) and rotor rate `φ̇`; with `free_platform`,
+    /// the platform velocity in the last two columns.
+    fn body_basis<T: Scalar, const N: usize, const NV: usize>(
+        &self,
+        q: &SVector<T, N>,
+        free_platform: bool,
+    ) -> SMatrix<T, N, NV> {
+        let mut e = SMatrix::<T, N, NV>::zeros();
+        for (i, b) in self.beanies.iter().enumerate() {
+            let (o, col) = (4 * i, 3 * i);
+            let (s, c) = q[o + 2].sincos();
+            e[(o, col)] = c;
+            e[(o + 1, col)] = s;
+            e[(o, col + 1)] = -s * T::cst(b.a);
+            e[(o + 1, col + 1)] = c * T::cst(b.a);
+            e[(o + 2, col + 1)] = T::one();
+            e[(o + 3, col + 2)] = T::one();
+        }
+        if free_platform {
+            e[(Self::PLATFORM, 3 * K)] = T::one();
+            e[(Self::PLATFORM + 1, 3 * K + 1)] = T::one();
+        }
+        e
+    }
+}
+
+macro_rules! beanies_quasi_velocities {
+    ($($k:literal => $n:literal, $driven:literal, $free:literal);*) => {$(
+        /// A prescribed platform: the beanies' own quasi-velocities.
+        impl QuasiVelocities<$n, $k, $driven> for Beanies<$k> {
+            fn basis<T: Scalar>(&self, q: &SVector<T, $n>) -> SMatrix<T, $n, $driven> {
+                self.body_basis(q, false)
+            }
+        }
+        /// A free platform: its velocity too.
+        impl QuasiVelocities<$n, $k, $free> for Beanies<$k> {
+            fn basis<T: Scalar>(&self, q: &SVector<T, $n>) -> SMatrix<T, $n, $free> {
+                self.body_basis(q, true)
+            }
+        }
+    )*};
+}
+
+beanies_quasi_velocities!(1 => 6, 3, 5; 2 => 10, 6, 8; 3 => 14, 9, 11; 4 => 18, 12, 14);
 
 /// How the platform moves, for `K` beanies.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -653,7 +702,53 @@ where
     Sys: ConstrainedLagrangian<N, K>,
     L: ServoLaw<N, 2>,
 {
-    use crate::dynamics::{Dynamics, Free};
+    use crate::dynamics::Dynamics;
+    let (q0, qd0) = initial_state::<_, _, K, N>(sys, drive, req, violation)?;
+    let mut y0 = [0.0; S];
+    for i in 0..N {
+        y0[i] = q0[i];
+        y0[N + i] = qd0[i];
+    }
+    let mut observer = (
+        crate::ode::Sampler::<S>::new(req.times.clone()),
+        crate::ode::Progress(progress),
+    );
+    // Samples come from the dense output between projected steps: project their velocities
+    // too, so every reported state satisfies the constraints to round-off.
+    let (stats, states) = match drive {
+        None => {
+            let dyn_sys: Dynamics<'_, Sys, Free, N, K, 0, DF> = Dynamics::new(sys, &Free);
+            let mut y = y0;
+            dyn_sys
+                .project(0.0, &mut y)
+                .map_err(|e| crate::ode::OdeError::System { t: 0.0, source: e })?;
+            let stats = crate::ode::integrate(&dyn_sys, 0.0, y, req.t_end, &req.ode, &mut observer)?.stats;
+            (stats, report(&dyn_sys, &observer.0.samples)?)
+        }
+        Some(d) => {
+            let dyn_sys: Dynamics<'_, Sys, L, N, K, 2, DD> = Dynamics::new(sys, d);
+            let stats = crate::ode::integrate(&dyn_sys, 0.0, y0, req.t_end, &req.ode, &mut observer)?.stats;
+            (stats, report(&dyn_sys, &observer.0.samples)?)
+        }
+    };
+    Ok(Simulation {
+        samples: samples_of::<_, K, N>(sys, states, momenta)?,
+        stats,
+    })
+}
+
+/// The checked initial state of a request: times and state usable, servo velocities (and,
+/// for a position-level law, positions) from the law, the velocity on the constraints.
+fn initial_state<Sys, L, const K: usize, const N: usize>(
+    sys: &Sys,
+    drive: Option<&L>,
+    req: &Request<N>,
+    violation: ViolationOf<'_>,
+) -> Result<(SVector<f64, N>, SVector<f64, N>), SimulationError>
+where
+    Sys: ConstrainedLagrangian<N, K>,
+    L: ServoLaw<N, 2>,
+{
     if !(req.t_end > 0.0 && req.t_end <= MAX_T_END) {
         return Err(SimulationError::Times {
             reason: format!("the final time must lie in (0, {MAX_T_END:e}], got {:?}", req.t_end),
@@ -701,34 +796,19 @@ where
             return Err(violation(i, residual[i]));
         }
     }
-    let mut y0 = [0.0; S];
-    for i in 0..N {
-        y0[i] = q0[i];
-        y0[N + i] = qd0[i];
-    }
-    let mut observer = (
-        crate::ode::Sampler::<S>::new(req.times.clone()),
-        crate::ode::Progress(progress),
-    );
-    // Samples come from the dense output between projected steps: project their velocities
-    // too, so every reported state satisfies the constraints to round-off.
-    let (stats, states) = match drive {
-        None => {
-            let dyn_sys: Dynamics<'_, Sys, Free, N, K, 0, DF> = Dynamics::new(sys, &Free);
-            let mut y = y0;
-            dyn_sys
-                .project(0.0, &mut y)
-                .map_err(|e| crate::ode::OdeError::System { t: 0.0, source: e })?;
-            let stats = crate::ode::integrate(&dyn_sys, 0.0, y, req.t_end, &req.ode, &mut observer)?.stats;
-            (stats, report(&dyn_sys, &observer.0.samples)?)
-        }
-        Some(d) => {
-            let dyn_sys: Dynamics<'_, Sys, L, N, K, 2, DD> = Dynamics::new(sys, d);
-            let stats = crate::ode::integrate(&dyn_sys, 0.0, y0, req.t_end, &req.ode, &mut observer)?.stats;
-            (stats, report(&dyn_sys, &observer.0.samples)?)
-        }
-    };
-    let samples = states
+    Ok((q0, qd0))
+}
+
+/// Samples with their momenta and energy; an error for anything that overflows.
+fn samples_of<Sys, const K: usize, const N: usize>(
+    sys: &Sys,
+    states: Vec<State<N>>,
+    momenta: MomentaOf<'_, N>,
+) -> Result<Vec<Sample>, SimulationError>
+where
+    Sys: ConstrainedLagrangian<N, K>,
+{
+    states
         .into_iter()
         .map(|(t, q, qd)| {
             let s = Sample {
@@ -752,8 +832,7 @@ where
             }
             Ok(s)
         })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok(Simulation { samples, stats })
+        .collect()
 }
 
 type State<const N: usize> = (f64, SVector<f64, N>, SVector<f64, N>);
@@ -821,6 +900,114 @@ pub fn simulate_one_with_progress(
 /// As [`simulate`].
 pub fn simulate_two(sys: &Beanies<2>, law: &PlatformLaw<2>, req: &Request<10>) -> Result<Simulation, SimulationError> {
     simulate::<2, 10, 12, 10, 20>(sys, law, req, &mut |_| {})
+}
+
+/// [`simulate`] in the beanies' quasi-velocities (forward speed, heading rate and rotor rate of
+/// each beanie in its own frame, plus the platform velocity when it is free; see
+/// [`crate::dynamics::reduced`]): the same motion without multipliers or projections, on the
+/// smaller state `[q, ν]`. The frequency sweeps use it; [`simulate`] is the reference it is
+/// tested against. Sizes: `NVD = 3K`, `SD = N + NVD` (driven platform), `NVF = 3K + 2`,
+/// `SF = N + NVF` (free platform).
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_reduced<
+    const K: usize,
+    const N: usize,
+    const NVD: usize,
+    const SD: usize,
+    const NVF: usize,
+    const SF: usize,
+>(
+    sys: &Beanies<K>,
+    law: &PlatformLaw<K>,
+    req: &Request<N>,
+) -> Result<Simulation, SimulationError>
+where
+    Beanies<K>: QuasiVelocities<N, K, NVD> + QuasiVelocities<N, K, NVF>,
+{
+    let violation = |i: usize, residual| SimulationError::ConstraintViolation {
+        beanie: i + 1,
+        residual,
+    };
+    let (stats, states) = match law {
+        PlatformLaw::Passive => {
+            let (q0, qd0) = initial_state::<_, PlatformDrive<K>, K, N>(sys, None, req, &violation)?;
+            reduced_run::<_, _, K, N, 0, NVF, SF>(&Reduced::new(sys, &Free), q0, qd0, req)?
+        }
+        PlatformLaw::Driven(d) => {
+            let (q0, qd0) = initial_state::<_, _, K, N>(sys, Some(d), req, &violation)?;
+            reduced_run::<_, _, K, N, 2, NVD, SD>(&Reduced::new(sys, d), q0, qd0, req)?
+        }
+    };
+    let momenta = |q: &SVector<f64, N>, qd: &SVector<f64, N>| (0..K).filter_map(|i| sys.momenta(i, q, qd)).collect();
+    Ok(Simulation {
+        samples: samples_of::<_, K, N>(sys, states, &momenta)?,
+        stats,
+    })
+}
+
+/// Integrates a reduced system from `(q0, q̇0)` and returns the sampled states `(t, q, q̇)`.
+fn reduced_run<Sys, L, const K: usize, const N: usize, const NS: usize, const NV: usize, const S: usize>(
+    red: &Reduced<'_, Sys, L, N, K, NS, NV>,
+    q0: SVector<f64, N>,
+    qd0: SVector<f64, N>,
+    req: &Request<N>,
+) -> Result<(crate::ode::OdeStats, Vec<State<N>>), SimulationError>
+where
+    Sys: QuasiVelocities<N, K, NV>,
+    L: ServoLaw<N, NS>,
+{
+    let system_error = |t: f64| move |e| SimulationError::Integration(crate::ode::OdeError::System { t, source: e });
+    let nu0 = red.quasi_velocities(&q0, &qd0).map_err(system_error(0.0))?;
+    let mut y0 = [0.0; S];
+    for i in 0..N {
+        y0[i] = q0[i];
+    }
+    for i in 0..NV {
+        y0[N + i] = nu0[i];
+    }
+    let mut sampler = crate::ode::Sampler::<S>::new(req.times.clone());
+    let stats = crate::ode::integrate(red, 0.0, y0, req.t_end, &req.ode, &mut sampler)?.stats;
+    let states = sampler
+        .samples
+        .iter()
+        .map(|(t, y)| {
+            let (mut q, nu) = reduced::split::<N, NV, S>(y);
+            let v = red.velocities(*t, &q, &nu);
+            if let Some(p) = red.law().positions(*t, &q) {
+                for i in 0..NS {
+                    q[N - NS + i] = p[i];
+                }
+            }
+            (*t, q, v)
+        })
+        .collect();
+    Ok((stats, states))
+}
+
+/// [`simulate_reduced`] for one beanie.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_one_reduced(
+    sys: &Beanies<1>,
+    law: &PlatformLaw<1>,
+    req: &Request<6>,
+) -> Result<Simulation, SimulationError> {
+    simulate_reduced::<1, 6, 3, 9, 5, 11>(sys, law, req)
+}
+
+/// [`simulate_reduced`] for two beanies on one platform.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_two_reduced(
+    sys: &Beanies<2>,
+    law: &PlatformLaw<2>,
+    req: &Request<10>,
+) -> Result<Simulation, SimulationError> {
+    simulate_reduced::<2, 10, 6, 16, 8, 18>(sys, law, req)
 }
 
 /// Rates of the nonholonomic momenta and of the rotor speed.

@@ -16,4 +16,5 @@ mod optimal_frames;
 mod platform;
 mod probes;
 mod properties;
+mod reduced_dynamics;
 mod snake_connection;

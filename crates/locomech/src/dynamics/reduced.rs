@@ -1,0 +1,190 @@
+//! The equations of motion in quasi-velocities adapted to the constraints (Boltzmann–Hamel
+//! form): no multipliers, no projection, a smaller state.
+//!
+//! A system that knows a basis `E(q)` (`N × NV`, full column rank) of its admissible
+//! velocities — `W(q) E(q) = 0`, zero rows on the servo coordinates — writes every admissible
+//! free velocity as `q̇ = E ν`. With the servo accelerations `q̈_s = J q̈ + γ` substituted,
+//!
+//! ```text
+//! q̈ = F ν̇ + f₀,      F = E + Σ J E,      f₀ = Ė ν + Σ (J Ė ν + γ)
+//! ```
+//!
+//! (`Σ` embeds the servo rows), and projecting the Lagrange–d'Alembert equations
+//! `M q̈ = b + Wᵀ λ + Σ τ` on the admissible directions (`Eᵀ Wᵀ = 0`, `Eᵀ Σ = 0`) removes both the
+//! constraint forces and the servo forces:
+//!
+//! ```text
+//! (Eᵀ M F) ν̇ = Eᵀ (b − M f₀),      b = Q − c(q, q̇) − ∂V/∂q.
+//! ```
+//!
+//! `Ė ν` is the directional derivative of the basis along `q̇`, from dual numbers; everything
+//! else comes from the system's [`ConstrainedLagrangian`] and the [`ServoLaw`]. The state is
+//! `[q, ν]` (`S = N + NV`), so the constraints hold exactly by construction. For the beanie
+//! family, written in the bodies' own frames, `Eᵀ M E` is constant; the servo makes `Eᵀ M F`
+//! depend on time and heading, so the small `NV × NV` system is solved at every evaluation.
+//! The full KKT path ([`super::Dynamics`]) is the reference this one is tested against.
+
+// Indexing cannot panic here: fixed-size vectors and matrices indexed below N, NS and NV.
+#![allow(clippy::indexing_slicing)]
+
+use super::{ConstrainedLagrangian, DynamicsError, ServoLaw, kkt};
+use crate::Scalar;
+use crate::ode::OdeSystem;
+use nalgebra::{SMatrix, SVector};
+use num_dual::Dual64;
+
+/// A basis of a system's admissible velocities: quasi-velocities `ν` with `q̇ = E(q) ν`.
+pub trait QuasiVelocities<const N: usize, const K: usize, const NV: usize>: ConstrainedLagrangian<N, K> {
+    /// `E(q)` (`N × NV`): full column rank, `W(q) E(q) = 0`, and zero rows on the coordinates a
+    /// servo law prescribes.
+    fn basis<T: Scalar>(&self, q: &SVector<T, N>) -> SMatrix<T, N, NV>;
+}
+
+/// A system in quasi-velocities with a servo law on its last `NS` coordinates, ready to
+/// integrate on the state `[q, ν]` of size `S = N + NV`.
+pub struct Reduced<'a, Sys, L, const N: usize, const K: usize, const NS: usize, const NV: usize> {
+    sys: &'a Sys,
+    law: &'a L,
+}
+
+impl<'a, Sys, L, const N: usize, const K: usize, const NS: usize, const NV: usize> Reduced<'a, Sys, L, N, K, NS, NV>
+where
+    Sys: QuasiVelocities<N, K, NV>,
+    L: ServoLaw<N, NS>,
+{
+    /// Couples a system with a servo law (use [`super::Free`] for none).
+    pub fn new(sys: &'a Sys, law: &'a L) -> Self {
+        const { assert!(NS <= N, "more servo coordinates than coordinates") };
+        const { assert!(NV + NS <= N, "more quasi-velocities than free coordinates") };
+        Self { sys, law }
+    }
+
+    /// The servo law.
+    pub fn law(&self) -> &L {
+        self.law
+    }
+
+    /// The full velocity `q̇ = E ν` with the servo entries from the law.
+    pub fn velocities(&self, t: f64, q: &SVector<f64, N>, nu: &SVector<f64, NV>) -> SVector<f64, N> {
+        let mut v = self.sys.basis(q) * nu;
+        if NS > 0 {
+            let vs = self.law.velocities(t, q, &v);
+            for i in 0..NS {
+                v[N - NS + i] = vs[i];
+            }
+        }
+        v
+    }
+
+    /// The quasi-velocities of an admissible free velocity `q̇` (least squares on the basis;
+    /// exact when `W q̇ = 0`; servo entries are ignored).
+    ///
+    /// # Errors
+    /// [`DynamicsError`] for a non-finite state or a basis that is not of full rank.
+    pub fn quasi_velocities(
+        &self,
+        q: &SVector<f64, N>,
+        q_dot: &SVector<f64, N>,
+    ) -> Result<SVector<f64, NV>, DynamicsError> {
+        if q.iter().chain(q_dot.iter()).any(|v| !v.is_finite()) {
+            return Err(DynamicsError::NonFinite {
+                state: q.iter().chain(q_dot.iter()).copied().collect(),
+            });
+        }
+        let e = self.sys.basis(q);
+        let mut free = *q_dot;
+        for i in 0..NS {
+            free[N - NS + i] = 0.0;
+        }
+        (e.transpose() * e)
+            .cholesky()
+            .map(|c| c.solve(&(e.transpose() * free)))
+            .ok_or_else(|| DynamicsError::Singular {
+                q: q.iter().copied().collect(),
+            })
+    }
+
+    /// `(q̇, ν̇)` at time `t` and state `(q, ν)`.
+    ///
+    /// # Errors
+    /// [`DynamicsError`] for a non-finite state or a singular reduced mass matrix.
+    pub fn evaluate(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        nu: &SVector<f64, NV>,
+    ) -> Result<(SVector<f64, N>, SVector<f64, NV>), DynamicsError> {
+        if q.iter().chain(nu.iter()).any(|v| !v.is_finite()) {
+            return Err(DynamicsError::NonFinite {
+                state: q.iter().chain(nu.iter()).copied().collect(),
+            });
+        }
+        let e = self.sys.basis(q);
+        let mut v = e * nu;
+        let (j, g) = if NS > 0 {
+            let (vs, j, g) = self.law.motion(t, q, &v);
+            for i in 0..NS {
+                v[N - NS + i] = vs[i];
+            }
+            (j, g)
+        } else {
+            (SMatrix::<f64, NS, N>::zeros(), SVector::<f64, NS>::zeros())
+        };
+        // Ė ν: the basis differentiated along q̇
+        let qe: SVector<Dual64, N> = SVector::from_fn(|i, _| Dual64::new(q[i], v[i]));
+        let edot_nu = self.sys.basis(&qe).map(|x| x.eps) * nu;
+        let mut b = -(self.sys.velocity_terms(q, &v) + self.sys.potential_gradient(q));
+        if let Some(force) = self.sys.generalized_force(q, &v) {
+            b += force;
+        }
+        // F = E + Σ J E and f₀ = Ė ν + Σ (J Ė ν + γ)
+        let mut f = e;
+        let mut f0 = edot_nu;
+        if NS > 0 {
+            let je = j * e;
+            let j_edot = j * edot_nu;
+            for s in 0..NS {
+                for c in 0..NV {
+                    f[(N - NS + s, c)] += je[(s, c)];
+                }
+                f0[N - NS + s] += j_edot[s] + g[s];
+            }
+        }
+        let m = self.sys.mass_matrix(q);
+        let lhs = e.transpose() * (m * f);
+        let rhs = e.transpose() * (b - m * f0);
+        let a: [[f64; NV]; NV] = std::array::from_fn(|r| std::array::from_fn(|c| lhs[(r, c)]));
+        let nu_dot = kkt::solve_rows(a, rhs.into()).ok_or_else(|| DynamicsError::Singular {
+            q: q.iter().copied().collect(),
+        })?;
+        Ok((v, SVector::from(nu_dot)))
+    }
+}
+
+/// Splits a reduced state `[q, ν]` of size `S = N + NV` (checked at compile time).
+pub fn split<const N: usize, const NV: usize, const S: usize>(y: &[f64; S]) -> (SVector<f64, N>, SVector<f64, NV>) {
+    const { assert!(S == N + NV, "the reduced state is [q, ν]: S must be N + NV") };
+    (SVector::from_fn(|i, _| y[i]), SVector::from_fn(|i, _| y[N + i]))
+}
+
+impl<Sys, L, const N: usize, const K: usize, const NS: usize, const NV: usize, const S: usize> OdeSystem<S>
+    for Reduced<'_, Sys, L, N, K, NS, NV>
+where
+    Sys: QuasiVelocities<N, K, NV>,
+    L: ServoLaw<N, NS>,
+{
+    type Error = DynamicsError;
+
+    /// `d/dt [q, ν] = [E ν (servo entries from the law), ν̇]`.
+    fn rhs(&self, t: f64, y: &[f64; S], dy: &mut [f64; S]) -> Result<(), DynamicsError> {
+        let (q, nu) = split::<N, NV, S>(y);
+        let (v, nu_dot) = self.evaluate(t, &q, &nu)?;
+        for i in 0..N {
+            dy[i] = v[i];
+        }
+        for i in 0..NV {
+            dy[N + i] = nu_dot[i];
+        }
+        Ok(())
+    }
+}
