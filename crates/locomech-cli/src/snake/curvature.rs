@@ -182,11 +182,12 @@ impl Extremes {
 
 /// Formats rows of a curvature grid as CSV lines (`alpha_i,alpha_j,neg_dA_x,neg_dA_y,neg_dA_theta`,
 /// masked components empty), in parallel.
-fn curvature_csv_block(grid: &ShapeGrid, rows: std::ops::Range<usize>, values: &[Option<[f64; 3]>]) -> Vec<u8> {
+/// The CSV lines of a block of grid rows, one buffer per row (formatted in parallel, written
+/// in order without being joined first).
+fn curvature_csv_block(grid: &ShapeGrid, rows: std::ops::Range<usize>, values: &[Option<[f64; 3]>]) -> Vec<Vec<u8>> {
     let n = grid.n();
     let axis = grid.axis();
-    let parts: Vec<Vec<u8>> = rows
-        .clone()
+    rows.clone()
         .into_par_iter()
         .zip(values.par_chunks(n))
         .map(|(i2, row)| {
@@ -205,8 +206,7 @@ fn curvature_csv_block(grid: &ShapeGrid, rows: std::ops::Range<usize>, values: &
             }
             b
         })
-        .collect();
-    parts.concat()
+        .collect()
 }
 
 fn draw<C: LocalConnection<3, 2>>(
@@ -284,7 +284,9 @@ fn draw<C: LocalConnection<3, 2>>(
                     }
                 }
             } else {
-                sink.write_all(&curvature_csv_block(&grid, rows, &values))?;
+                for line in curvature_csv_block(&grid, rows, &values) {
+                    sink.write_all(&line)?;
+                }
             }
         }
         if json {
