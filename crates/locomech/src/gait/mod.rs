@@ -147,6 +147,9 @@ pub struct EllipseGait {
     amplitude: [f64; 2],
     phase: f64,
     omega: f64,
+    /// `(sin φ, cos φ)`, computed once.
+    #[cfg_attr(feature = "serde", serde(skip_serializing))]
+    phase_sin_cos: (f64, f64),
 }
 
 /// The unvalidated fields of an [`EllipseGait`] (its serialised form).
@@ -187,16 +190,18 @@ impl EllipseGait {
             amplitude,
             phase,
             omega,
+            phase_sin_cos: crate::scalar::sin_cos(phase),
         })
     }
 
     /// A gait from constants known to be valid (the paper's gaits).
-    pub(crate) const fn from_valid_parts(center: [f64; 2], amplitude: [f64; 2], phase: f64, omega: f64) -> Self {
+    pub(crate) fn from_valid_parts(center: [f64; 2], amplitude: [f64; 2], phase: f64, omega: f64) -> Self {
         Self {
             center,
             amplitude,
             phase,
             omega,
+            phase_sin_cos: crate::scalar::sin_cos(phase),
         }
     }
 
@@ -239,7 +244,7 @@ impl Gait<2> for EllipseGait {
     fn at_phase<T: Scalar>(&self, s: T) -> (SVector<T, 2>, SVector<T, 2>) {
         let (s1, c1) = s.sincos();
         // s − φ by the addition formulas (one sine/cosine pair per call)
-        let (sp, cp) = crate::scalar::sin_cos(self.phase);
+        let (sp, cp) = self.phase_sin_cos;
         let (s2, c2) = (s1 * T::cst(cp) - c1 * T::cst(sp), c1 * T::cst(cp) + s1 * T::cst(sp));
         let [b1, b2] = self.amplitude;
         (
