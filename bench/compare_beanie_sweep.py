@@ -143,8 +143,8 @@ def build_report(machine, results, omegas, band):
                  + ", ".join(f"{k} {v}" for k, v in machine["versions"].items()) + ")")
     lines.append("")
     loco = next((r for r in results if r["name"].startswith("locomech")), None)
-    lines.append("| Implementation | Wall s (whole process) | Runs | Solve s (in script) | Notes | RHS evaluations "
-                 "| locomech speed-up (wall) |")
+    lines.append("| Implementation | Wall s (whole process unless marked in-process) | Runs | Solve s (in script) "
+                 "| Notes | RHS evaluations | locomech speed-up (wall) |")
     lines.append("|---|---:|---:|---:|---|---:|---:|")
     for r in results:
         best = min(r["walls"])

@@ -50,8 +50,8 @@ def main():
     p.add_argument("new")
     p.add_argument("--reps", type=int, default=15)
     a = p.parse_args()
-    print(f"| workload | A min | A median | B min | B median | B/A (min) |")
-    print(f"|---|---|---|---|---|---|")
+    print("| workload | A min | A median | B min | B median | B/A (min) |")
+    print("|---|---|---|---|---|---|")
     for name, args in workloads().items():
         times = {"A": [], "B": []}
         outputs = {}

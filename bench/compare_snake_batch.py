@@ -270,7 +270,8 @@ def build_report(machine, results, n_gaits, rtol):
                  + ", ".join(f"{k} {v}" for k, v in machine["versions"].items()) + ")")
     lines.append("")
     loco = next((r for r in results if r["name"].startswith("locomech")), None)
-    lines.append("| Implementation | Wall s (whole process) | Runs | In-script time | RHS evaluations | locomech speed-up |")
+    lines.append("| Implementation | Wall s (whole process unless marked in-process) | Runs | In-script time "
+                 "| RHS evaluations | locomech speed-up |")
     lines.append("|---|---:|---:|---|---:|---:|")
     for r in results:
         best = min(r["walls"])

@@ -2,26 +2,34 @@
 """All benchmark workloads side by side, in one run, in one markdown table.
 
   1. snake gait batch   (compare_snake_batch.py): 1000 gaits of the three-link snake, DOP853
-                        rtol 1e-9; whole processes: locomech CLI vs numba and SciPy scripts.
+                        rtol 1e-9; whole processes: locomech CLI vs numba and SciPy scripts;
+                        the C++ baseline in-process (cpp_baseline.py).
   2. beanie sweep       (compare_beanie_sweep.py): 100 platform frequencies, T = 300, DOP853
-                        rtol 1e-8; whole processes: locomech CLI vs numba and SciPy scripts.
+                        rtol 1e-8; whole processes: locomech CLI vs numba and SciPy scripts;
+                        the C++ baseline in-process.
   3. dA grid 201x201    locomech's in-process median from the divan benchmark
                         `cargo bench -p locomech --bench snake -- exterior_derivative_grid_201x201`
                         (run by this script) vs the in-process time of da_grid_numpy.py (best of 20).
+  4. curvature grid     `locomech snake curvature --grid 1501 --out DIR` as whole processes
+                        (locomech only, best and median of a few runs) writing into a temporary
+                        directory, with the peak resident memory of the process.
 
-Prints the table, the machine and the detailed report of each workload; --report FILE writes
-the same text to a file. --quick leaves out the SciPy runs and lowers the repetition counts
-(smoke test).
+The C++ baseline (shared/baselines/cpp beside the repository, or --cpp-dir) is compiled into
+bench/.cache/ when g++ and the Boost headers are present; otherwise its column says why it is
+missing. Its times are measured inside its process (start-up excluded), locomech's are whole
+processes. Prints the table, the machine and the detailed report of each ODE workload (RHS
+evaluations and agreement of every implementation); --report FILE writes the same text to a
+file. --quick leaves out the SciPy runs and lowers the repetition counts (smoke test).
 """
 
 import argparse
-import datetime
 import json
 import math
 import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -29,10 +37,13 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import compare_beanie_sweep as beanie  # noqa: E402
 import compare_snake_batch as snake  # noqa: E402
-from beanie_sweep_common import frequencies, omega_mod, omega_nat  # noqa: E402
+import cpp_baseline  # noqa: E402
+from beanie_sweep_common import N_FREQ, frequencies, omega_mod, omega_nat  # noqa: E402
 from snake_gaits import N_GAITS, gait_params  # noqa: E402
 
 DA_BENCH = "exterior_derivative_grid_201x201"
+CURVATURE_GRID = 1501
+NO_BASELINE = "—"
 
 
 def log(msg):
@@ -55,12 +66,27 @@ def try_run(label, fn, *a):
         return None
 
 
-def run_implementations(args, ns, workload, name, script_prefix, data):
-    """locomech, then the numba and (unless --quick) SciPy scripts `<script_prefix>_{numba,scipy}.py`
-    of one workload module; returns (results, notes on the runs that failed)."""
+def locomech_result(results):
+    return next((r for r in results if r["label"] == "locomech"), None)
+
+
+def agreement_note(results, what, diff):
+    """`what vs locomech: <baseline> <diff(locomech, baseline)>, ...`, or None without a pair."""
+    loco = locomech_result(results)
+    pairs = [f"{r['label']} {diff(loco, r):.1e}" for r in results if loco and r is not loco]
+    return f"{what} vs locomech: " + ", ".join(pairs) if pairs else None
+
+
+def run_implementations(args, ns, workload, name, script_prefix, data, cpp_bench, n_full):
+    """locomech, the C++ baseline (cpp_bench(exe, reps, n), if it was built), then the numba and
+    (unless --quick) SciPy scripts `<script_prefix>_{numba,scipy}.py` of one workload module.
+
+    Returns (results, each with a short `label`; errors of the runs that failed)."""
     runs = []
     if not args.skip_locomech:
         runs.append(("locomech", workload.bench_locomech, (ns, data)))
+    if args.cpp_exe:
+        runs.append(("C++", cpp_bench, (args.cpp_exe, args.reps_cpp, n_full)))
     runs.append(("numba", workload.bench_python_script,
                  (ns, f"{script_prefix}_numba.py", ns.reps_numba, "numba + numbalsoda dop853", data)))
     if not args.quick:
@@ -71,10 +97,29 @@ def run_implementations(args, ns, workload, name, script_prefix, data):
     for label, fn, fn_args in runs:
         r = try_run(f"{name} / {label}", fn, *fn_args)
         if r:
+            r["label"] = label
             results.append(r)
         else:
             errors.append(f"{label} run failed")
     return results, errors
+
+
+def run_with_peak_rss(cmd):
+    """Run cmd to completion; return (wall seconds, peak resident set size of that process in bytes).
+
+    os.wait4 reports the resources of this one child; getrusage(RUSAGE_CHILDREN) would give the
+    maximum over every child this script has waited for (numba processes, cargo)."""
+    with tempfile.TemporaryFile() as err:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=err)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            err.seek(0)
+            raise snake.BenchError(f"command failed with exit code {proc.returncode}: {' '.join(cmd)}\n"
+                                   + err.read().decode(errors="replace").strip())
+    return wall, usage.ru_maxrss * (1 if sys.platform == "darwin" else 1024)
 
 
 # ----------------------------------------------------------------------------
@@ -90,20 +135,14 @@ def workload_snake(args):
     params = gait_params(N_GAITS)
     if not os.path.exists(ns.batch):
         subprocess.run([args.python, os.path.join(HERE, "make_snake_batch.py"), "--out", ns.batch], check=True)
-    results, errors = run_implementations(args, ns, snake, "snake", "snake_batch", params)
+    results, errors = run_implementations(args, ns, snake, "snake", "snake_batch", params,
+                                          cpp_baseline.bench_snake, N_GAITS)
     detail = snake.build_report(snake.machine_info(), results, len(params), ns.rtol) if results else ""
-    loco = next((r for r in results if r["name"].startswith("locomech")), None)
-    notes = []
-    if loco:
-        worst = 0.0
-        for r in results:
-            if r is not loco:
-                w, _ = snake.max_abs_diff(loco["disps"], r["disps"])
-                worst = max(worst, max(w))
-        if len(results) > 1:
-            notes.append(f"max abs Δ displacement vs locomech {worst:.1e}")
-    notes.append("whole processes (start-up, imports, JIT included); locomech gaits in parallel")
-    return {"results": results, "detail": detail, "notes": notes + errors}
+    notes = [agreement_note(results, "max abs Δg over the gaits",
+                            lambda a, b: max(snake.max_abs_diff(a["disps"], b["disps"])[0])),
+             "locomech and the Python baselines whole processes (start-up, imports, JIT included); "
+             "locomech and C++ gaits in parallel"]
+    return {"results": results, "detail": detail, "notes": [n for n in notes if n], "errors": errors}
 
 
 def workload_beanie(args):
@@ -113,21 +152,17 @@ def workload_beanie(args):
     )
     omegas = frequencies()
     band = (omega_nat(), omega_mod())
-    results, errors = run_implementations(args, ns, beanie, "beanie", "beanie_sweep", omegas)
+    results, errors = run_implementations(args, ns, beanie, "beanie", "beanie_sweep", omegas,
+                                          cpp_baseline.bench_beanie, N_FREQ)
     detail = beanie.build_report(snake.machine_info(), results, omegas, band) if results else ""
-    loco = next((r for r in results if r["name"].startswith("locomech")), None)
-    notes = []
-    if loco and len(results) > 1:
-        worst = 0.0
-        for r in results:
-            if r is not loco:
-                worst = max(worst, beanie.agreement(loco["means"], r["means"], omegas, band)["inside"]["max_rel"])
-        notes.append(f"max rel Δ mean J_LT vs locomech in [ω_nat, ω_mod] {worst:.1e}")
-    numba_r = next((r for r in results if r["name"].startswith("numba")), None)
+    notes = [agreement_note(results, "max rel Δ mean J_LT in [ω_nat, ω_mod]",
+                            lambda a, b: beanie.agreement(a["means"], b["means"], omegas, band)["inside"]["max_rel"])]
+    numba_r = next((r for r in results if r["label"] == "numba"), None)
     if numba_r and isinstance(numba_r.get("inner"), (int, float)):
         notes.append(f"numba solve alone {fmt_s(numba_r['inner'])}")
-    notes.append("whole processes; locomech frequencies in parallel, baselines sequential")
-    return {"results": results, "detail": detail, "notes": notes + errors}
+    notes.append("locomech and the Python baselines whole processes; locomech and C++ frequencies in parallel, "
+                 "Python baselines sequential")
+    return {"results": results, "detail": detail, "notes": [n for n in notes if n], "errors": errors}
 
 
 UNITS = {"ns": 1e-9, "µs": 1e-6, "us": 1e-6, "ms": 1e-3, "s": 1.0}
@@ -159,56 +194,91 @@ def workload_da(args):
         cmd += ["--locomech", exe]
     log("running: " + " ".join(cmd))
     proc = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    info = None
-    notes = [loco_note]
+    results = [{"label": "locomech", "seconds": loco_s, "how": loco_note if loco_s is not None else None}]
+    notes = [] if loco_s is not None else [loco_note]
+    errors = []
     if proc.returncode != 0:
-        notes.append("da_grid_numpy.py failed")
+        errors.append("da_grid_numpy.py failed")
         log(proc.stderr.strip())
     else:
         lines = [ln for ln in proc.stdout.strip().splitlines() if ln.startswith("{")]
         info = json.loads(lines[-1])
         log(f"  numpy FD: {json.dumps(info)}")
+        results.append({"label": "numpy FD", "seconds": info["seconds"], "how": "best of 20"})
         notes.append(f"FD max rel err vs closed form {info['max_rel_err_x_vs_closed_form']:.1e}")
         cmp = info.get("max_rel_diff_vs_locomech")
         if isinstance(cmp, dict):
             notes.append(f"max rel Δ vs `locomech snake curvature` {max(cmp.values()):.1e}")
     notes.append("in-process; locomech exact (dual numbers), grid rows in parallel; numpy central FD h = 1e-5")
-    results = []
-    results.append({"name": "locomech (divan)", "seconds": loco_s})
-    if info:
-        results.append({"name": "numpy FD", "seconds": info["seconds"]})
-    return {"results": results, "notes": notes, "detail": ""}
+    return {"results": results, "notes": notes, "errors": errors, "detail": "", "cpp": NO_BASELINE}
+
+
+def workload_curvature(args):
+    """`locomech snake curvature --grid 1501 --out DIR`, whole processes, with the peak RSS."""
+    w = {"results": [], "notes": [], "errors": [], "detail": "", "cpp": NO_BASELINE}
+    if args.skip_locomech:
+        w["notes"].append("skipped (--skip-locomech)")
+        return w
+    try:
+        exe = snake.ensure_locomech(args)
+        walls, peaks = [], []
+        with tempfile.TemporaryDirectory(prefix="locomech_curvature_") as out:
+            cmd = [exe, "snake", "curvature", "--grid", str(CURVATURE_GRID), "--out", out]
+            log("running: " + " ".join(cmd))
+            for i in range(args.reps_curvature):
+                wall, peak = run_with_peak_rss(cmd)
+                walls.append(wall)
+                peaks.append(peak)
+                log(f"  locomech run {i + 1}/{args.reps_curvature}: {wall:.4f} s, peak RSS {peak / 2**20:.1f} MiB")
+            csv_bytes = os.path.getsize(os.path.join(out, "curvature.csv"))
+    except (snake.BenchError, OSError) as e:
+        log(f"curvature / locomech: {e}")
+        w["errors"].append("locomech run failed")
+        return w
+    w["results"].append({"label": "locomech", "walls": walls})
+    w["notes"] += [f"peak RSS {max(peaks) / 2**20:.0f} MiB",
+                   f"whole process: computes the grid and writes curvature.csv ({csv_bytes / 1e6:.0f} MB), "
+                   ".png and .svg into a temporary directory"]
+    return w
 
 
 # ----------------------------------------------------------------------------
 # table
 
 
-def row_from_wall_results(workload, w):
-    results = w["results"]
-    loco = next((r for r in results if r["name"].startswith("locomech")), None)
-    others = [r for r in results if r is not loco]
-    loco_cell = "n/a"
-    if loco:
-        walls = loco["walls"]
-        loco_cell = f"{fmt_s(min(walls))} (best of {len(walls)}, median {fmt_s(statistics.median(walls))})"
-    base = "; ".join(f"{r['name']} {fmt_s(min(r['walls']))}" for r in others) or "n/a"
-    ratio = "; ".join(
-        f"{min(r['walls']) / min(loco['walls']):.1f}x" if loco else "n/a" for r in others
-    ) or "n/a"
-    return f"| {workload} | {loco_cell} | {base} | {ratio} | {'; '.join(w['notes'])} |"
+def best(r):
+    return min(r["walls"]) if "walls" in r else r["seconds"]
 
 
-def row_from_da(workload, w):
+def timing(r):
+    """The best time of a result, with how it was obtained (repetitions and median)."""
+    if "walls" not in r:
+        return f"{fmt_s(r['seconds'])} ({r['how']})" if r["how"] else fmt_s(r["seconds"])
+    walls = r["walls"]
+    if len(walls) == 1:
+        return f"{fmt_s(walls[0])} (1 run)"
+    return f"{fmt_s(min(walls))} (best of {len(walls)}, median {fmt_s(statistics.median(walls))})"
+
+
+def fmt_ratio(r, loco):
+    """Baseline time / locomech time."""
+    if loco is None or not best(loco) or best(r) is None:
+        return "n/a"
+    x = best(r) / best(loco)
+    return f"{x:.2g}x" if x < 10 else f"{x:.0f}x"
+
+
+def table_row(workload, w, cpp_missing):
+    """One row: locomech | C++ | Python baselines | notes; each baseline with its ratio to locomech.
+    cpp_missing fills the C++ cell when the workload has a C++ baseline that did not run."""
     results = w["results"]
-    loco = results[0]
-    others = results[1:]
-    loco_cell = fmt_s(loco["seconds"]) if loco["seconds"] is not None else "n/a"
-    base = "; ".join(f"{r['name']} {fmt_s(r['seconds'])} (best of 20)" for r in others) or "n/a"
-    ratio = "; ".join(
-        f"{r['seconds'] / loco['seconds']:.1f}x" if loco["seconds"] else "n/a" for r in others
-    ) or "n/a"
-    return f"| {workload} | {loco_cell} | {base} | {ratio} | {'; '.join(w['notes'])} |"
+    loco = locomech_result(results)
+    cpp = next((r for r in results if r["label"] == "C++"), None)
+    others = [r for r in results if r is not loco and r is not cpp]
+    loco_cell = timing(loco) if loco and best(loco) is not None else "n/a"
+    cpp_cell = f"{timing(cpp)}, {fmt_ratio(cpp, loco)}" if cpp else w.get("cpp", cpp_missing)
+    base = "; ".join(f"{r['label']} {timing(r)}, {fmt_ratio(r, loco)}" for r in others) or NO_BASELINE
+    return f"| {workload} | {loco_cell} | {cpp_cell} | {base} | {'; '.join(w['notes'] + w['errors'])} |"
 
 
 def main():
@@ -217,25 +287,44 @@ def main():
     ap.add_argument("--build", action="store_true", help="always run `cargo build --release -p locomech-cli` first")
     ap.add_argument("--no-build", action="store_true", help="never build the locomech binary")
     ap.add_argument("--skip-locomech", action="store_true", help="run the baselines only")
+    ap.add_argument("--cpp-dir", default=cpp_baseline.DEFAULT_DIR,
+                    help="sources of the C++ baseline (default: shared/baselines/cpp beside the repository)")
+    ap.add_argument("--skip-cpp", action="store_true", help="leave the C++ baseline out")
     ap.add_argument("--quick", action="store_true", help="skip the SciPy runs, fewer repetitions (smoke test)")
     ap.add_argument("--reps-locomech", type=int, default=None, help="default 15 (2 with --quick)")
+    ap.add_argument("--reps-cpp", type=int, default=None,
+                    help="repetitions inside the C++ process; default 15 (2 with --quick)")
     ap.add_argument("--reps-numba", type=int, default=None, help="default 3 (1 with --quick)")
+    ap.add_argument("--reps-curvature", type=int, default=None,
+                    help="runs of `snake curvature --grid 1501`; default 5 (2 with --quick)")
     ap.add_argument("--python", default=sys.executable, help="Python interpreter for the baseline scripts")
     ap.add_argument("--report", help="also write the markdown report to this file")
     args = ap.parse_args()
-    if args.reps_locomech is None:
-        args.reps_locomech = 2 if args.quick else 15
-    if args.reps_numba is None:
-        args.reps_numba = 1 if args.quick else 3
+    for name, full, quick in (("reps_locomech", 15, 2), ("reps_cpp", 15, 2), ("reps_numba", 3, 1),
+                              ("reps_curvature", 5, 2)):
+        if getattr(args, name) is None:
+            setattr(args, name, quick if args.quick else full)
 
     machine = snake.machine_info()
     t0 = time.perf_counter()
+    args.cpp_exe = None
+    if args.skip_cpp:
+        cpp_missing = "skipped (--skip-cpp)"
+    else:
+        try:
+            args.cpp_exe = cpp_baseline.build(args.cpp_dir)
+            cpp_missing = "n/a (run failed)"
+        except cpp_baseline.Unavailable as e:
+            log(f"C++ baseline skipped: {e}")
+            cpp_missing = f"skipped: {e}"
     log("== snake gait batch")
     w_snake = workload_snake(args)
     log("== beanie frequency sweep")
     w_beanie = workload_beanie(args)
     log("== dA grid")
     w_da = workload_da(args)
+    log(f"== curvature {CURVATURE_GRID}x{CURVATURE_GRID}")
+    w_curv = workload_curvature(args)
     elapsed = time.perf_counter() - t0
 
     lines = ["# locomech benchmarks", ""]
@@ -245,13 +334,18 @@ def main():
     if args.quick:
         lines.append("Quick run: SciPy baselines skipped, fewer repetitions.")
         lines.append("")
-    lines.append("Ratio = baseline time / locomech time (above 1x: locomech is faster).")
+    lines.append("After each baseline time: baseline time / locomech time (above 1x: locomech is faster).")
+    if args.cpp_exe:
+        lines.append(f"C++: {os.path.relpath(args.cpp_dir, ROOT)} built with `{cpp_baseline.compiler_version()} "
+                     f"{' '.join(cpp_baseline.CXXFLAGS)}`, {cpp_baseline.cpu_count()} threads; its times are "
+                     "measured inside its process (start-up excluded), locomech's are whole processes.")
     lines.append("")
-    lines.append("| Workload | locomech | Baseline(s) | Ratio(s) | Notes |")
-    lines.append("|---|---:|---|---|---|")
-    lines.append(row_from_wall_results("Snake gait batch, 1000 gaits, DOP853 rtol 1e-9", w_snake))
-    lines.append(row_from_wall_results("Beanie frequency sweep, 100 ω, T = 300, DOP853 rtol 1e-8", w_beanie))
-    lines.append(row_from_da("Exact dA on a 201×201 shape grid", w_da))
+    lines.append("| Workload | locomech | C++ (in-process) | Python baseline(s) | Notes |")
+    lines.append("|---|---|---|---|---|")
+    lines.append(table_row("Snake gait batch, 1000 gaits, DOP853 rtol 1e-9", w_snake, cpp_missing))
+    lines.append(table_row("Beanie frequency sweep, 100 ω, T = 300, DOP853 rtol 1e-8", w_beanie, cpp_missing))
+    lines.append(table_row("Exact dA on a 201×201 shape grid", w_da, cpp_missing))
+    lines.append(table_row(f"`snake curvature --grid {CURVATURE_GRID} --out DIR`", w_curv, cpp_missing))
     lines.append("")
     lines.append(f"Total benchmark time {elapsed:.0f} s.")
     lines.append("")
@@ -264,8 +358,7 @@ def main():
     if args.report:
         with open(args.report, "w") as f:
             f.write(report)
-    failed = any("failed" in n for w in (w_snake, w_beanie, w_da) for n in w["notes"])
-    return 1 if failed else 0
+    return 1 if any(w["errors"] for w in (w_snake, w_beanie, w_da, w_curv)) else 0
 
 
 if __name__ == "__main__":
