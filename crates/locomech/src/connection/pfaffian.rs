@@ -261,6 +261,7 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
     }
 
     /// `dA_ij = ω_ξ⁻¹ [(∂_i ω_b)_j − (∂_j ω_b)_i − (∂_i ω_ξ A_j − ∂_j ω_ξ A_i)]`: one solve.
+    #[inline]
     fn exterior_derivative_pair(&self, b: [f64; NB], i: usize, j: usize) -> Result<SVector<f64, 3>, ConnectionError> {
         if i >= NB || j >= NB {
             return Ok(SVector::zeros());
@@ -281,7 +282,7 @@ struct DualPfaffian<const NB: usize> {
 }
 
 impl<const NB: usize> DualPfaffian<NB> {
-    #[inline]
+    #[inline(always)]
     fn new<S: PfaffianSystem<NB> + ?Sized>(sys: &S, b: [f64; NB]) -> Result<Self, ConnectionError> {
         check_finite(&b)?;
         let PfaffianDerivatives {

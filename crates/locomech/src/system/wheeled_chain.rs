@@ -698,6 +698,7 @@ impl<const NB: usize> PfaffianSystem<NB> for WheeledChain<NB> {
     /// point `P = Σ_m w_m u_m` (so `∂P/∂α_j = perp(T(j))`, `∂²P/∂α_j∂α_k = −T(max(j, k))`) and
     /// `∂e/∂α_k = n`, `∂n/∂α_k = −e` for joints before the wheel's link:
     /// `∂(e·P)/∂α_k = n·P − n·T(k)`, `∂(e·T(j))/∂α_k = n·T(j) − n·T(max(j, k))`.
+    #[inline(always)]
     fn pfaffian_derivatives(&self, b: &SVector<f64, NB>) -> crate::connection::pfaffian::PfaffianDerivatives<NB> {
         if !self.identity_frame {
             return crate::connection::pfaffian::pfaffian_derivatives_by_duals(self, b);
