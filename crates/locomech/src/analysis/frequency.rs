@@ -9,7 +9,7 @@
 
 use crate::ode::OdeOptions;
 use crate::system::beanie::{
-    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, Simulation, SimulationError,
+    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, Simulation, SimulationError, simulate_one,
     simulate_one_reduced,
 };
 use crate::system::mechanical::{self, Mechanical};
@@ -94,7 +94,17 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
     let q0 = SVector::<f64, 6>::new(0.0, 0.0, s.initial.0, s.initial.1, 0.0, 0.0);
     let req = window_request(q0, s.t_end, omega, s.ode)?;
     let drive = PlatformDrive::<1>::new(drive_law(s.velocity_law), s.amplitude, omega, 0)?;
-    let sim = simulate_one_reduced(&sys, &PlatformLaw::Driven(drive), &req)?;
+    let law = PlatformLaw::Driven(drive);
+    // The reduced equations carry products such as m a² that the KKT form keeps apart, so at
+    // extreme scales (beyond ~1e150) they overflow first: where they fail as singular, the
+    // reference path decides.
+    let sim = match simulate_one_reduced(&sys, &law, &req) {
+        Err(SimulationError::Integration(crate::ode::OdeError::System {
+            source: crate::dynamics::DynamicsError::Singular { .. },
+            ..
+        })) => simulate_one(&sys, &law, &req)?,
+        other => other?,
+    };
     window_mean(&sim, 0, omega, s.t_end)
 }
 

@@ -104,6 +104,61 @@ pub fn solve_rows<const D: usize>(mut a: [[f64; D]; D], mut b: [f64; D]) -> Opti
     b.iter().all(|v| v.is_finite()).then_some(b)
 }
 
+/// Solves a 3 × 3 system `A x = b` by the adjugate (Cramer's rule): a handful of products
+/// instead of an elimination, for the smallest systems of the engine. `None` when `A` is
+/// singular to working precision — `|det A|` below `10⁻¹³` times the product of its row norms,
+/// a test that does not depend on the units of the rows — or not finite. Matrices whose
+/// entries are so large or small that these products leave the range of `f64` are first
+/// equilibrated like [`solve_rows`] (rows, then columns, by exact powers of two).
+pub fn solve3(a: &nalgebra::SMatrix<f64, 3, 3>, b: &nalgebra::SVector<f64, 3>) -> Option<nalgebra::SVector<f64, 3>> {
+    /// The product of the squared row norms stays within these bounds: det and adjugate
+    /// then neither overflow nor lose their digits to underflow.
+    const RANGE: std::ops::RangeInclusive<f64> = 1e-200..=1e200;
+    let rows = |a: &nalgebra::SMatrix<f64, 3, 3>| {
+        (0..3).fold(1.0, |acc, r| {
+            acc * (a[(r, 0)] * a[(r, 0)] + a[(r, 1)] * a[(r, 1)] + a[(r, 2)] * a[(r, 2)])
+        })
+    };
+    let cramer = |a: &nalgebra::SMatrix<f64, 3, 3>, b: &nalgebra::SVector<f64, 3>, rows: f64| {
+        let adj = crate::connection::pfaffian::adjugate3(a);
+        let det = a[(0, 0)] * adj[(0, 0)] + a[(0, 1)] * adj[(1, 0)] + a[(0, 2)] * adj[(2, 0)];
+        (det * det >= PIVOT_TOLERANCE * PIVOT_TOLERANCE * rows).then(|| adj * b * (1.0 / det))
+    };
+    let r = rows(a);
+    if RANGE.contains(&r) {
+        return cramer(a, b, r).filter(|x| x.iter().all(|v| v.is_finite()));
+    }
+    // rows, then columns (x = diag(scale)⁻¹ y), to entries of size one
+    let mut a = *a;
+    let mut b = *b;
+    for r in 0..3 {
+        let m = a[(r, 0)].abs().max(a[(r, 1)].abs()).max(a[(r, 2)].abs());
+        if !(m > 0.0 && m.is_finite()) {
+            return None;
+        }
+        let inv = 1.0 / pow2_near(m);
+        for c in 0..3 {
+            a[(r, c)] *= inv;
+        }
+        b[r] *= inv;
+    }
+    let mut scale = [1.0; 3];
+    for (c, s) in scale.iter_mut().enumerate() {
+        let m = a[(0, c)].abs().max(a[(1, c)].abs()).max(a[(2, c)].abs());
+        if m.is_nan() || m <= 0.0 {
+            return None;
+        }
+        *s = pow2_near(m);
+        let inv = 1.0 / *s;
+        for r in 0..3 {
+            a[(r, c)] *= inv;
+        }
+    }
+    let y = cramer(&a, &b, rows(&a))?;
+    let x = nalgebra::SVector::<f64, 3>::from_fn(|r, _| y[r] / scale[r]);
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
 /// Solves `A x = b`; `None` when `A` is singular (to working precision).
 pub fn solve<const D: usize>(
     a: nalgebra::SMatrix<f64, D, D>,
@@ -115,7 +170,33 @@ pub fn solve<const D: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::pow2_near;
+    use super::{pow2_near, solve_rows, solve3};
+    use nalgebra::{SMatrix, SVector};
+
+    /// The closed form agrees with the elimination on well-conditioned systems of any scale,
+    /// and both refuse singular ones.
+    #[test]
+    fn solve3_is_the_elimination() {
+        for k in 0..200 {
+            let f = |i: usize| ((k * 13 + i) as f64 * 0.7311).sin();
+            let scale = 10f64.powi((k % 17) as i32 - 8);
+            let a = SMatrix::<f64, 3, 3>::from_fn(|r, c| scale * (f(3 * r + c) + if r == c { 2.5 } else { 0.0 }));
+            let b = SVector::<f64, 3>::from_fn(|r, _| f(20 + r));
+            let x = solve3(&a, &b).unwrap();
+            let rows: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)]));
+            let y = solve_rows(rows, [b[0], b[1], b[2]]).unwrap();
+            let y = SVector::<f64, 3>::from(y);
+            assert!((x - y).amax() <= 1e-13 * y.amax(), "{k}: {x} vs {y}");
+            // a residual at round-off
+            assert!((a * x - b).amax() < 1e-13);
+        }
+        let singular = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0);
+        assert!(solve3(&singular, &SVector::from([1.0, 2.0, 3.0])).is_none());
+        assert!(solve3(&(singular * 1e150), &SVector::from([1.0, 2.0, 3.0])).is_none());
+        let mut nan = SMatrix::<f64, 3, 3>::identity();
+        nan[(1, 2)] = f64::NAN;
+        assert!(solve3(&nan, &SVector::from([1.0, 2.0, 3.0])).is_none());
+    }
 
     /// The definition: `2^round(log₂ x)` clamped to `2^±1000`, for normal and subnormal `x`,
     /// across the whole exponent range and on both sides of every `√2 · 2^k` boundary.

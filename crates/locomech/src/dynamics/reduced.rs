@@ -153,10 +153,17 @@ where
         let m = self.sys.mass_matrix(q);
         let lhs = e.transpose() * (m * f);
         let rhs = e.transpose() * (b - m * f0);
-        let a: [[f64; NV]; NV] = std::array::from_fn(|r| std::array::from_fn(|c| lhs[(r, c)]));
-        let nu_dot = kkt::solve_rows(a, rhs.into()).ok_or_else(|| DynamicsError::Singular {
+        let singular = || DynamicsError::Singular {
             q: q.iter().copied().collect(),
-        })?;
+        };
+        // one quasi-velocity per degree of freedom of a beanie: the 3 × 3 closed form
+        if NV == 3 {
+            let a = SMatrix::<f64, 3, 3>::from_fn(|r, c| lhs[(r, c)]);
+            let x = kkt::solve3(&a, &SVector::<f64, 3>::from_fn(|r, _| rhs[r])).ok_or_else(singular)?;
+            return Ok((v, SVector::from_fn(|r, _| x[r])));
+        }
+        let a: [[f64; NV]; NV] = std::array::from_fn(|r| std::array::from_fn(|c| lhs[(r, c)]));
+        let nu_dot = kkt::solve_rows(a, rhs.into()).ok_or_else(singular)?;
         Ok((v, SVector::from(nu_dot)))
     }
 }

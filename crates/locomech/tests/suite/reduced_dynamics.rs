@@ -253,3 +253,27 @@ fn the_sweep_metric_is_the_full_paths() {
         close(fast, simpson, 1e-7, &format!("ω = {omega}"));
     }
 }
+
+/// Masses, inertias and stiffnesses all ×10^e (e = −6..8) are the same system in other units:
+/// the reduced accelerations must not change, and the closed-form solve must not call the
+/// reduced mass matrix singular.
+#[test]
+fn scaling_every_mass_leaves_the_reduced_accelerations_unchanged() {
+    let base = params();
+    let d = PlatformDrive::<1>::new(DriveLaw::RotatedSine, 0.8, 1.7, 0).unwrap();
+    let (q, nu) = state::<6, 3>(5);
+    let rate = |scale: f64| {
+        let p = BeanieParams::new(base.m * scale, base.b * scale, base.c * scale, base.k * scale, base.a).unwrap();
+        let sys = Beanies::new([p], 2.3 * scale).unwrap();
+        Reduced::<_, _, 6, 1, 2, 3>::new(&sys, &d)
+            .evaluate(0.4, &q, &nu)
+            .unwrap_or_else(|e| panic!("scale {scale:e}: {e}"))
+            .1
+    };
+    let reference = rate(1.0);
+    for e in -6..=8 {
+        let r = rate(10f64.powi(e));
+        let rel = (r - reference).norm() / reference.norm();
+        assert!(rel <= 1e-12, "10^{e}: {rel:e}");
+    }
+}
