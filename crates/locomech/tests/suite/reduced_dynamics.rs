@@ -277,3 +277,23 @@ fn scaling_every_mass_leaves_the_reduced_accelerations_unchanged() {
         assert!(rel <= 1e-12, "10^{e}: {rel:e}");
     }
 }
+
+/// At extreme scales the reduced equations overflow before the KKT form does (they carry
+/// products like `m a²`): the sweep then answers from the reference path, as before.
+#[test]
+fn sweeps_at_extreme_scales_still_answer() {
+    use locomech::analysis::frequency::{Sweep, mean_forward_momentum};
+    for (a, m) in [(1e160, 1.0), (1.0, 1e300), (1e-150, 1.0)] {
+        let s = Sweep {
+            beanie: BeanieParams::new(m, 1.0, 1.0, 1.0, a).unwrap(),
+            platform_mass: 1.0,
+            amplitude: 1.0,
+            t_end: 30.0,
+            initial: (0.0, 0.0),
+            ode: OdeOptions::with_tolerances(1e-8, 1e-10),
+            velocity_law: false,
+        };
+        let p = mean_forward_momentum(&s, 1.2).unwrap_or_else(|e| panic!("a = {a:e}, m = {m:e}: {e}"));
+        assert!(p.mean_j_lt.is_finite() && p.mean_j_lt != 0.0, "a = {a:e}, m = {m:e}: {}", p.mean_j_lt);
+    }
+}
