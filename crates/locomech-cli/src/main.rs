@@ -22,6 +22,7 @@ macro_rules! errln {
     }};
 }
 
+mod animations;
 mod beanie;
 mod common;
 mod journal;

@@ -1,13 +1,21 @@
-//! Figure layouts: library data turned into `locomech-plot` figures.
+//! Figure layouts: library data turned into `locomech-plot` figures. Labels use the plot
+//! crate's markup (`J_{LT}`, `α_1`) and carry units: angles in rad, time in s, lengths in the
+//! model's length unit (the link length `R` for the snake, `a` for the beanie).
 
 use locomech::connection::grid::GridField;
 use locomech::figures::beanie::{
-    AboveModal, FrequencyResponses, HeadingAnalysis, PassiveRun, Trajectories, TwoBeanies,
+    AboveModal, BeaniePlatTraj, FrequencyResponse, FrequencyResponse2, FrequencyResponses, HeadingAnalysis, HeadingRun,
+    MomentumPlot, Trajectories, TwoBeanies,
 };
+use locomech::figures::beyond::FourLinkStokes;
 use locomech::figures::platform::{
     AveragePlatformCurv, BodyPlatformControl, PlatformCurv, RotationPlatformCurv, UvPlatformFeedback,
 };
+use locomech::figures::snake::TlEd;
 use locomech_plot::{Band, Chart, Color, ColorScale, Curve, Figure, Heatmap, Panel, Transform};
+
+/// Axis labels of the joint angles.
+const ALPHA: [&str; 2] = ["α_1 (rad)", "α_2 (rad)"];
 
 /// The singular line `α1 = α2` across a square range.
 pub fn diagonal(lo: f64, hi: f64) -> Curve {
@@ -15,7 +23,7 @@ pub fn diagonal(lo: f64, hi: f64) -> Curve {
         .color(Color::Black)
         .dashed()
         .width(1)
-        .label("singular line α1 = α2")
+        .label("singular line α_1 = α_2")
 }
 
 /// A heat map of component `k` of a grid field.
@@ -32,31 +40,18 @@ pub fn field_heatmap<const K: usize>(
     h.value_label = value_label.to_string();
     h.scale = scale;
     h.transform = transform;
+    h.x_label = ALPHA[0].into();
+    h.y_label = ALPHA[1].into();
     h
-}
-
-/// A colour transform suited to a curvature component: logarithmic for a positive field,
-/// `asinh` (with the median magnitude as its linear range) for a signed one.
-pub fn auto_transform(values: &[Option<f64>]) -> (ColorScale, Transform) {
-    let v: Vec<f64> = values.iter().flatten().copied().filter(|x| x.is_finite()).collect();
-    if !v.is_empty() && v.iter().all(|x| *x > 0.0) {
-        return (ColorScale::Sequential, Transform::Log);
-    }
-    let mut mags: Vec<f64> = v.iter().map(|x| x.abs()).filter(|x| *x > 0.0).collect();
-    if mags.is_empty() {
-        return (ColorScale::Diverging, Transform::Linear);
-    }
-    mags.sort_by(f64::total_cmp);
-    (ColorScale::Diverging, Transform::SymLog(mags[mags.len() / 2]))
 }
 
 /// The x and θ components of `d(−A)` with the singular line and optional gait curves.
 pub fn curvature_figure(field: &GridField<3>, gaits: &[Curve], subtitle: &str) -> Figure {
-    curvature_map(field, gaits, subtitle, ["α1", "α2"], true)
+    curvature_map(field, gaits, subtitle, ALPHA, true)
 }
 
 /// The x and θ components of `d(−A)` over the shape axes `axes`, with optional gait curves and
-/// (`diagonal`) the singular line `α1 = α2`.
+/// (`diagonal`) the singular line `α1 = α2`, on one colour scale.
 pub fn curvature_map(
     field: &GridField<3>,
     gaits: &[Curve],
@@ -67,13 +62,19 @@ pub fn curvature_map(
     let (lo, hi) = (field.grid.lo(), field.grid.hi());
     let mut panels = Vec::new();
     for (k, name) in [(0, "x"), (2, "θ")] {
-        let (scale, transform) = auto_transform(&field.component(k));
         let title = if subtitle.is_empty() {
             format!("d(−A), {name} component")
         } else {
             format!("d(−A), {name} component ({subtitle})")
         };
-        let mut h = field_heatmap(field, k, &title, &format!("d(−A)_{name}"), scale, transform);
+        let mut h = field_heatmap(
+            field,
+            k,
+            &title,
+            &format!("d(−A)_{name}"),
+            ColorScale::Diverging,
+            Transform::Linear,
+        );
         h.x_label = axes[0].to_string();
         h.y_label = axes[1].to_string();
         if diagonal_line {
@@ -82,14 +83,18 @@ pub fn curvature_map(
         h.curves.extend(gaits.iter().cloned());
         panels.push(Panel::Heatmap(h));
     }
-    Figure::grid(panels, 1)
+    let mut fig = Figure::grid(panels, 1);
+    fig.share_color_scale();
+    fig
 }
 
-/// A gait curve in shape space.
+/// A gait curve in shape space, with its start and direction.
 pub fn gait_curve(path: &[[f64; 2]], label: &str) -> Curve {
     Curve::new(path.iter().map(|b| (b[0], b[1])).collect())
         .color(Color::Black)
         .width(2)
+        .arrows(4)
+        .start()
         .label(label)
 }
 
@@ -97,19 +102,31 @@ pub fn gait_curve(path: &[[f64; 2]], label: &str) -> Curve {
 pub fn antidiagonal(lo: f64, hi: f64) -> Curve {
     Curve::new(vec![(lo, -lo), (hi, -hi)])
         .color(Color::Gray)
-        .dashed()
-        .width(1)
-        .label("det A_ext = 0 (α1 = −α2)")
+        .dotted()
+        .width(2)
+        .label("det A_{ext} = 0 (α_1 = −α_2)")
 }
 
 /// Heat maps of the components of a planar (R²-valued) curvature field.
-fn planar_panels(field: &GridField<2>, names: [&str; 2], subtitle: &str, overlays: &[Curve]) -> Vec<Panel> {
+fn planar_panels(
+    field: &GridField<2>,
+    names: [&str; 2],
+    quantity: &str,
+    subtitle: &str,
+    overlays: &[Curve],
+) -> Vec<Panel> {
     let (lo, hi) = (field.grid.lo(), field.grid.hi());
     (0..2)
         .map(|k| {
-            let (scale, transform) = auto_transform(&field.component(k));
-            let title = format!("d(−A), {} ({subtitle})", names[k]);
-            let mut h = field_heatmap(field, k, &title, &format!("d(−A)_{}", names[k]), scale, transform);
+            let title = format!("{quantity}, {} ({subtitle})", names[k]);
+            let mut h = field_heatmap(
+                field,
+                k,
+                &title,
+                &format!("{quantity}, {}", names[k]),
+                ColorScale::Diverging,
+                Transform::Linear,
+            );
             h.curves.push(diagonal(lo, hi));
             h.curves.extend(overlays.iter().cloned());
             Panel::Heatmap(h)
@@ -117,75 +134,98 @@ fn planar_panels(field: &GridField<2>, names: [&str; 2], subtitle: &str, overlay
         .collect()
 }
 
+/// Fig. TL-ED.
+pub fn tl_ed(f: &TlEd) -> Figure {
+    let gait = gait_curve(&f.path, "gait B_1 = B_2 = 1, φ = −π/2 (clockwise)");
+    curvature_figure(&f.field, &[gait], &format!("R = {}", f.params.r))
+}
+
 /// Fig. platform-curv.
 pub fn platform_curv(f: &PlatformCurv) -> Figure {
     let (lo, hi) = (f.external.grid.lo(), f.external.grid.hi());
-    let gait = gait_curve(&f.path, "gait B1 = B2 = 1, φ = −π/2");
-    let mut panels = planar_panels(
+    let gait = gait_curve(&f.path, "gait B_1 = B_2 = 1, φ = −π/2 (clockwise)");
+    let panels = planar_panels(
         &f.external,
         ["u_p", "v_p"],
+        "d(−A_{ext})",
         "platform, body frame",
         &[antidiagonal(lo, hi), gait],
     );
-    for p in &mut panels {
-        if let Panel::Heatmap(h) = p {
-            h.title = h.title.replace("d(−A)", "d(−A_ext)");
-        }
-    }
-    Figure::grid(panels, 1)
+    let mut fig = Figure::grid(panels, 1);
+    fig.share_color_scale();
+    fig
 }
 
 /// Fig. bodyPlatformControl.
 pub fn body_platform_control(f: &BodyPlatformControl) -> Figure {
     let path: Vec<(f64, f64)> = f.trajectory.iter().map(|s| (s.2.x, s.2.y)).collect();
-    let mut top = Chart::new("desired robot trajectory (link-1 centre), 4 gait cycles", "x", "y")
-        .with_curve(Curve::new(path).color(Color::Blue).label("robot"))
-        .equal_aspect();
-    for s in f.trajectory.iter().step_by(25) {
-        top.markers.push((s.2.x, s.2.y, Color::Blue));
+    let mut top = Chart::new(
+        format!(
+            "desired robot trajectory (link-1 centre), {} gait cycles",
+            locomech::figures::platform::CYCLES
+        ),
+        "x / R",
+        "y / R",
+    )
+    .with_curve(Curve::new(path).color(Color::Blue).arrows(4).start().label("robot"))
+    .equal_aspect();
+    // samples every 100 per cycle: the dots mark the start of each cycle
+    for s in f.trajectory.iter().step_by(100) {
+        top.markers.push((s.2.x, s.2.y, Color::Red));
     }
+    top.marker_labels.push((Color::Red, "start of each gait cycle".into()));
     let t: Vec<f64> = f.inputs.series.iter().map(|s| s.0).collect();
     let series = |k: usize| -> Vec<(f64, f64)> { f.inputs.series.iter().map(|s| (s.0, s.2[k])).collect() };
-    let (t0, t1) = (t[0], *t.last().unwrap_or(&1.0));
+    let (t0, t1) = (t.first().copied().unwrap_or(0.0), t.last().copied().unwrap_or(1.0));
     let m = f.inputs.mean;
-    let bottom = Chart::new("required platform velocities (robot body frame)", "t", "velocity")
-        .with_curve(Curve::new(series(0)).color(Color::Blue).label("u̇_p"))
-        .with_curve(Curve::new(series(1)).color(Color::Red).label("v̇_p"))
-        .with_curve(
-            Curve::new(vec![(t0, m[0]), (t1, m[0])])
-                .color(Color::Blue)
-                .dashed()
-                .width(1)
-                .label("mean u̇_p"),
-        )
-        .with_curve(
-            Curve::new(vec![(t0, m[1]), (t1, m[1])])
-                .color(Color::Red)
-                .dashed()
-                .width(1)
-                .label("mean v̇_p"),
-        );
+    let bottom = Chart::new(
+        "required platform velocities (robot body frame)",
+        "t (s)",
+        "platform velocity (R/s)",
+    )
+    .with_curve(Curve::new(series(0)).color(Color::Blue).label("u̇_p"))
+    .with_curve(Curve::new(series(1)).color(Color::Red).label("v̇_p"))
+    .with_curve(
+        Curve::new(vec![(t0, m[0]), (t1, m[0])])
+            .color(Color::Blue)
+            .dashed()
+            .width(2)
+            .label("mean u̇_p"),
+    )
+    .with_curve(
+        Curve::new(vec![(t0, m[1]), (t1, m[1])])
+            .color(Color::Red)
+            .dotted()
+            .width(2)
+            .label("mean v̇_p"),
+    );
     Figure::grid(vec![Panel::Chart(top), Panel::Chart(bottom)], 1)
 }
 
 /// Fig. UVPlatformFeedback.
 pub fn uv_platform_feedback(f: &UvPlatformFeedback) -> Figure {
-    let r = &f.runs[0];
+    let Some(r) = f.runs.first() else {
+        return Figure::grid(Vec::new(), 1);
+    };
     let s = &r.outcome.series;
-    let inputs = Chart::new(format!("platform inputs, {}", r.label), "t", "velocity")
-        .with_curve(
-            Curve::new(s.iter().map(|v| (v.t, v.input[0])).collect())
-                .color(Color::Blue)
-                .width(1)
-                .label("u̇_p"),
-        )
-        .with_curve(
-            Curve::new(s.iter().map(|v| (v.t, v.input[1])).collect())
-                .color(Color::Red)
-                .width(1)
-                .label("v̇_p"),
-        );
-    let mut shapes = Chart::new("joint trajectories", "α1", "α2");
+    let inputs = Chart::new(
+        format!("platform inputs, {}", r.label),
+        "t (s)",
+        "platform velocity (R/s)",
+    )
+    .with_curve(
+        Curve::new(s.iter().map(|v| (v.t, v.input[0])).collect())
+            .color(Color::Blue)
+            .width(1)
+            .label("u̇_p"),
+    )
+    .with_curve(
+        Curve::new(s.iter().map(|v| (v.t, v.input[1])).collect())
+            .color(Color::Red)
+            .width(1)
+            .label("v̇_p"),
+    );
+    let mut shapes = Chart::new("joint trajectories", ALPHA[0], ALPHA[1]);
     let (mut lo, mut hi) = (-0.2f64, 0.2f64);
     for (k, run) in f.runs.iter().enumerate() {
         let pts: Vec<(f64, f64)> = run.outcome.series.iter().map(|v| (v.shape[0], v.shape[1])).collect();
@@ -193,42 +233,94 @@ pub fn uv_platform_feedback(f: &UvPlatformFeedback) -> Figure {
             lo = lo.min(p.0).min(p.1);
             hi = hi.max(p.0).max(p.1);
         }
-        shapes
-            .curves
-            .push(Curve::new(pts).color(Color::cycle(k)).width(1).label(run.label.clone()));
+        shapes.curves.push(
+            Curve::new(pts)
+                .color(Color::cycle(k))
+                .width(1)
+                .start()
+                .label(run.label.clone()),
+        );
         if let Some(st) = &run.outcome.stopped {
             shapes.markers.push((st.shape[0], st.shape[1], Color::cycle(k)));
         }
+    }
+    if f.runs.iter().any(|r| r.outcome.stopped.is_some()) {
+        shapes
+            .marker_labels
+            .push((Color::cycle(1), "stopped: singular shape ahead".into()));
     }
     let pad = 0.1 * (hi - lo);
     let (lo, hi) = (lo - pad, hi + pad);
     shapes.curves.push(diagonal(lo, hi));
     shapes.curves.push(antidiagonal(lo, hi));
-    shapes.curves.push(
-        Curve::new(f.centres.iter().map(|c| (c.1[0], c.1[1])).collect())
-            .color(Color::Black)
-            .width(3)
-            .label("centre per input period"),
-    );
     shapes.x_range = Some((lo, hi));
     shapes.y_range = Some((lo, hi));
-    let mut panels = vec![Panel::Chart(inputs), Panel::Chart(shapes)];
+    // the small-amplitude run is a blob at this scale: a zoom with the centres
+    let blob: Vec<(f64, f64)> = s.iter().map(|v| (v.shape[0], v.shape[1])).collect();
+    let (bx, by) = bounds(&blob);
+    let zoom = Chart::new(format!("zoom: joints, {}", r.label), ALPHA[0], ALPHA[1])
+        .with_curve(
+            Curve::new(blob)
+                .color(Color::cycle(0))
+                .width(1)
+                .time_colored()
+                .label("joints (colour: time, dark → light)"),
+        )
+        .with_curve(
+            Curve::new(f.centres.iter().map(|c| (c.1[0], c.1[1])).collect())
+                .color(Color::Black)
+                .width(2)
+                .arrows(2)
+                .start()
+                .label("centre per input period"),
+        )
+        .equal_aspect();
+    let mut zoom = zoom;
+    zoom.x_range = Some(locomech_pad(bx));
+    zoom.y_range = Some(locomech_pad(by));
+    let mut panels = vec![Panel::Chart(inputs), Panel::Chart(shapes), Panel::Chart(zoom)];
     for (k, run) in f.runs.iter().enumerate() {
         let pts: Vec<(f64, f64)> = run.outcome.series.iter().map(|v| (v.pose[0], v.pose[1])).collect();
         panels.push(Panel::Chart(
-            Chart::new(format!("robot relative to the platform, {}", run.label), "x", "y")
-                .with_curve(Curve::new(pts).color(Color::cycle(k)))
-                .equal_aspect(),
+            Chart::new(
+                format!("robot relative to the platform, {}", run.label),
+                "x / R",
+                "y / R",
+            )
+            .with_curve(Curve::new(pts).color(Color::cycle(k)).arrows(3).start())
+            .equal_aspect(),
         ));
     }
     Figure::grid(panels, 2)
+}
+
+/// The range of each coordinate of some points.
+fn bounds(p: &[(f64, f64)]) -> ((f64, f64), (f64, f64)) {
+    let f = |g: &dyn Fn(&(f64, f64)) -> f64| {
+        p.iter()
+            .map(g)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)))
+    };
+    (f(&|q| q.0), f(&|q| q.1))
+}
+
+/// A range widened by 8 % of its span on both sides.
+fn locomech_pad((lo, hi): (f64, f64)) -> (f64, f64) {
+    let p = 0.08 * (hi - lo).max(1e-9);
+    (lo - p, hi + p)
 }
 
 /// Fig. rotationPlatformCurv.
 pub fn rotation_platform_curv(f: &RotationPlatformCurv) -> Figure {
     let mut rows: [Vec<Panel>; 2] = [Vec::new(), Vec::new()];
     for (h, field) in f.headings.iter().zip(&f.fields) {
-        let panels = planar_panels(field, ["x_p", "y_p"], &format!("θ = {:.0}°", h.to_degrees()), &[]);
+        let panels = planar_panels(
+            field,
+            ["x_p", "y_p"],
+            "d(−Rot(θ) A_{ext})",
+            &format!("θ = {:.0}°", h.to_degrees()),
+            &[],
+        );
         for (k, p) in panels.into_iter().enumerate() {
             rows[k].push(p);
         }
@@ -236,6 +328,7 @@ pub fn rotation_platform_curv(f: &RotationPlatformCurv) -> Figure {
     let [a, b] = rows;
     let mut fig = Figure::grid(a.into_iter().chain(b).collect(), 3);
     fig.panel_size = (620, 500);
+    fig.share_color_scale();
     fig
 }
 
@@ -245,7 +338,7 @@ pub fn average_platform_curv(f: &AveragePlatformCurv) -> Figure {
     for r in &f.rows {
         let range = format!("θ ∈ [{:.3}, {:.3}]", r.range.0, r.range.1);
         panels.push(Panel::Chart(
-            Chart::new(format!("heading and harmonic fit, {range}"), "t", "θ")
+            Chart::new(format!("heading and harmonic fit, {range}"), "t (s)", "θ (rad)")
                 .with_curve(
                     Curve::new(r.heading.iter().map(|h| (h.0, h.1)).collect())
                         .color(Color::Blue)
@@ -255,147 +348,336 @@ pub fn average_platform_curv(f: &AveragePlatformCurv) -> Figure {
                     Curve::new(r.heading.iter().map(|h| (h.0, h.2)).collect())
                         .color(Color::Red)
                         .dashed()
-                        .label("a1 α1 + a2 α2 + C"),
+                        .label("a_1 α_1 + a_2 α_2 + C"),
                 ),
         ));
         panels.extend(planar_panels(
             &r.field,
             ["x_p", "y_p"],
+            "d(−A_{rep})",
             &format!("representative, {range}"),
             &[],
         ));
     }
     let mut fig = Figure::grid(panels, 3);
     fig.panel_size = (620, 500);
+    fig.share_color_scale();
     fig
 }
 
-/// Fig. beanieplattraj.
-pub fn beanie_trajectory(f: &PassiveRun) -> Figure {
+/// Fig. beanieplattraj, with a zoom on the transient.
+pub fn beanie_trajectory(f: &BeaniePlatTraj) -> Figure {
+    let f = &f.0;
     let beanie: Vec<(f64, f64)> = f
         .samples
         .iter()
         .map(|s| (s.state[0] + s.state[4], s.state[1] + s.state[5]))
         .collect();
     let platform: Vec<(f64, f64)> = f.samples.iter().map(|s| (s.state[4], s.state[5])).collect();
-    let chart = Chart::new("passive beanie on a free platform (inertial frame)", "x", "y")
-        .with_curve(Curve::new(beanie).color(Color::Blue).label("beanie centre of mass"))
-        .with_curve(Curve::new(platform).color(Color::Red).label("platform"))
+    let whole = Chart::new("passive beanie on a free platform (inertial frame)", "x / a", "y / a")
+        .with_curve(
+            Curve::new(beanie.clone())
+                .color(Color::Blue)
+                .arrows(3)
+                .start()
+                .label("beanie centre of mass"),
+        )
+        .with_curve(
+            Curve::new(platform.clone())
+                .color(Color::Red)
+                .arrows(3)
+                .start()
+                .label("platform"),
+        )
         .equal_aspect();
-    Figure::single(Panel::Chart(chart))
+    // the transient: the first 10 s
+    let early = |p: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        f.samples
+            .iter()
+            .zip(p)
+            .filter(|(s, _)| s.t <= 10.0)
+            .map(|(_, q)| *q)
+            .collect()
+    };
+    let zoom = Chart::new("zoom: the first 10 s", "x / a", "y / a")
+        .with_curve(
+            Curve::new(early(&beanie))
+                .color(Color::Blue)
+                .arrows(2)
+                .start()
+                .label("beanie"),
+        )
+        .with_curve(
+            Curve::new(early(&platform))
+                .color(Color::Red)
+                .arrows(2)
+                .start()
+                .label("platform"),
+        )
+        .equal_aspect();
+    Figure::grid(vec![Panel::Chart(whole), Panel::Chart(zoom)], 2)
 }
 
-/// Fig. momentumplot.
-pub fn momentum_plot(f: &PassiveRun) -> Figure {
+/// Fig. momentumplot: one panel per quantity, on a shared time axis.
+pub fn momentum_plot(f: &MomentumPlot) -> Figure {
+    let f = &f.0;
     let series = |g: &dyn Fn(&locomech::system::beanie::Sample) -> f64| {
         f.samples.iter().map(|s| (s.t, g(s))).collect::<Vec<_>>()
     };
     let t_end = f.samples.last().map_or(1.0, |s| s.t);
-    let chart = Chart::new("momenta and rotor angle of the passive beanie", "t", "")
-        .with_curve(
-            Curve::new(series(&|s| s.momenta[0].j_rw))
-                .color(Color::Blue)
-                .label("J_RW"),
-        )
+    let lt = Chart::new("longitudinal momentum", "t (s)", "J_{LT} (m a/s)")
         .with_curve(
             Curve::new(series(&|s| s.momenta[0].j_lt))
                 .color(Color::Red)
-                .label("J_LT"),
+                .label("J_{LT}"),
         )
-        .with_curve(Curve::new(series(&|s| s.state[3])).color(Color::Green).label("φ"))
         .with_curve(
             Curve::new(vec![(0.0, f.stability.j_lt_inf), (t_end, f.stability.j_lt_inf)])
-                .color(Color::Red)
-                .dashed()
-                .width(1)
-                .label("|φ0| √(kmM/(m+M))"),
+                .color(Color::Black)
+                .dotted()
+                .width(2)
+                .label("limit |φ_0| √(kmM/(m+M))"),
         );
-    Figure::single(Panel::Chart(chart))
-}
-
-/// Figs. frequencyresponse and frequencyresponse2, with the [ω_nat, ω_mod] bands.
-pub fn frequency_responses(f: &FrequencyResponses) -> Figure {
-    let mut chart = Chart::new(
-        "mean forward momentum over the final three periods",
-        "platform frequency ω",
-        "mean J_LT",
+    let rw = Chart::new("rotational momentum about the rear wheel", "t (s)", "J_{RW} (m a^2/s)").with_curve(
+        Curve::new(series(&|s| s.momenta[0].j_rw))
+            .color(Color::Blue)
+            .label("J_{RW}"),
     );
-    for (k, r) in f.responses.iter().enumerate() {
-        let c = Color::cycle(k);
-        chart.curves.push(
-            Curve::new(r.points.iter().map(|p| (p.omega, p.mean_j_lt)).collect())
-                .color(c)
-                .label(r.label.clone()),
-        );
-        chart.bands.push(Band {
-            x0: r.omega_nat,
-            x1: r.omega_mod,
-            label: format!("[ω_nat, ω_mod] ({})", r.label),
-            color: c,
-        });
-    }
-    Figure::single(Panel::Chart(chart))
+    let phi = Chart::new("rotor angle", "t (s)", "φ (rad)")
+        .with_curve(Curve::new(series(&|s| s.state[3])).color(Color::Green).label("φ"));
+    let mut fig = Figure::grid(vec![Panel::Chart(lt), Panel::Chart(rw), Panel::Chart(phi)], 1);
+    fig.panel_size = (720, 360);
+    fig
 }
 
-/// Fig. headinganalysis.
-pub fn heading_analysis(f: &HeadingAnalysis) -> Figure {
-    let mut chart = Chart::new("heading θ(t) inside and outside [ω_nat, ω_mod]", "t", "θ");
-    for (k, r) in f.inside.iter().enumerate() {
-        let mut c = Curve::new(r.heading.clone()).color(Color::Blue).width(1);
-        if k == 0 {
-            c = c.label("ω_nat ≤ ω ≤ ω_mod");
-        }
-        chart.curves.push(c);
+/// Fig. frequencyresponse.
+pub fn frequency_response(f: &FrequencyResponse) -> Figure {
+    frequency_responses(&f.0)
+}
+
+/// Fig. frequencyresponse2.
+pub fn frequency_response2(f: &FrequencyResponse2) -> Figure {
+    frequency_responses(&f.0)
+}
+
+/// Figs. frequencyresponse and frequencyresponse2: one panel per parameter set, each with its
+/// `[ω_nat, ω_mod]` band.
+fn frequency_responses(f: &FrequencyResponses) -> Figure {
+    let panels: Vec<Panel> = f
+        .responses
+        .iter()
+        .map(|r| {
+            Panel::Chart(
+                Chart::new(
+                    format!("mean forward momentum over the final three periods, {}", r.label),
+                    "platform frequency ω (rad/s)",
+                    "mean J_{LT} (m a/s)",
+                )
+                .with_curve(
+                    Curve::new(r.points.iter().map(|p| (p.omega, p.mean_j_lt)).collect())
+                        .color(Color::Blue)
+                        .label("mean J_{LT}"),
+                )
+                .with_band(Band {
+                    x0: r.omega_nat,
+                    x1: r.omega_mod,
+                    label: "[ω_{nat}, ω_{mod}]".into(),
+                    color: Color::Orange,
+                }),
+            )
+        })
+        .collect();
+    let mut fig = Figure::grid(panels, 1);
+    if f.responses.len() > 1 {
+        fig.panel_size = (720, 400);
     }
+    fig
+}
+
+/// Fig. headinganalysis, with a zoom on the in-band family.
+pub fn heading_analysis(f: &HeadingAnalysis) -> Figure {
+    let mut chart = Chart::new("heading θ(t) inside and outside [ω_{nat}, ω_{mod}]", "t (s)", "θ (rad)");
+    let family = |chart: &mut Chart| {
+        for (k, r) in f.inside.iter().enumerate() {
+            let mut c = Curve::new(r.heading.clone()).color(Color::Blue).width(1);
+            if k == 0 {
+                c = c.label("ω_{nat} ≤ ω ≤ ω_{mod}");
+            }
+            chart.curves.push(c);
+        }
+    };
+    family(&mut chart);
     chart.curves.push(
         Curve::new(f.below.heading.clone())
             .color(Color::Red)
             .width(1)
-            .label(format!("ω = {} < ω_nat", f.below.omega)),
+            .label(format!("ω = {} < ω_{{nat}}", f.below.omega)),
     );
     chart.curves.push(
         Curve::new(f.above.heading.clone())
             .color(Color::Green)
             .width(1)
-            .label(format!("ω = {} > ω_mod", f.above.omega)),
+            .label(format!("ω = {} > ω_{{mod}}", f.above.omega)),
     );
-    Figure::single(Panel::Chart(chart))
+    // the settled oscillations: the in-band family over the final 30 s
+    let t_end = f.setup.t_end;
+    let t0 = t_end - 30.0;
+    let mut zoom = Chart::new("zoom: the in-band family, final 30 s", "t (s)", "θ (rad)");
+    let mut lines: Vec<&HeadingRun> = f.inside.iter().collect();
+    lines.sort_by(|a, b| a.omega.total_cmp(&b.omega));
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (k, r) in lines.iter().enumerate() {
+        let window: Vec<(f64, f64)> = r.heading.iter().copied().filter(|h| h.0 >= t0).collect();
+        for h in &window {
+            lo = lo.min(h.1);
+            hi = hi.max(h.1);
+        }
+        zoom.curves.push(
+            Curve::new(window)
+                .color(Color::cycle(k))
+                .width(2)
+                .label(format!("ω = {:.3}", r.omega)),
+        );
+    }
+    if hi > lo {
+        zoom.y_range = Some((lo - 0.05 * (hi - lo), hi + 0.35 * (hi - lo)));
+    }
+    Figure::grid(vec![Panel::Chart(chart), Panel::Chart(zoom)], 1)
 }
 
-fn path(r: &locomech::figures::beanie::HeadingRun) -> Vec<(f64, f64)> {
+fn path(r: &HeadingRun) -> Vec<(f64, f64)> {
     r.path.iter().map(|p| (p.1, p.2)).collect()
 }
 
 /// Fig. trajectories.
 pub fn trajectories(f: &Trajectories) -> Figure {
-    let inside = Chart::new(format!("inside the band (ω = {})", f.inside.omega), "x", "y")
-        .with_curve(Curve::new(path(&f.inside)).color(Color::Blue).width(1))
+    let inside = Chart::new(format!("inside the band (ω = {})", f.inside.omega), "x / a", "y / a")
+        .with_curve(
+            Curve::new(path(&f.inside))
+                .color(Color::Blue)
+                .width(1)
+                .arrows(3)
+                .start(),
+        )
         .equal_aspect();
-    let outside = Chart::new(format!("outside the band (ω = {})", f.outside.omega), "x", "y")
-        .with_curve(Curve::new(path(&f.outside)).color(Color::Red).width(1))
+    let outside = Chart::new(format!("outside the band (ω = {})", f.outside.omega), "x / a", "y / a")
+        .with_curve(
+            Curve::new(path(&f.outside))
+                .color(Color::Red)
+                .width(1)
+                .arrows(3)
+                .start(),
+        )
         .equal_aspect();
     Figure::grid(vec![Panel::Chart(inside), Panel::Chart(outside)], 2)
 }
 
-/// Fig. twoBeaniesOnAPlatform.
+/// Fig. twoBeaniesOnAPlatform, with a zoom on beanie 1.
 pub fn two_beanies(f: &TwoBeanies) -> Figure {
     let chart = Chart::new(
         format!("two beanies, platform following beanie 1 at ω = {}", f.omega),
-        "x",
-        "y",
+        "x / a",
+        "y / a",
     )
-    .with_curve(Curve::new(path(&f.first)).color(Color::Blue).width(1).label("beanie 1"))
-    .with_curve(Curve::new(path(&f.second)).color(Color::Red).width(1).label("beanie 2"))
+    .with_curve(
+        Curve::new(path(&f.first))
+            .color(Color::Blue)
+            .width(1)
+            .start()
+            .label("beanie 1"),
+    )
+    .with_curve(
+        Curve::new(path(&f.second))
+            .color(Color::Red)
+            .width(1)
+            .arrows(3)
+            .start()
+            .label("beanie 2"),
+    )
     .equal_aspect();
-    Figure::single(Panel::Chart(chart))
+    let zoom = Chart::new("zoom: beanie 1", "x / a", "y / a")
+        .with_curve(
+            Curve::new(path(&f.first))
+                .color(Color::Blue)
+                .width(1)
+                .time_colored()
+                .start()
+                .label("beanie 1 (colour: time, dark → light)"),
+        )
+        .equal_aspect();
+    Figure::grid(vec![Panel::Chart(chart), Panel::Chart(zoom)], 2)
 }
 
-/// Fig. trajectoryabovemodal.
+/// Fig. trajectoryabovemodal: the path coloured by time, with arrows.
 pub fn above_modal(f: &AboveModal) -> Figure {
-    let traj = Chart::new(format!("C = 0.5, ω = {}, 500 s", f.run.omega), "x", "y")
-        .with_curve(Curve::new(path(&f.run)).color(Color::Blue).width(1))
-        .equal_aspect();
-    let means = Chart::new("mean J_LT per forcing period", "t", "mean J_LT")
-        .with_curve(Curve::new(f.run.period_means.clone()).color(Color::Blue));
+    let traj = Chart::new(
+        format!("C = 0.5, ω = {}, {} s", f.run.omega, f.setup.t_end),
+        "x / a",
+        "y / a",
+    )
+    .with_curve(
+        Curve::new(path(&f.run))
+            .width(1)
+            .time_colored()
+            .arrows(12)
+            .start()
+            .label("beanie (colour: time, dark → light)"),
+    )
+    .equal_aspect();
+    let means = Chart::new("mean J_{LT} per forcing period", "t (s)", "mean J_{LT} (m a/s)")
+        .with_curve(
+            Curve::new(f.run.period_means.clone())
+                .time_colored()
+                .label("mean J_{LT}"),
+        )
+        .with_curve(
+            Curve::new(vec![(0.0, 0.0), (f.run.period_means.last().map_or(1.0, |m| m.0), 0.0)])
+                .color(Color::Gray)
+                .dashed()
+                .width(1),
+        );
     Figure::grid(vec![Panel::Chart(traj), Panel::Chart(means)], 2)
+}
+
+/// Fig. fourLinkStokes.
+pub fn four_link_stokes(f: &FourLinkStokes) -> Figure {
+    let mut panels = Vec::new();
+    for s in &f.slices {
+        let (i, j) = (s.axes[0], s.axes[1]);
+        let gait = Curve::new(f.path.iter().map(|b| (b[i], b[j])).collect())
+            .color(Color::Black)
+            .width(2)
+            .arrows(3)
+            .start()
+            .label("largest gait (projection)");
+        let axes = [format!("α_{} (rad)", i + 1), format!("α_{} (rad)", j + 1)];
+        let sub = format!("α_{} = {}", s.fixed.0 + 1, s.fixed.1);
+        let fig = curvature_map(&s.field, &[gait], &sub, [&axes[0], &axes[1]], false);
+        panels.extend(fig.panels);
+    }
+    let mut chart = Chart::new(
+        "relative error of the plain Stokes estimate ∬(−dA)",
+        "gait amplitude (rad)",
+        "relative translation error",
+    );
+    chart.curves.push(
+        Curve::new(f.errors.iter().map(|e| (e.amplitude, e.link1)).collect())
+            .color(Color::Red)
+            .label("link-1 frame"),
+    );
+    chart.curves.push(
+        Curve::new(f.errors.iter().map(|e| (e.amplitude, e.fitted)).collect())
+            .color(Color::Blue)
+            .dashed()
+            .label("minimum-perturbation frame"),
+    );
+    for e in &f.errors {
+        chart.markers.push((e.amplitude, e.link1, Color::Red));
+        chart.markers.push((e.amplitude, e.fitted, Color::Blue));
+    }
+    chart.y_range = Some((0.0, f.errors.iter().map(|e| e.link1).fold(0.0, f64::max) * 1.1));
+    panels.push(Panel::Chart(chart));
+    let mut fig = Figure::grid(panels, 2);
+    fig.share_color_scale();
+    fig
 }

@@ -2,11 +2,15 @@
 //!
 //! Publication figures from plain data: heat maps with contour lines, a colour bar and curve
 //! overlays (gaits, singular lines), and line charts (time series, trajectories, frequency
-//! responses with shaded bands). A [`Figure`] is a grid of panels rendered to PNG bytes or an
-//! SVG string; this crate never touches the file system.
+//! responses with shaded bands). A [`Figure`] is a grid of panels rendered to an SVG string,
+//! to PNG bytes (the SVG rasterised by `resvg` at 300 dpi of the figure's physical size, 96 SVG
+//! pixels to the inch), to PGFPlots/TikZ source ([`pgf`]), or, for frames of shapes, to an
+//! animated GIF ([`animation`]); this crate never touches the
+//! file system.
 //!
-//! Text is set in the bundled DejaVu Sans (Bitstream Vera licence, `fonts/`), registered at first
-//! use, so PNGs render identically on machines without system fonts.
+//! Text is set in the bundled DejaVu Sans (Bitstream Vera licence, `fonts/`), so PNGs render
+//! identically on machines without system fonts. Labels may carry sub- and superscripts as
+//! `J_{LT}` and `10^{3}`; they are set as such in the SVG, the PNG and the TeX output.
 //!
 //! ```
 //! use locomech_plot::{Chart, Curve, Figure, Panel, render_png};
@@ -18,13 +22,19 @@
 
 #![forbid(unsafe_code)]
 
+pub mod animation;
 mod chart;
 mod colors;
 mod heatmap;
+mod markup;
+pub mod pgf;
+mod raster;
 
 pub use chart::{Band, Chart};
 pub use colors::Color;
-pub use heatmap::{ColorScale, Heatmap, Transform};
+pub use heatmap::{ColorScale, Heatmap, Transform, colorbar_ticks, tick_label};
+pub use markup::{Piece, parse_markup};
+pub use raster::{DPI, SVG_PX_PER_INCH};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -66,6 +76,8 @@ pub enum LineStyle {
     Solid,
     /// A dashed line.
     Dashed,
+    /// A dotted line.
+    Dotted,
 }
 
 /// A polyline drawn on a panel: a data series, a gait, a singular line.
@@ -81,6 +93,12 @@ pub struct Curve {
     pub style: LineStyle,
     /// Stroke width in pixels.
     pub width: u32,
+    /// Arrowheads showing the direction of travel, evenly spaced along the curve.
+    pub arrows: usize,
+    /// A filled circle at the first point (the start).
+    pub start_marker: bool,
+    /// Colour the curve by time (point order, viridis from dark to light) instead of `color`.
+    pub time_colored: bool,
 }
 
 impl Curve {
@@ -92,7 +110,34 @@ impl Curve {
             color: Color::Black,
             style: LineStyle::Solid,
             width: 2,
+            arrows: 0,
+            start_marker: false,
+            time_colored: false,
         }
+    }
+
+    /// Makes the curve dotted.
+    pub fn dotted(mut self) -> Self {
+        self.style = LineStyle::Dotted;
+        self
+    }
+
+    /// Draws `n` direction arrows along the curve.
+    pub fn arrows(mut self, n: usize) -> Self {
+        self.arrows = n;
+        self
+    }
+
+    /// Marks the start with a filled circle.
+    pub fn start(mut self) -> Self {
+        self.start_marker = true;
+        self
+    }
+
+    /// Colours the curve by time.
+    pub fn time_colored(mut self) -> Self {
+        self.time_colored = true;
+        self
     }
 
     /// Sets the legend entry.
@@ -169,7 +214,31 @@ impl Figure {
         }
     }
 
-    fn size(&self) -> (u32, u32) {
+    /// Gives every heat map the same colour map, transform and limits (computed over all of
+    /// them), so that equal colours mean equal values across the panels.
+    pub fn share_color_scale(&mut self) {
+        let maps: Vec<&Heatmap> = self
+            .panels
+            .iter()
+            .filter_map(|p| match p {
+                Panel::Heatmap(h) => Some(h),
+                Panel::Chart(_) => None,
+            })
+            .collect();
+        let Some((scale, transform, limits)) = heatmap::shared_scale(&maps) else {
+            return;
+        };
+        for p in &mut self.panels {
+            if let Panel::Heatmap(h) = p {
+                h.scale = scale;
+                h.transform = transform;
+                h.limits = Some(limits);
+            }
+        }
+    }
+
+    /// The figure's size in SVG pixels (96 to the inch).
+    pub fn size(&self) -> (u32, u32) {
         let rows = self.panels.len().div_ceil(self.columns).max(1) as u32;
         let cols = self.columns.min(self.panels.len()).max(1) as u32;
         (self.panel_size.0 * cols, self.panel_size.1 * rows)
@@ -177,7 +246,7 @@ impl Figure {
 }
 
 pub(crate) const FONT: &str = "sans-serif";
-static FONT_BYTES: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+pub(crate) static FONT_BYTES: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
 fn register_font() {
     static ONCE: Once = Once::new();
@@ -211,28 +280,17 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
     Ok(())
 }
 
-/// Renders a figure as PNG bytes.
+/// Renders a figure as PNG bytes: its SVG rasterised at [`DPI`] dots per inch of its physical
+/// size.
 ///
 /// # Errors
-/// [`PlotError`] when the data cannot be drawn or the backend fails.
+/// [`PlotError`] when the data cannot be drawn or the rasteriser fails.
 pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
-    register_font();
-    let (w, h) = fig.size();
-    let mut buf = vec![255u8; (w as usize) * (h as usize) * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        draw(root, fig)?;
-    }
-    let mut png = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut png)
-        .write_image(&buf, w, h, image::ColorType::Rgb8)
-        .map_err(backend)?;
-    Ok(png)
+    raster::svg_to_png(&render_svg(fig)?, DPI)
 }
 
-use image::ImageEncoder;
-
-/// Renders a figure as an SVG document (heat-map rasters are embedded as PNG images).
+/// Renders a figure as an SVG document (heat-map rasters are embedded as PNG images; label
+/// markup becomes sub- and superscripts).
 ///
 /// # Errors
 /// [`PlotError`] when the data cannot be drawn or the backend fails.
@@ -243,7 +301,7 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
         let root = SVGBackend::with_string(&mut out, fig.size()).into_drawing_area();
         draw(root, fig)?;
     }
-    Ok(out)
+    Ok(markup::svg_text(&out))
 }
 
 /// `[lo, hi]` extended by `frac` of its span on both sides (a unit interval around a point).

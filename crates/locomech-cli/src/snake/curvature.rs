@@ -308,7 +308,11 @@ fn draw<C: LocalConnection<3, 2>>(
     } else {
         curvature_field(conn, &ShapeGrid::new(lo, hi, FIGURE_GRID)?)
     };
-    let labels = [map.labels[0].as_str(), map.labels[1].as_str()];
+    let labels = map
+        .labels
+        .clone()
+        .map(|l| format!("{} (rad)", l.replacen('α', "α_", 1)));
+    let labels = [labels[0].as_str(), labels[1].as_str()];
     let fig = plots::curvature_map(&coarse, &[], &map.title, labels, diagonal_is_singular(conn));
     staging.write("curvature.png", &locomech_plot::render_png(&fig)?)?;
     staging.write("curvature.svg", locomech_plot::render_svg(&fig)?.as_bytes())?;

@@ -165,7 +165,14 @@ fn reproduce_writes_a_folder_per_figure_and_an_index() {
     let out = locomech(&["reproduce", "--out", dir.path().to_str().unwrap(), "--only", "TL-ED"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let fig = dir.path().join("TL-ED");
-    for name in ["TL-ED.png", "TL-ED.svg", "TL-ED.csv", "caption.json"] {
+    for name in [
+        "TL-ED.png",
+        "TL-ED.svg",
+        "TL-ED.csv",
+        "caption.json",
+        "TL-ED.tex",
+        "TL-ED.gif",
+    ] {
         assert!(fig.join(name).exists(), "{name}");
     }
     let png = std::fs::read(fig.join("TL-ED.png")).unwrap();
@@ -174,6 +181,37 @@ fn reproduce_writes_a_folder_per_figure_and_an_index() {
     assert!(index.contains("TL-ED/TL-ED.png") && index.contains("Paper:") && index.contains("Computed:"));
     let caption: Value = serde_json::from_str(&std::fs::read_to_string(fig.join("caption.json")).unwrap()).unwrap();
     assert!(caption["finding"].as_str().unwrap().contains("R/4"));
+    // the checks behind the verdict: {name, holds, values}
+    let checks = caption["checks"].as_array().unwrap();
+    assert!(checks.len() >= 5);
+    for c in checks {
+        assert!(
+            c["name"].is_string() && c["holds"].is_boolean() && c["values"].is_object(),
+            "{c}"
+        );
+    }
+    let forward = checks.iter().find(|c| c["name"] == "every-loop-moves-forward").unwrap();
+    assert_eq!(forward["holds"], false);
+    assert!(f(&forward["values"]["x counter-clockwise"]) < 0.0);
+    assert_eq!(caption["verdict"], "partly-reproduced");
+    assert!(index.contains("TL-ED/caption.json") && index.contains("partly reproduced"));
+    assert!(index.contains("TL-ED/TL-ED.gif"));
+    // 300 dpi of the figure's physical size (96 SVG pixels to the inch)
+    let svg = std::fs::read_to_string(fig.join("TL-ED.svg")).unwrap();
+    let width: f64 = svg
+        .split("width=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let png_width = u32::from_be_bytes(png[16..20].try_into().unwrap()) as f64;
+    assert!(
+        (png_width - (width * 300.0 / 96.0).ceil()).abs() < 1.0,
+        "{png_width} px for {width} SVG px"
+    );
     no_temporary_files(&fig);
 }
 

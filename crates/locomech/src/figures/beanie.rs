@@ -3,7 +3,7 @@
 // Indexing cannot panic here: the runs and samples this module builds have the fixed sizes it indexes (one or two beanies, N = 6 or 10).
 #![allow(clippy::indexing_slicing)]
 
-use super::{Caption, FigureError, Table, columns_table};
+use super::{Check, Detail, Figure, FigureError, Table, columns_table, number};
 use crate::analysis::frequency::{Sweep, SweepPoint, frequencies, sweep};
 use crate::analysis::stability::{Stability, stability};
 use crate::ode::OdeOptions;
@@ -22,9 +22,36 @@ fn grid_times(t_end: f64, dt: f64) -> Vec<f64> {
     (0..=n).map(|k| if k == n { t_end } else { dt * k as f64 }).collect()
 }
 
+/// The parameters of the passive run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassiveParams {
+    /// The beanie.
+    pub beanie: BeanieParams,
+    /// Platform mass.
+    pub platform_mass: f64,
+    /// Initial heading `θ0` and rotor angle `φ0`.
+    pub initial: (f64, f64),
+    /// Duration.
+    pub t_end: f64,
+}
+
+impl Default for PassiveParams {
+    /// The paper's run: unit parameters, `θ0 = −π/4`, `φ0 = π`, at rest, 60 s.
+    fn default() -> Self {
+        Self {
+            beanie: BeanieParams::default(),
+            platform_mass: 1.0,
+            initial: (-FRAC_PI_4, PI),
+            t_end: 60.0,
+        }
+    }
+}
+
 /// The passive run of Figs. beanieplattraj and momentumplot.
 #[derive(Debug, Clone)]
 pub struct PassiveRun {
+    /// The run's parameters.
+    pub setup: PassiveParams,
     /// Parameters (unit), platform mass 1.
     pub params: BeanieParams,
     /// Initial heading and rotor angle.
@@ -43,18 +70,18 @@ pub struct PassiveRun {
     pub fitted_decay: f64,
 }
 
-/// The passive beanie started at rest at `θ0 = −π/4` with `φ0 = π` (the paper's run), for 60 s.
+/// The passive beanie started at rest (the paper's run: [`PassiveParams::default`]).
 ///
 /// # Errors
 /// [`FigureError`] when the simulation or the stability analysis fails.
-pub fn passive_run() -> Result<PassiveRun, FigureError> {
-    let params = BeanieParams::default();
-    let sys = Beanies::new([params], 1.0)?;
-    let initial = (-FRAC_PI_4, PI);
+pub fn passive_run(setup: &PassiveParams) -> Result<PassiveRun, FigureError> {
+    let params = setup.beanie;
+    let sys = Beanies::new([params], setup.platform_mass)?;
+    let initial = setup.initial;
     let mut q0 = SVector::<f64, 6>::zeros();
     q0[2] = initial.0;
     q0[3] = initial.1;
-    let t_end = 60.0;
+    let t_end = setup.t_end;
     let req = Request {
         q0,
         q_dot0: SVector::zeros(),
@@ -77,9 +104,10 @@ pub fn passive_run() -> Result<PassiveRun, FigureError> {
             constraint_residual.max((-s.state[6] * sn + s.state[7] * cs - params.a * s.state[8]).abs());
     }
     Ok(PassiveRun {
+        setup: *setup,
         params,
         initial,
-        stability: stability(&params, 1.0, initial.1)?,
+        stability: stability(&params, setup.platform_mass, initial.1)?,
         fitted_decay: decay_rate(&sim.samples, 15.0, 45.0).ok_or(FigureError::NoData {
             what: "rotor-angle peaks between t = 15 and 45",
         })?,
@@ -144,56 +172,224 @@ impl PassiveRun {
         vec![sample_table(name, &self.samples)]
     }
 
-    fn last(&self) -> &Sample {
-        self.samples.last().expect("a simulation has samples")
+    fn last(&self) -> Option<&Sample> {
+        self.samples.last()
     }
 
-    /// Fig. beanieplattraj.
-    pub fn trajectory_caption(&self) -> Caption {
-        let l = self.last();
-        Caption {
-            label: "beanieplattraj".into(),
-            title: "Trajectory of a passive Chaplygin beanie (blue, inertial centre of mass) atop a free platform (red), started at rest with θ0 = −π/4, φ0 = π, unit parameters".into(),
-            claim: "The beanie settles onto a stable straight trajectory; the platform moves the opposite way.".into(),
-            finding: format!(
-                "Over 60 s the heading settles at θ = {:.4} (drift |θ̇| = {:.1e} at the end), J_LT → {:.6} against |φ0|√(kmM/(m+M)) = {:.6}; the platform recoils opposite to the beanie (total linear momentum stays at {:.1e}, energy drift {:.1e}, wheel-constraint residual {:.1e}).",
-                l.state[2],
-                l.state[8].abs(),
-                l.momenta[0].j_lt,
-                self.stability.j_lt_inf,
-                self.momentum_drift,
-                self.energy_drift,
-                self.constraint_residual
-            ),
+    /// Inertial displacements of the beanie's centre of mass and of the platform over the run.
+    pub fn displacements(&self) -> ([f64; 2], [f64; 2]) {
+        let at = |s: &Sample| {
+            (
+                [s.state[0] + s.state[4], s.state[1] + s.state[5]],
+                [s.state[4], s.state[5]],
+            )
+        };
+        match (self.samples.first(), self.samples.last()) {
+            (Some(a), Some(b)) => {
+                let ((b0, p0), (b1, p1)) = (at(a), at(b));
+                ([b1[0] - b0[0], b1[1] - b0[1]], [p1[0] - p0[0], p1[1] - p0[1]])
+            }
+            _ => ([f64::NAN; 2], [f64::NAN; 2]),
         }
     }
 
-    /// Fig. momentumplot.
-    pub fn momentum_caption(&self) -> Caption {
-        let l = self.last();
-        let s = &self.stability;
+    /// The time after which `|θ̇|` stays below `rate`.
+    pub fn settling_time(&self, rate: f64) -> f64 {
+        self.samples
+            .iter()
+            .rev()
+            .find(|s| s.state[8].abs() >= rate)
+            .map_or(0.0, |s| s.t)
+    }
+
+    fn accuracy(&self) -> Vec<Check> {
+        vec![Check::finding(
+            "conservation",
+            "energy (relative), total linear momentum and the wheel constraint are kept to 1e-9",
+            self.energy_drift < 1e-9 && self.momentum_drift < 1e-9 && self.constraint_residual < 1e-9,
+            &[
+                ("energy drift", self.energy_drift),
+                ("momentum", self.momentum_drift),
+                ("constraint residual", self.constraint_residual),
+            ],
+        )]
+    }
+}
+
+/// Fig. beanieplattraj: the passive run's trajectory.
+#[derive(Debug, Clone)]
+pub struct BeaniePlatTraj(pub PassiveRun);
+
+/// Fig. momentumplot: the passive run's momenta.
+#[derive(Debug, Clone)]
+pub struct MomentumPlot(pub PassiveRun);
+
+impl Figure for BeaniePlatTraj {
+    type Params = PassiveParams;
+    const LABEL: &'static str = "beanieplattraj";
+
+    fn params(_: Detail) -> Result<PassiveParams, FigureError> {
+        Ok(PassiveParams::default())
+    }
+
+    fn compute(p: &PassiveParams) -> Result<Self, FigureError> {
+        passive_run(p).map(Self)
+    }
+
+    fn parameters(&self) -> &PassiveParams {
+        &self.0.setup
+    }
+
+    fn title(&self) -> String {
+        "Trajectory of a passive Chaplygin beanie (blue, inertial centre of mass) atop a free platform (red), started at rest with θ0 = −π/4, φ0 = π, unit parameters".into()
+    }
+
+    fn claim(&self) -> String {
+        "The beanie settles onto a stable straight trajectory; the platform moves the opposite way.".into()
+    }
+
+    fn notes(&self) -> String {
+        let r = &self.0;
+        let th = r.last().map_or(f64::NAN, |l| l.state[2]);
+        let (b, p) = r.displacements();
+        format!(
+            "Over {} s the heading settles at θ = {}; |θ̇| stays below 1e-3 rad/s after t = {} s. The beanie's centre of mass moves by ({}, {}), the platform by ({}, {}).",
+            r.setup.t_end,
+            number(th),
+            number(r.settling_time(1e-3)),
+            number(b[0]),
+            number(b[1]),
+            number(p[0]),
+            number(p[1])
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let r = &self.0;
+        let rate = r.last().map_or(f64::INFINITY, |l| l.state[8].abs());
+        let (b, p) = r.displacements();
+        let cos = (b[0] * p[0] + b[1] * p[1]) / (b[0].hypot(b[1]) * p[0].hypot(p[1]));
+        let mut checks = vec![
+            Check::claim(
+                "settles-on-a-straight-line",
+                "the heading settles: |θ̇| at the end below 1e-3 rad/s",
+                rate < 1e-3,
+                &[("final |θ̇|", rate)],
+            ),
+            Check::claim(
+                "platform-moves-the-opposite-way",
+                "the platform's displacement points opposite to the beanie's (cosine of the angle between them below −0.99)",
+                cos < -0.99,
+                &[("cosine", cos)],
+            ),
+        ];
+        checks.extend(r.accuracy());
+        checks
+    }
+
+    fn tables(&self) -> Vec<Table> {
+        self.0.tables(Self::LABEL)
+    }
+}
+
+impl Figure for MomentumPlot {
+    type Params = PassiveParams;
+    const LABEL: &'static str = "momentumplot";
+
+    fn params(_: Detail) -> Result<PassiveParams, FigureError> {
+        Ok(PassiveParams::default())
+    }
+
+    fn compute(p: &PassiveParams) -> Result<Self, FigureError> {
+        passive_run(p).map(Self)
+    }
+
+    fn parameters(&self) -> &PassiveParams {
+        &self.0.setup
+    }
+
+    fn title(&self) -> String {
+        "Rotational momentum about the rear wheel J_RW, longitudinal translational momentum J_LT, and the rotor angle φ of the passive run".into()
+    }
+
+    fn claim(&self) -> String {
+        "Proposition 1: J_LT approaches a positive constant while J_RW, φ and φ̇ decay exponentially to zero; the proof rests on Descartes' rule of signs for the cubic.".into()
+    }
+
+    fn notes(&self) -> String {
+        let r = &self.0;
+        let s = &r.stability;
+        format!(
+            "Linearisation at r_c = {} (corrected constants): eigenvalues {}; characteristic polynomial p³ + {} p² + {} p + {}; c2 c1 − c0 = {} (= −ν0ν1ν3 r_c). The rotor oscillation's peaks decay at {}/s.",
+            number(s.r_c),
+            s.eigenvalues
+                .iter()
+                .map(|e| format!("{}{:+.4}i", number(e[0]), e[1]))
+                .collect::<Vec<_>>()
+                .join(", "),
+            number(s.char_poly[1]),
+            number(s.char_poly[2]),
+            number(s.char_poly[3]),
+            number(s.hurwitz_determinant),
+            number(r.fitted_decay),
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let r = &self.0;
+        let s = &r.stability;
+        let (j_lt, j_rw, phi) = r.last().map_or((f64::NAN, f64::NAN, f64::NAN), |l| {
+            (l.momenta[0].j_lt, l.momenta[0].j_rw, l.state[3])
+        });
+        let peak_rw = r.samples.iter().map(|x| x.momenta[0].j_rw.abs()).fold(0.0, f64::max);
         let slowest = s.eigenvalues.iter().map(|e| e[0]).fold(f64::NEG_INFINITY, f64::max);
-        Caption {
-            label: "momentumplot".into(),
-            title: "Rotational momentum about the rear wheel J_RW, longitudinal translational momentum J_LT, and the rotor angle φ of the passive run".into(),
-            claim: "Proposition 1: J_LT approaches a positive constant while J_RW, φ and φ̇ decay exponentially to zero; the proof rests on Descartes' rule of signs for the cubic.".into(),
-            finding: format!(
-                "J_LT(60) = {:.8} vs the energy-balance limit {:.8}; J_RW(60) = {:.1e}, φ(60) = {:.1e}. Linearisation at r_c = {:.5} (corrected constants): eigenvalues {}; characteristic polynomial p³ + {:.4} p² + {:.4} p + {:.4}; Routh–Hurwitz {} (c2 c1 − c0 = {:.4} = −ν0ν1ν3 r_c). Descartes' rule alone does not establish negative real parts (the roots are a real one and a complex pair); Routh–Hurwitz does. The rotor oscillation's peaks decay at {:.4}/s, against the slowest linear rate {:.4}/s.",
-                l.momenta[0].j_lt,
-                s.j_lt_inf,
-                l.momenta[0].j_rw,
-                l.state[3],
-                s.r_c,
-                s.eigenvalues.iter().map(|e| format!("{:.4}{:+.4}i", e[0], e[1])).collect::<Vec<_>>().join(", "),
-                s.char_poly[1],
-                s.char_poly[2],
-                s.char_poly[3],
-                if s.routh_hurwitz { "satisfied" } else { "violated" },
-                s.hurwitz_determinant,
-                self.fitted_decay,
-                slowest
+        let all_real = s.eigenvalues.iter().all(|e| e[1].abs() < 1e-12);
+        let mut checks = vec![
+            Check::claim(
+                "j-lt-approaches-a-positive-constant",
+                "J_LT at the end matches the energy-balance limit |φ0|√(kmM/(m+M)) > 0 to 1e-6 (relative)",
+                s.j_lt_inf > 0.0 && ((j_lt - s.j_lt_inf) / s.j_lt_inf).abs() < 1e-6,
+                &[("J_LT(end)", j_lt), ("limit", s.j_lt_inf)],
             ),
-        }
+            Check::claim(
+                "j-rw-and-phi-decay",
+                "J_RW and φ decay: at the end below 1 % of their peak values",
+                j_rw.abs() < 0.01 * peak_rw && phi.abs() < 0.01 * r.initial.1.abs(),
+                &[
+                    ("J_RW(end)", j_rw),
+                    ("peak |J_RW|", peak_rw),
+                    ("φ(end)", phi),
+                    ("φ0", r.initial.1),
+                ],
+            ),
+            Check::claim(
+                "descartes-rule-suffices",
+                "Descartes' rule of signs settles the sign of every root's real part (it does only when all roots are real)",
+                all_real,
+                &[(
+                    "largest |imaginary part|",
+                    s.eigenvalues.iter().map(|e| e[1].abs()).fold(0.0, f64::max),
+                )],
+            ),
+            Check::finding(
+                "routh-hurwitz-holds",
+                "Routh–Hurwitz: all coefficients positive and c2 c1 − c0 > 0, so every root has a negative real part",
+                s.routh_hurwitz && slowest < 0.0,
+                &[("c2 c1 − c0", s.hurwitz_determinant), ("slowest real part", slowest)],
+            ),
+            Check::finding(
+                "decay-rate-matches-linearisation",
+                "the fitted decay rate of the rotor's peaks matches the slowest linear rate within 5 %",
+                ((r.fitted_decay - slowest) / slowest).abs() < 0.05,
+                &[("fitted", r.fitted_decay), ("linear", slowest)],
+            ),
+        ];
+        checks.extend(r.accuracy());
+        checks
+    }
+
+    fn tables(&self) -> Vec<Table> {
+        self.0.tables(Self::LABEL)
     }
 }
 
@@ -215,17 +411,17 @@ pub struct Response {
 /// The sweep settings of the frequency-response figures: `A = 1`, `T = 300`, start at rest.
 pub const SWEEP_T: f64 = 300.0;
 
-fn response(label: &str, params: BeanieParams, hi: f64) -> Result<Response, FigureError> {
+fn response(label: &str, params: BeanieParams, setup: &SweepParams) -> Result<Response, FigureError> {
     let s = Sweep {
         beanie: params,
         platform_mass: 1.0,
         amplitude: 1.0,
-        t_end: SWEEP_T,
+        t_end: setup.t_end,
         initial: (0.0, 0.0),
         ode: OdeOptions::with_tolerances(1e-8, 1e-10),
         velocity_law: false,
     };
-    let om = frequencies(0.3, hi, 100)?;
+    let om = frequencies(setup.omega.0, setup.omega.1, setup.count)?;
     let points = sweep(&s, &om, &|_| {}).into_iter().collect::<Result<Vec<_>, _>>()?;
     Ok(Response {
         label: label.to_string(),
@@ -259,8 +455,13 @@ impl Response {
     fn describe(&self) -> String {
         let (inside, outside, peak) = self.summary();
         format!(
-            "{}: ω_nat = {:.4}, ω_mod = {:.4}; mean J_LT averages {:.3} inside the band and {:.3} outside, peak at ω = {:.3}",
-            self.label, self.omega_nat, self.omega_mod, inside, outside, peak
+            "{}: ω_nat = {}, ω_mod = {}; mean J_LT averages {} inside the band and {} outside, peak at ω = {}",
+            self.label,
+            number(self.omega_nat),
+            number(self.omega_mod),
+            number(inside),
+            number(outside),
+            number(peak)
         )
     }
 
@@ -275,38 +476,60 @@ impl Response {
     }
 }
 
+/// The parameters of a frequency-response figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepParams {
+    /// The parameter sets, each with its name.
+    pub variations: Vec<(String, BeanieParams)>,
+    /// The frequency range.
+    pub omega: (f64, f64),
+    /// Frequencies in the range.
+    pub count: usize,
+    /// Duration of each run.
+    pub t_end: f64,
+}
+
+impl SweepParams {
+    fn count(detail: Detail) -> usize {
+        match detail {
+            Detail::Full => 100,
+            Detail::Reduced => 24,
+        }
+    }
+}
+
 /// Figs. frequencyresponse (one response) and frequencyresponse2 (parameter variations).
 #[derive(Debug, Clone)]
 pub struct FrequencyResponses {
+    /// The parameters.
+    pub setup: SweepParams,
     /// The responses.
     pub responses: Vec<Response>,
 }
 
-/// Fig. frequencyresponse: unit parameters.
+/// Computes the responses of a frequency-response figure.
 ///
 /// # Errors
 /// [`FigureError`] when a simulation fails.
-pub fn frequency_response() -> Result<FrequencyResponses, FigureError> {
+pub fn frequency_responses(p: &SweepParams) -> Result<FrequencyResponses, FigureError> {
     Ok(FrequencyResponses {
-        responses: vec![response("m = B = C = k = a = 1", BeanieParams::default(), 2.0)?],
+        setup: p.clone(),
+        responses: p
+            .variations
+            .iter()
+            .map(|(label, params)| response(label, *params, p))
+            .collect::<Result<_, _>>()?,
     })
 }
 
+/// Fig. frequencyresponse: unit parameters.
+#[derive(Debug, Clone)]
+pub struct FrequencyResponse(pub FrequencyResponses);
+
 /// Fig. frequencyresponse2: the variations `C = 0.5`, `k = 2` and `B = 0.5` (others 1), swept
 /// over `[0.3, 2.5]` so that every band is inside the range.
-///
-/// # Errors
-/// [`FigureError`] when a simulation fails.
-pub fn frequency_response2() -> Result<FrequencyResponses, FigureError> {
-    let base = BeanieParams::default();
-    Ok(FrequencyResponses {
-        responses: vec![
-            response("C = 0.5", BeanieParams { c: 0.5, ..base }, 2.5)?,
-            response("k = 2", BeanieParams { k: 2.0, ..base }, 2.5)?,
-            response("B = 0.5", BeanieParams { b: 0.5, ..base }, 2.5)?,
-        ],
-    })
-}
+#[derive(Debug, Clone)]
+pub struct FrequencyResponse2(pub FrequencyResponses);
 
 impl FrequencyResponses {
     /// Data tables.
@@ -324,23 +547,133 @@ impl FrequencyResponses {
             .collect()
     }
 
-    /// Claim and finding.
-    pub fn caption(&self, label: &str) -> Caption {
+    fn claim() -> String {
+        "The rotor's natural frequency ω_nat = √(k/B) and the free-space modal frequency ω_mod = √(k(B+C)/(BC)) bound a region of high mean forward momentum J_LT (final three periods).".into()
+    }
+
+    fn notes(&self) -> String {
         let desc: Vec<String> = self.responses.iter().map(|r| r.describe()).collect();
-        Caption {
-            label: label.into(),
-            title: if self.responses.len() == 1 {
-                "Frequency response of a passive Chaplygin beanie under platform actuation (x_p, y_p) = Rot(θ)(0, A sin ωt), unit parameters".into()
-            } else {
-                "Frequency responses of a Chaplygin beanie for parameter variations (C = 0.5, k = 2, B = 0.5; the paper shows two combinations)".into()
-            },
-            claim: "The rotor's natural frequency ω_nat = √(k/B) and the free-space modal frequency ω_mod = √(k(B+C)/(BC)) bound a region of high mean forward momentum J_LT (final three periods).".into(),
-            finding: format!(
-                "A = 1, T = {SWEEP_T} (the paper does not state T; the metric depends on it, since J_LT keeps growing inside the band, roughly like t^(1/3), rather than settling on a limit cycle), 100 frequencies in [0.3, {}], each from rest relative to the platform with θ0 = φ0 = 0. {}.",
-                self.responses.iter().map(|r| r.points.last().map_or(0.0, |p| p.omega)).fold(0.0, f64::max),
-                desc.join("; ")
-            ),
+        format!(
+            "A = 1, T = {} (the paper does not state T; the metric depends on it, since J_LT keeps growing inside the band, roughly like t^(1/3), rather than settling on a limit cycle), {} frequencies in [{}, {}], each from rest relative to the platform with θ0 = φ0 = 0. {}.",
+            self.setup.t_end,
+            self.setup.count,
+            self.setup.omega.0,
+            self.setup.omega.1,
+            desc.join("; ")
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let mut out = Vec::new();
+        for r in &self.responses {
+            let (inside, outside, peak) = r.summary();
+            let name = r.label.replace(" = ", "-").replace(' ', "");
+            out.push(Check::claim(
+                &format!("peak-inside-the-band-{name}"),
+                format!("{}: the largest mean J_LT lies in [ω_nat, ω_mod]", r.label),
+                (r.omega_nat..=r.omega_mod).contains(&peak),
+                &[("peak ω", peak), ("ω_nat", r.omega_nat), ("ω_mod", r.omega_mod)],
+            ));
+            out.push(Check::claim(
+                &format!("high-inside-the-band-{name}"),
+                format!(
+                    "{}: mean J_LT inside the band exceeds ten times its magnitude outside",
+                    r.label
+                ),
+                inside > 10.0 * outside.abs(),
+                &[("mean inside", inside), ("mean outside", outside)],
+            ));
         }
+        out
+    }
+}
+
+impl Figure for FrequencyResponse {
+    type Params = SweepParams;
+    const LABEL: &'static str = "frequencyresponse";
+
+    fn params(detail: Detail) -> Result<SweepParams, FigureError> {
+        Ok(SweepParams {
+            variations: vec![("m = B = C = k = a = 1".into(), BeanieParams::default())],
+            omega: (0.3, 2.0),
+            count: SweepParams::count(detail),
+            t_end: SWEEP_T,
+        })
+    }
+
+    fn compute(p: &SweepParams) -> Result<Self, FigureError> {
+        frequency_responses(p).map(Self)
+    }
+
+    fn parameters(&self) -> &SweepParams {
+        &self.0.setup
+    }
+
+    fn title(&self) -> String {
+        "Frequency response of a passive Chaplygin beanie under platform actuation (x_p, y_p) = Rot(θ)(0, A sin ωt), unit parameters".into()
+    }
+
+    fn claim(&self) -> String {
+        FrequencyResponses::claim()
+    }
+
+    fn notes(&self) -> String {
+        self.0.notes()
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        self.0.checks()
+    }
+
+    fn tables(&self) -> Vec<Table> {
+        self.0.tables(Self::LABEL)
+    }
+}
+
+impl Figure for FrequencyResponse2 {
+    type Params = SweepParams;
+    const LABEL: &'static str = "frequencyresponse2";
+
+    fn params(detail: Detail) -> Result<SweepParams, FigureError> {
+        let base = BeanieParams::default();
+        Ok(SweepParams {
+            variations: vec![
+                ("C = 0.5".into(), BeanieParams { c: 0.5, ..base }),
+                ("k = 2".into(), BeanieParams { k: 2.0, ..base }),
+                ("B = 0.5".into(), BeanieParams { b: 0.5, ..base }),
+            ],
+            omega: (0.3, 2.5),
+            count: SweepParams::count(detail),
+            t_end: SWEEP_T,
+        })
+    }
+
+    fn compute(p: &SweepParams) -> Result<Self, FigureError> {
+        frequency_responses(p).map(Self)
+    }
+
+    fn parameters(&self) -> &SweepParams {
+        &self.0.setup
+    }
+
+    fn title(&self) -> String {
+        "Frequency responses of a Chaplygin beanie for parameter variations (C = 0.5, k = 2, B = 0.5; the paper shows two combinations)".into()
+    }
+
+    fn claim(&self) -> String {
+        FrequencyResponses::claim()
+    }
+
+    fn notes(&self) -> String {
+        self.0.notes()
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        self.0.checks()
+    }
+
+    fn tables(&self) -> Vec<Table> {
+        self.0.tables(Self::LABEL)
     }
 }
 
@@ -353,6 +686,8 @@ pub struct HeadingRun {
     pub heading: Vec<(f64, f64)>,
     /// `(t, x, y)`: position relative to the platform.
     pub path: Vec<(f64, f64, f64)>,
+    /// The rotor angle `φ` at the same times.
+    pub rotor: Vec<f64>,
     /// Mean heading rate over the final 50 s.
     pub final_rate: f64,
     /// Peak-to-peak heading over the final three periods.
@@ -409,6 +744,7 @@ fn summarise(samples: &[Sample], beanie: usize, omega: f64, t_end: f64) -> Headi
     }
     HeadingRun {
         omega,
+        rotor: samples.iter().map(|s| s.state[o + 3]).collect(),
         heading,
         path,
         final_rate,
@@ -418,9 +754,23 @@ fn summarise(samples: &[Sample], beanie: usize, omega: f64, t_end: f64) -> Headi
     }
 }
 
+/// The parameters of the driven-beanie figures: platform frequencies and duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrivenParams {
+    /// The beanie.
+    pub beanie: BeanieParams,
+    /// Platform frequencies: one inside the band (or the number of evenly spaced ones, for
+    /// Fig. headinganalysis), one below `ω_nat`, one above `ω_mod`.
+    pub omega: (f64, f64, f64),
+    /// Duration.
+    pub t_end: f64,
+}
+
 /// Fig. headinganalysis: headings for frequencies inside and outside `[ω_nat, ω_mod]`.
 #[derive(Debug, Clone)]
 pub struct HeadingAnalysis {
+    /// The parameters.
+    pub setup: DrivenParams,
     /// Runs inside the band.
     pub inside: Vec<HeadingRun>,
     /// A run below `ω_nat`.
@@ -431,26 +781,33 @@ pub struct HeadingAnalysis {
     pub band: (f64, f64),
 }
 
-/// Computes Fig. headinganalysis (unit parameters, T = 300).
+/// Computes Fig. headinganalysis: `omega.0` evenly spaced frequencies inside the band and one
+/// below and one above it.
 ///
 /// # Errors
 /// [`FigureError`] when a simulation fails.
-pub fn heading_analysis() -> Result<HeadingAnalysis, FigureError> {
-    let p = BeanieParams::default();
+pub fn heading_analysis(setup: &DrivenParams) -> Result<HeadingAnalysis, FigureError> {
+    let p = setup.beanie;
     let (lo, hi) = (p.omega_nat(), p.omega_mod());
-    let inside = (0..5)
-        .map(|k| driven_run(p, lo + (hi - lo) * (k as f64 + 0.5) / 5.0, SWEEP_T))
+    let n = setup.omega.0.round().max(1.0) as usize;
+    let inside = (0..n)
+        .map(|k| driven_run(p, lo + (hi - lo) * (k as f64 + 0.5) / n as f64, setup.t_end))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(HeadingAnalysis {
+        setup: *setup,
         inside,
-        below: driven_run(p, 0.7, SWEEP_T)?,
-        above: driven_run(p, 1.8, SWEEP_T)?,
+        below: driven_run(p, setup.omega.1, setup.t_end)?,
+        above: driven_run(p, setup.omega.2, setup.t_end)?,
         band: (lo, hi),
     })
 }
 
 fn heading_table(name: &str, runs: &[&HeadingRun]) -> Table {
-    let mut cols = vec![("t", runs[0].heading.iter().map(|h| h.0).collect::<Vec<f64>>())];
+    let mut cols = vec![(
+        "t",
+        runs.first()
+            .map_or(Vec::new(), |r| r.heading.iter().map(|h| h.0).collect()),
+    )];
     let names: Vec<String> = runs.iter().map(|r| format!("theta_omega_{:.4}", r.omega)).collect();
     for (r, n) in runs.iter().zip(&names) {
         cols.push((n.as_str(), r.heading.iter().map(|h| h.1).collect()));
@@ -458,73 +815,137 @@ fn heading_table(name: &str, runs: &[&HeadingRun]) -> Table {
     columns_table(name, &cols)
 }
 
-impl HeadingAnalysis {
-    /// Data tables.
-    pub fn tables(&self) -> Vec<Table> {
-        let mut runs: Vec<&HeadingRun> = self.inside.iter().collect();
-        runs.push(&self.below);
-        runs.push(&self.above);
-        vec![heading_table("headinganalysis", &runs)]
+/// Heading drift (rad/s) below which a heading counts as settled, and above which it counts
+/// as turning.
+const SETTLED_RATE: f64 = 0.01;
+const TURNING_RATE: f64 = 0.1;
+
+impl Figure for HeadingAnalysis {
+    type Params = DrivenParams;
+    const LABEL: &'static str = "headinganalysis";
+
+    fn params(_: Detail) -> Result<DrivenParams, FigureError> {
+        Ok(DrivenParams {
+            beanie: BeanieParams::default(),
+            omega: (5.0, 0.7, 1.8),
+            t_end: SWEEP_T,
+        })
     }
 
-    /// Claim and finding.
-    pub fn caption(&self) -> Caption {
+    fn compute(p: &DrivenParams) -> Result<Self, FigureError> {
+        heading_analysis(p)
+    }
+
+    fn parameters(&self) -> &DrivenParams {
+        &self.setup
+    }
+
+    fn title(&self) -> String {
+        "Heading θ(t) of a Chaplygin beanie for platform frequencies inside (blue family) and outside (red: ω < ω_nat, green: ω > ω_mod) the band [ω_nat, ω_mod]".into()
+    }
+
+    fn claim(&self) -> String {
+        "Inside the band the heading settles into stable oscillations about a fixed heading; outside it behaves differently.".into()
+    }
+
+    fn notes(&self) -> String {
         let inside: Vec<String> = self
             .inside
             .iter()
             .map(|r| {
                 format!(
-                    "ω = {:.3}: swing {:.3} rad, drift {:.1e} rad/s",
-                    r.omega, r.final_swing, r.final_rate
+                    "ω = {}: swing {} rad, drift {} rad/s, distance {}",
+                    number(r.omega),
+                    number(r.final_swing),
+                    number(r.final_rate),
+                    number(r.distance)
                 )
             })
             .collect();
-        Caption {
-            label: "headinganalysis".into(),
-            title: "Heading θ(t) of a Chaplygin beanie for platform frequencies inside (blue family) and outside (red: ω < ω_nat, green: ω > ω_mod) the band [ω_nat, ω_mod]".into(),
-            claim: "Inside the band the heading settles into stable oscillations about a fixed heading; outside it behaves differently.".into(),
-            finding: format!(
-                "Unit parameters, A = 1, T = {SWEEP_T}, band [{:.4}, {:.4}]. Inside: {}. Below (ω = {:.2}): swing {:.3} rad, drift {:.1e} rad/s, distance travelled {:.3}; above (ω = {:.2}): swing {:.3} rad, drift {:.1e} rad/s, distance {:.3}. Inside-band runs travel {} from their start.",
-                self.band.0,
-                self.band.1,
-                inside.join("; "),
-                self.below.omega,
-                self.below.final_swing,
-                self.below.final_rate,
-                self.below.distance,
-                self.above.omega,
-                self.above.final_swing,
-                self.above.final_rate,
-                self.above.distance,
-                self.inside.iter().map(|r| format!("{:.1}", r.distance)).collect::<Vec<_>>().join(", ")
+        let out = |r: &HeadingRun| {
+            format!(
+                "ω = {}: swing {} rad, drift {} rad/s, distance {}",
+                number(r.omega),
+                number(r.final_swing),
+                number(r.final_rate),
+                number(r.distance)
+            )
+        };
+        format!(
+            "Unit parameters, A = 1, T = {}, band [{}, {}]; swing over the final three periods, drift over the final 50 s. Inside: {}. Below: {}; above: {}.",
+            self.setup.t_end,
+            number(self.band.0),
+            number(self.band.1),
+            inside.join("; "),
+            out(&self.below),
+            out(&self.above)
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let max_rate = self.inside.iter().map(|r| r.final_rate.abs()).fold(0.0, f64::max);
+        let max_swing = self.inside.iter().map(|r| r.final_swing).fold(0.0, f64::max);
+        let outside = self.below.final_rate.abs().min(self.above.final_rate.abs());
+        vec![
+            Check::claim(
+                "heading-settles-inside-the-band",
+                format!(
+                    "inside the band every heading oscillates (swing below π/2) about a fixed heading (drift below {SETTLED_RATE} rad/s)"
+                ),
+                max_rate < SETTLED_RATE && max_swing < std::f64::consts::FRAC_PI_2 && !self.inside.is_empty(),
+                &[("largest |drift|", max_rate), ("largest swing", max_swing)],
             ),
-        }
+            Check::claim(
+                "heading-turns-outside-the-band",
+                format!(
+                    "outside the band the heading keeps turning (drift above {TURNING_RATE} rad/s below and above the band)"
+                ),
+                outside > TURNING_RATE,
+                &[
+                    ("|drift| below", self.below.final_rate.abs()),
+                    ("|drift| above", self.above.final_rate.abs()),
+                ],
+            ),
+        ]
+    }
+
+    fn tables(&self) -> Vec<Table> {
+        let mut runs: Vec<&HeadingRun> = self.inside.iter().collect();
+        runs.push(&self.below);
+        runs.push(&self.above);
+        vec![heading_table("headinganalysis", &runs)]
     }
 }
 
 /// Fig. trajectories: one run inside and one outside the band.
 #[derive(Debug, Clone)]
 pub struct Trajectories {
+    /// The parameters (`omega.0` inside, `omega.1` outside).
+    pub setup: DrivenParams,
     /// Inside the band.
     pub inside: HeadingRun,
     /// Outside the band.
     pub outside: HeadingRun,
 }
 
-/// Computes Fig. trajectories (ω = 1.2 inside, ω = 0.7 outside; T = 300).
+/// Computes Fig. trajectories.
 ///
 /// # Errors
 /// [`FigureError`] when a simulation fails.
-pub fn trajectories() -> Result<Trajectories, FigureError> {
-    let p = BeanieParams::default();
+pub fn trajectories(setup: &DrivenParams) -> Result<Trajectories, FigureError> {
     Ok(Trajectories {
-        inside: driven_run(p, 1.2, SWEEP_T)?,
-        outside: driven_run(p, 0.7, SWEEP_T)?,
+        setup: *setup,
+        inside: driven_run(setup.beanie, setup.omega.0, setup.t_end)?,
+        outside: driven_run(setup.beanie, setup.omega.1, setup.t_end)?,
     })
 }
 
 fn path_table(name: &str, runs: &[(&str, &HeadingRun)]) -> Table {
-    let mut cols = vec![("t", runs[0].1.path.iter().map(|p| p.0).collect::<Vec<f64>>())];
+    let mut cols = vec![(
+        "t",
+        runs.first()
+            .map_or(Vec::new(), |r| r.1.path.iter().map(|p| p.0).collect()),
+    )];
     let names: Vec<(String, String)> = runs.iter().map(|(n, _)| (format!("x_{n}"), format!("y_{n}"))).collect();
     for ((_, r), (nx, ny)) in runs.iter().zip(&names) {
         cols.push((nx.as_str(), r.path.iter().map(|p| p.1).collect()));
@@ -533,32 +954,100 @@ fn path_table(name: &str, runs: &[(&str, &HeadingRun)]) -> Table {
     columns_table(name, &cols)
 }
 
-impl Trajectories {
-    /// Data tables.
-    pub fn tables(&self) -> Vec<Table> {
+impl Figure for Trajectories {
+    type Params = DrivenParams;
+    const LABEL: &'static str = "trajectories";
+
+    fn params(_: Detail) -> Result<DrivenParams, FigureError> {
+        Ok(DrivenParams {
+            beanie: BeanieParams::default(),
+            omega: (1.2, 0.7, f64::NAN),
+            t_end: SWEEP_T,
+        })
+    }
+
+    fn compute(p: &DrivenParams) -> Result<Self, FigureError> {
+        trajectories(p)
+    }
+
+    fn parameters(&self) -> &DrivenParams {
+        &self.setup
+    }
+
+    fn title(&self) -> String {
+        format!(
+            "Trajectories on the platform for actuation inside (blue, ω = {}) and outside (red, ω = {}) the band [ω_nat, ω_mod]",
+            self.inside.omega, self.outside.omega
+        )
+    }
+
+    fn claim(&self) -> String {
+        "Inside the band the beanie disperses from its initial position and undulates stably along a heading; outside it stays within some neighbourhood of its initial position.".into()
+    }
+
+    fn notes(&self) -> String {
+        format!(
+            "Unit parameters (a = {}), A = 1, T = {}: inside, the beanie ends {} from its start with heading drift {} rad/s; outside, it ends {} from its start.",
+            self.setup.beanie.a,
+            self.setup.t_end,
+            number(self.inside.distance),
+            number(self.inside.final_rate),
+            number(self.outside.distance)
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let a = self.setup.beanie.a;
+        vec![
+            Check::claim(
+                "disperses-inside-the-band",
+                "inside the band the beanie ends more than 100 a from its start",
+                self.inside.distance > 100.0 * a,
+                &[("distance", self.inside.distance), ("a", a)],
+            ),
+            Check::claim(
+                "undulates-along-a-heading",
+                format!("inside the band the heading drift over the final 50 s is below {SETTLED_RATE} rad/s"),
+                self.inside.final_rate.abs() < SETTLED_RATE,
+                &[("drift", self.inside.final_rate)],
+            ),
+            Check::claim(
+                "stays-near-its-start-outside",
+                "outside the band the beanie ends within 2 a of its start",
+                self.outside.distance < 2.0 * a,
+                &[("distance", self.outside.distance), ("a", a)],
+            ),
+        ]
+    }
+
+    fn tables(&self) -> Vec<Table> {
         vec![path_table(
             "trajectories",
             &[("inside", &self.inside), ("outside", &self.outside)],
         )]
     }
+}
 
-    /// Claim and finding.
-    pub fn caption(&self) -> Caption {
-        Caption {
-            label: "trajectories".into(),
-            title: "Trajectories on the platform for actuation inside (blue, ω = 1.2) and outside (red, ω = 0.7) the band [ω_nat, ω_mod]".into(),
-            claim: "Inside the band the beanie disperses from its initial position and undulates stably along a heading; outside it stays within some neighbourhood of its initial position.".into(),
-            finding: format!(
-                "Unit parameters, A = 1, T = {SWEEP_T}: inside, the beanie ends {:.2} from its start with heading drift {:.1e} rad/s (a stable undulation); outside, it ends {:.2} from its start.",
-                self.inside.distance, self.inside.final_rate, self.outside.distance
-            ),
-        }
-    }
+/// The parameters of Fig. twoBeaniesOnAPlatform.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwoBeaniesParams {
+    /// Both beanies.
+    pub beanie: BeanieParams,
+    /// Platform frequency (the platform follows beanie 1).
+    pub omega: f64,
+    /// Beanie 2's initial heading.
+    pub heading2: f64,
+    /// Beanie 2's initial offset along x.
+    pub offset: f64,
+    /// Duration.
+    pub t_end: f64,
 }
 
 /// Fig. twoBeaniesOnAPlatform.
 #[derive(Debug, Clone)]
 pub struct TwoBeanies {
+    /// The parameters.
+    pub setup: TwoBeaniesParams,
     /// Beanie 1 (the platform follows its heading).
     pub first: HeadingRun,
     /// Beanie 2.
@@ -569,69 +1058,116 @@ pub struct TwoBeanies {
     pub heading2: f64,
 }
 
-/// Computes Fig. twoBeaniesOnAPlatform: two unit beanies, beanie 2 starting at heading π/2,
-/// platform following beanie 1 at ω = 0.7 < ω_nat, T = 300.
+/// Computes Fig. twoBeaniesOnAPlatform.
 ///
 /// # Errors
 /// [`FigureError`] when a simulation fails.
-pub fn two_beanies() -> Result<TwoBeanies, FigureError> {
-    let p = BeanieParams::default();
+pub fn two_beanies(setup: &TwoBeaniesParams) -> Result<TwoBeanies, FigureError> {
+    let p = setup.beanie;
     let sys = Beanies::new([p, p], 1.0)?;
-    let omega = 0.7;
-    let heading2 = std::f64::consts::FRAC_PI_2;
+    let omega = setup.omega;
     let mut q0 = SVector::<f64, 10>::zeros();
-    q0[4] = 3.0; // beanie 2 starts 3 units to the side
-    q0[6] = heading2;
+    q0[4] = setup.offset;
+    q0[6] = setup.heading2;
     let req = Request {
         q0,
         q_dot0: SVector::zeros(),
-        t_end: SWEEP_T,
-        times: grid_times(SWEEP_T, 0.05),
+        t_end: setup.t_end,
+        times: grid_times(setup.t_end, 0.05),
         ode: opts(),
     };
     let law = PlatformLaw::Driven(PlatformDrive::new(DriveLaw::RotatedSine, 1.0, omega, 0)?);
     let sim = simulate_two(&sys, &law, &req)?;
-    let mut second = summarise(&sim.samples, 1, omega, SWEEP_T);
-    let start = (3.0, 0.0);
+    let mut second = summarise(&sim.samples, 1, omega, setup.t_end);
     second.distance = second
         .path
         .last()
-        .map(|p| (p.1 - start.0).hypot(p.2 - start.1))
+        .map(|p| (p.1 - setup.offset).hypot(p.2))
         .unwrap_or(0.0);
     Ok(TwoBeanies {
-        first: summarise(&sim.samples, 0, omega, SWEEP_T),
+        setup: *setup,
+        first: summarise(&sim.samples, 0, omega, setup.t_end),
         second,
         omega,
-        heading2,
+        heading2: setup.heading2,
     })
 }
 
-impl TwoBeanies {
-    /// Data tables.
-    pub fn tables(&self) -> Vec<Table> {
+impl Figure for TwoBeanies {
+    type Params = TwoBeaniesParams;
+    const LABEL: &'static str = "twoBeaniesOnAPlatform";
+
+    fn params(_: Detail) -> Result<TwoBeaniesParams, FigureError> {
+        Ok(TwoBeaniesParams {
+            beanie: BeanieParams::default(),
+            omega: 0.7,
+            heading2: std::f64::consts::FRAC_PI_2,
+            offset: 3.0,
+            t_end: SWEEP_T,
+        })
+    }
+
+    fn compute(p: &TwoBeaniesParams) -> Result<Self, FigureError> {
+        two_beanies(p)
+    }
+
+    fn parameters(&self) -> &TwoBeaniesParams {
+        &self.setup
+    }
+
+    fn title(&self) -> String {
+        "Two passive beanies on one platform actuated to follow beanie 1 at a frequency below its rotor's natural frequency (blue: beanie 1, red: beanie 2)".into()
+    }
+
+    fn claim(&self) -> String {
+        "Beanie 1 stays within a neighbourhood of its initial position; beanie 2 is not controlled and, in this example, appears to locomote away.".into()
+    }
+
+    fn notes(&self) -> String {
+        format!(
+            "ω = {}, A = 1, T = {}, beanie 2 starting at heading {} and {} units away: beanie 1 ends {} from its start, beanie 2 {} from its start (heading drifts {} and {} rad/s). The platform follows beanie 1 only.",
+            self.omega,
+            self.setup.t_end,
+            number(self.heading2),
+            self.setup.offset,
+            number(self.first.distance),
+            number(self.second.distance),
+            number(self.first.final_rate),
+            number(self.second.final_rate)
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let a = self.setup.beanie.a;
+        vec![
+            Check::claim(
+                "beanie-1-stays-near-its-start",
+                "beanie 1 ends within 2 a of its start",
+                self.first.distance < 2.0 * a,
+                &[("distance", self.first.distance), ("a", a)],
+            ),
+            Check::claim(
+                "beanie-2-locomotes-away",
+                "beanie 2 ends more than 10 a from its start",
+                self.second.distance > 10.0 * a,
+                &[("distance", self.second.distance), ("a", a)],
+            ),
+        ]
+    }
+
+    fn tables(&self) -> Vec<Table> {
         vec![path_table(
             "twoBeaniesOnAPlatform",
             &[("beanie1", &self.first), ("beanie2", &self.second)],
         )]
-    }
-
-    /// Claim and finding.
-    pub fn caption(&self) -> Caption {
-        Caption {
-            label: "twoBeaniesOnAPlatform".into(),
-            title: "Two passive beanies on one platform actuated to follow beanie 1 at a frequency below its rotor's natural frequency (blue: beanie 1, red: beanie 2)".into(),
-            claim: "Beanie 1 stays within a neighbourhood of its initial position; beanie 2 is not controlled and, in this example, appears to locomote away.".into(),
-            finding: format!(
-                "ω = {}, A = 1, T = {SWEEP_T}, beanie 2 starting at heading {:.4} three units away: beanie 1 ends {:.2} from its start, beanie 2 {:.2} from its start (heading drifts {:.1e} and {:.1e} rad/s). The platform follows beanie 1 only, so beanie 2's fate depends on its own heading.",
-                self.omega, self.heading2, self.first.distance, self.second.distance, self.first.final_rate, self.second.final_rate
-            ),
-        }
     }
 }
 
 /// Fig. trajectoryabovemodal: a long run with `C = 0.5`.
 #[derive(Debug, Clone)]
 pub struct AboveModal {
+    /// The parameters (`omega.0` is the frequency).
+    pub setup: DrivenParams,
     /// The run.
     pub run: HeadingRun,
     /// Direction reversals of the per-period mean `J_LT`.
@@ -640,16 +1176,13 @@ pub struct AboveModal {
     pub band: (f64, f64),
 }
 
-/// Computes Fig. trajectoryabovemodal: `C = 0.5`, `m = B = k = 1`, ω = 0.98, T = 500.
+/// Computes Fig. trajectoryabovemodal.
 ///
 /// # Errors
 /// [`FigureError`] when a simulation fails.
-pub fn above_modal() -> Result<AboveModal, FigureError> {
-    let p = BeanieParams {
-        c: 0.5,
-        ..BeanieParams::default()
-    };
-    let run = driven_run(p, 0.98, 500.0)?;
+pub fn above_modal(setup: &DrivenParams) -> Result<AboveModal, FigureError> {
+    let p = setup.beanie;
+    let run = driven_run(p, setup.omega.0, setup.t_end)?;
     let mut reversals = 0;
     let significant: Vec<f64> = run
         .period_means
@@ -663,6 +1196,7 @@ pub fn above_modal() -> Result<AboveModal, FigureError> {
         }
     }
     Ok(AboveModal {
+        setup: *setup,
         run,
         reversals,
         band: (p.omega_nat(), p.omega_mod()),
@@ -670,8 +1204,91 @@ pub fn above_modal() -> Result<AboveModal, FigureError> {
 }
 
 impl AboveModal {
-    /// Data tables.
-    pub fn tables(&self) -> Vec<Table> {
+    /// Range of the heading over the run (largest minus smallest).
+    pub fn heading_range(&self) -> f64 {
+        let h = self.run.heading.iter().map(|h| h.1);
+        h.clone().fold(f64::NEG_INFINITY, f64::max) - h.fold(f64::INFINITY, f64::min)
+    }
+}
+
+impl Figure for AboveModal {
+    type Params = DrivenParams;
+    const LABEL: &'static str = "trajectoryabovemodal";
+
+    fn params(_: Detail) -> Result<DrivenParams, FigureError> {
+        Ok(DrivenParams {
+            beanie: BeanieParams {
+                c: 0.5,
+                ..BeanieParams::default()
+            },
+            omega: (0.98, f64::NAN, f64::NAN),
+            t_end: 500.0,
+        })
+    }
+
+    fn compute(p: &DrivenParams) -> Result<Self, FigureError> {
+        above_modal(p)
+    }
+
+    fn parameters(&self) -> &DrivenParams {
+        &self.setup
+    }
+
+    fn title(&self) -> String {
+        format!(
+            "Trajectory for platform actuation with C = 0.5, m = B = k = 1 over {} s",
+            self.setup.t_end
+        )
+    }
+
+    fn claim(&self) -> String {
+        "The robot locomotes away along some heading, reverses direction, locomotes again, switches heading and repeats: fast locomotion, slow switching (multi-scale dynamics). The label says \"above modal\" while the caption says ω < ω_mod.".into()
+    }
+
+    fn notes(&self) -> String {
+        format!(
+            "ω = {}, band [{}, {}] for C = 0.5. Over T = {} the per-period mean of J_LT changes sign {} times (periods with |mean J_LT| ≤ 0.05 skipped); the heading spans {} rad and the beanie ends {} from its start.",
+            self.run.omega,
+            number(self.band.0),
+            number(self.band.1),
+            self.setup.t_end,
+            self.reversals,
+            number(self.heading_range()),
+            number(self.run.distance)
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let w = self.run.omega;
+        vec![
+            Check::claim(
+                "reverses-direction-repeatedly",
+                "the per-period mean of J_LT changes sign at least twice",
+                self.reversals >= 2,
+                &[("reversals", self.reversals as f64)],
+            ),
+            Check::claim(
+                "switches-heading",
+                "the heading changes by more than π/2 over the run",
+                self.heading_range() > std::f64::consts::FRAC_PI_2,
+                &[("heading range", self.heading_range())],
+            ),
+            Check::claim(
+                "frequency-below-modal",
+                "the platform frequency is below ω_mod, as the caption says",
+                w < self.band.1,
+                &[("ω", w), ("ω_mod", self.band.1)],
+            ),
+            Check::finding(
+                "frequency-below-natural",
+                "the platform frequency is below ω_nat too, so the label \"above modal\" does not describe it",
+                w < self.band.0,
+                &[("ω", w), ("ω_nat", self.band.0)],
+            ),
+        ]
+    }
+
+    fn tables(&self) -> Vec<Table> {
         vec![
             path_table("trajectoryabovemodal", &[("beanie", &self.run)]),
             columns_table(
@@ -682,18 +1299,5 @@ impl AboveModal {
                 ],
             ),
         ]
-    }
-
-    /// Claim and finding.
-    pub fn caption(&self) -> Caption {
-        Caption {
-            label: "trajectoryabovemodal".into(),
-            title: "Trajectory for platform actuation with C = 0.5, m = B = k = 1 over 500 s".into(),
-            claim: "The robot locomotes away along some heading, reverses direction, locomotes again, switches heading and repeats: fast locomotion, slow switching (multi-scale dynamics). The label says \"above modal\" while the caption says ω < ω_mod.".into(),
-            finding: format!(
-                "ω = {} (band [{:.3}, {:.3}] for C = 0.5, so below ω_nat — the label/caption mismatch is the paper's; the reversal behaviour appears below ω_nat and just above ω_mod). Over T = 500 the per-period mean of J_LT changes sign {} times (direction reversals), and the beanie ends {:.2} from its start.",
-                self.run.omega, self.band.0, self.band.1, self.reversals, self.run.distance
-            ),
-        }
     }
 }

@@ -5,6 +5,7 @@
 #![allow(clippy::indexing_slicing)]
 
 pub mod beanie;
+pub mod beyond;
 pub mod platform;
 pub mod snake;
 
@@ -13,6 +14,7 @@ use crate::connection::{ConnectionError, LocalConnection};
 use crate::gait::Gait;
 use crate::gait::{GaitError, InvalidGait};
 use crate::param::InvalidParameter;
+use std::collections::BTreeMap;
 
 /// Why a figure could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -61,6 +63,9 @@ pub enum FigureError {
     /// A harmonic balance could not be made.
     #[error(transparent)]
     Harmonic(#[from] crate::analysis::harmonic::HarmonicError),
+    /// A figure beyond the paper could not be computed.
+    #[error(transparent)]
+    Beyond(#[from] beyond::BeyondError),
 }
 
 /// A table of numbers (a figure's data), `None` for masked entries.
@@ -85,8 +90,203 @@ pub struct Caption {
     pub title: String,
     /// What the paper claims.
     pub claim: String,
-    /// What the computation shows, with numbers (and where it disagrees).
+    /// What the computation shows, with numbers: the verdict and every check, assembled from
+    /// [`Self::checks`].
     pub finding: String,
+    /// The figure's parameters, as computed.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub parameters: String,
+    /// The computed checks behind the finding.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub checks: Vec<Check>,
+    /// The verdict on the paper's claim, from the claim checks (none: the figure tests no claim).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub verdict: Option<Verdict>,
+}
+
+/// One computed statement about a figure's numbers.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Check {
+    /// Short identifier (kebab-case), stable across runs.
+    pub name: String,
+    /// Whether the statement holds for the computed numbers.
+    pub holds: bool,
+    /// The numbers the statement was decided on.
+    pub values: BTreeMap<String, f64>,
+    /// Whether the statement is (part of) the paper's claim; otherwise it is a property of the
+    /// computation itself (accuracy, a conservation law, a finding the paper does not state).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub claim: bool,
+    /// The statement, as the caption prints it.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub statement: String,
+}
+
+impl Check {
+    /// A check of (part of) the paper's claim.
+    pub fn claim(name: &str, statement: impl Into<String>, holds: bool, values: &[(&str, f64)]) -> Self {
+        Self::make(name, statement.into(), holds, values, true)
+    }
+
+    /// A check of the computation itself, or of a finding the paper does not state.
+    pub fn finding(name: &str, statement: impl Into<String>, holds: bool, values: &[(&str, f64)]) -> Self {
+        Self::make(name, statement.into(), holds, values, false)
+    }
+
+    fn make(name: &str, statement: String, holds: bool, values: &[(&str, f64)], claim: bool) -> Self {
+        Self {
+            name: name.to_string(),
+            holds,
+            values: values.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+            claim,
+            statement,
+        }
+    }
+
+    /// The statement with its numbers and whether it holds.
+    pub fn sentence(&self) -> String {
+        let values: Vec<String> = self
+            .values
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", number(*v)))
+            .collect();
+        format!(
+            "{} [{}]: {}",
+            self.statement,
+            values.join(", "),
+            if self.holds { "holds" } else { "does not hold" }
+        )
+    }
+}
+
+/// A number for a caption: six significant digits, scientific notation for very large or
+/// small magnitudes.
+pub fn number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if (1e-3..1e6).contains(&a) {
+        let digits = (5 - a.log10().floor() as i32).clamp(0, 8) as usize;
+        let s = format!("{v:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// The verdict on a figure's claim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Verdict {
+    /// Every claim check holds.
+    Reproduced,
+    /// Some claim checks hold, some do not.
+    PartlyReproduced,
+    /// No claim check holds.
+    Refuted,
+}
+
+impl Verdict {
+    /// The verdict of a figure's claim checks (none when it has none).
+    pub fn of(checks: &[Check]) -> Option<Self> {
+        let claims: Vec<bool> = checks.iter().filter(|c| c.claim).map(|c| c.holds).collect();
+        if claims.is_empty() {
+            None
+        } else if claims.iter().all(|h| *h) {
+            Some(Self::Reproduced)
+        } else if claims.iter().any(|h| *h) {
+            Some(Self::PartlyReproduced)
+        } else {
+            Some(Self::Refuted)
+        }
+    }
+
+    /// The verdict as a caption says it.
+    pub fn words(self) -> &'static str {
+        match self {
+            Self::Reproduced => "reproduced",
+            Self::PartlyReproduced => "partly reproduced",
+            Self::Refuted => "refuted",
+        }
+    }
+}
+
+/// How finely a figure is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Detail {
+    /// The resolution of the published figures.
+    Full,
+    /// Coarser grids and sweeps with the same claims (for tests).
+    Reduced,
+}
+
+/// A figure: parameters, a computation, the checks of what the paper claims about it, and a
+/// caption assembled from those checks.
+pub trait Figure: Sized {
+    /// The parameters (printed in the caption).
+    type Params: std::fmt::Debug + Clone;
+    /// The paper's label without `fig:`.
+    const LABEL: &'static str;
+    /// The parameters at a level of detail.
+    ///
+    /// # Errors
+    /// [`FigureError`] when the default parameters cannot be built.
+    fn params(detail: Detail) -> Result<Self::Params, FigureError>;
+    /// Computes the figure's data.
+    ///
+    /// # Errors
+    /// [`FigureError`] when a parameter is out of range or a computation fails.
+    fn compute(params: &Self::Params) -> Result<Self, FigureError>;
+    /// The parameters the data was computed with.
+    fn parameters(&self) -> &Self::Params;
+    /// The paper's caption, shortened.
+    fn title(&self) -> String;
+    /// What the paper claims.
+    fn claim(&self) -> String;
+    /// Numbers that describe the result (no verdicts: those come from [`Self::checks`]).
+    fn notes(&self) -> String;
+    /// The checks, computed from the data.
+    fn checks(&self) -> Vec<Check>;
+    /// The data tables.
+    fn tables(&self) -> Vec<Table>;
+
+    /// The caption: the verdict and every check's sentence, after the notes.
+    fn caption(&self) -> Caption {
+        let checks = self.checks();
+        let verdict = Verdict::of(&checks);
+        let claims = checks.iter().filter(|c| c.claim).count();
+        let held = checks.iter().filter(|c| c.claim && c.holds).count();
+        let head = match verdict {
+            Some(v) => {
+                let mut w = v.words().to_string();
+                if let Some(first) = w.get_mut(0..1) {
+                    first.make_ascii_uppercase();
+                }
+                format!("{w}: {held} of {claims} claim checks hold. ")
+            }
+            None => String::new(),
+        };
+        let sentences: Vec<String> = checks
+            .iter()
+            .map(|c| format!("{}{}", if c.claim { "Claim: " } else { "" }, c.sentence()))
+            .collect();
+        Caption {
+            label: Self::LABEL.to_string(),
+            title: self.title(),
+            claim: self.claim(),
+            finding: format!("{head}{} Checks: {}.", self.notes(), sentences.join("; ")),
+            parameters: format!("{:?}", self.parameters()),
+            checks,
+            verdict,
+        }
+    }
 }
 
 /// `d(−A) = −dA` of a connection over a grid, singular points masked.

@@ -3,7 +3,9 @@
 // Indexing cannot panic here: the runs and grids this module builds have the fixed sizes it indexes.
 #![allow(clippy::indexing_slicing)]
 
-use super::{Caption, FigureError, Table, columns_table, curvature_field, curvature_table, gait_path};
+use super::{
+    Check, Detail, Figure, FigureError, Table, columns_table, curvature_field, curvature_table, gait_path, number,
+};
 use crate::analysis::drive::{DriveOptions, DriveOutcome, PlatformInputs, drive};
 use crate::analysis::harmonic::{HarmonicBalance, harmonic_balance};
 use crate::connection::grid::{GridField, ShapeGrid};
@@ -57,8 +59,38 @@ pub fn forward_gait() -> EllipseGait {
     EllipseGait::from_valid_parts([0.0, 0.0], [1.0, 1.0], -FRAC_PI_2, 1.0)
 }
 
-fn default_grid() -> ShapeGrid {
-    ShapeGrid::from_valid_parts(-FRAC_PI_2, FRAC_PI_2, 151)
+/// The parameters of the curvature figures: the system and the grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurvatureParams {
+    /// The system.
+    pub system: PlatformParams,
+    /// The grid over `[−π/2, π/2]²`.
+    pub grid: ShapeGrid,
+}
+
+impl CurvatureParams {
+    /// Default parameters on a 151×151 grid ([`Detail::Full`]) or a 41×41 one.
+    pub fn at(detail: Detail) -> Self {
+        let n = match detail {
+            Detail::Full => 151,
+            Detail::Reduced => 41,
+        };
+        Self {
+            system: PlatformParams::default(),
+            grid: ShapeGrid::from_valid_parts(-FRAC_PI_2, FRAC_PI_2, n),
+        }
+    }
+}
+
+/// Largest relative difference between two fields on the points where both are regular.
+fn field_difference<const K: usize>(a: &GridField<K>, b: &GridField<K>, scale: impl Fn(&[f64; K]) -> [f64; K]) -> f64 {
+    a.values.iter().zip(&b.values).fold(0.0f64, |m, (x, y)| match (x, y) {
+        (Some(x), Some(y)) => {
+            let y = scale(y);
+            (0..K).fold(m, |m, k| m.max((x[k] - y[k]).abs() / (1.0 + x[k].abs())))
+        }
+        _ => m,
+    })
 }
 
 /// Fig. platform-curv: `d(−A_ext)` (u_p and v_p) compared with the robot's `d(−A)`.
@@ -83,6 +115,13 @@ pub struct PlatformCurv {
     /// On the whole torus `[−π, π]²`: points where the sign relation fails, of those compared,
     /// and one of them.
     pub torus_violations: (usize, usize, Option<[f64; 2]>),
+    /// Largest relative change of `d(−A_ext)` when `J` is multiplied by 10.
+    pub j_dependence: f64,
+    /// Largest relative deviation of `d(−A_ext)` with `M^p` tripled from the field scaled by the
+    /// ratio of `M^l/(3M^l + M^p)`.
+    pub mass_scaling: f64,
+    /// The grid parameters.
+    pub setup: CurvatureParams,
 }
 
 fn correlation(a: &[f64], b: &[f64]) -> f64 {
@@ -101,9 +140,10 @@ fn correlation(a: &[f64], b: &[f64]) -> f64 {
 ///
 /// # Errors
 /// [`FigureError`] for invalid parameters or a gait that cannot be executed.
-pub fn platform_curv(p: &PlatformParams) -> Result<PlatformCurv, FigureError> {
+pub fn platform_curv(cp: &CurvatureParams) -> Result<PlatformCurv, FigureError> {
+    let p = &cp.system;
     let sys = p.system()?;
-    let grid = default_grid();
+    let grid = cp.grid;
     let external = curvature_field(&sys, &grid);
     let internal = curvature_field(sys.robot(), &grid);
     let n = grid.n();
@@ -126,7 +166,7 @@ pub fn platform_curv(p: &PlatformParams) -> Result<PlatformCurv, FigureError> {
             }
         }
     }
-    let torus = ShapeGrid::new(-PI, PI, 121)?;
+    let torus = ShapeGrid::new(-PI, PI, (grid.n() * 4 / 5).max(21))?;
     let (te, ti) = (curvature_field(&sys, &torus), curvature_field(sys.robot(), &torus));
     let mut torus_violations = (0, 0, None);
     for (k, (e, i)) in te.values.iter().zip(&ti.values).enumerate() {
@@ -140,8 +180,19 @@ pub fn platform_curv(p: &PlatformParams) -> Result<PlatformCurv, FigureError> {
             }
         }
     }
+    let heavy_j = PlatformParams { j: 10.0 * p.j, ..*p }.system()?;
+    let j_dependence = field_difference(&curvature_field(&heavy_j, &grid), &external, |v| *v);
+    let heavy_p = PlatformParams { mp: 3.0 * p.mp, ..*p };
+    let ratio_of = |q: &PlatformParams| q.ml / (3.0 * q.ml + q.mp);
+    let factor = ratio_of(&heavy_p) / ratio_of(p);
+    let mass_scaling = field_difference(&curvature_field(&heavy_p.system()?, &grid), &external, |v| {
+        v.map(|x| x * factor)
+    });
     Ok(PlatformCurv {
         torus_violations,
+        j_dependence,
+        mass_scaling,
+        setup: *cp,
         params: *p,
         external,
         internal,
@@ -153,9 +204,97 @@ pub fn platform_curv(p: &PlatformParams) -> Result<PlatformCurv, FigureError> {
     })
 }
 
-impl PlatformCurv {
-    /// Data tables.
-    pub fn tables(&self) -> Vec<Table> {
+impl Figure for PlatformCurv {
+    type Params = CurvatureParams;
+    const LABEL: &'static str = "platform-curv";
+
+    fn params(detail: Detail) -> Result<CurvatureParams, FigureError> {
+        Ok(CurvatureParams::at(detail))
+    }
+
+    fn compute(p: &CurvatureParams) -> Result<Self, FigureError> {
+        platform_curv(p)
+    }
+
+    fn parameters(&self) -> &CurvatureParams {
+        &self.setup
+    }
+
+    fn title(&self) -> String {
+        "u_p (top) and v_p (bottom) components of d(−A_ext), the exterior derivative of the mechanical connection from the robot's joint velocities to the platform's velocity in the robot's body frame".into()
+    }
+
+    fn claim(&self) -> String {
+        "The u_p plot is in general a flipped version of the robot's x plot of Fig. TL-ED (the platform moves opposite to the robot, preserving zero momentum); the v_p plot resembles the robot's θ plot reflected about α1 = −α2.".into()
+    }
+
+    fn notes(&self) -> String {
+        let p = &self.params;
+        format!(
+            "R = {}, M^l = {}, J = {}, M^p = {} (M = {}); {} regular grid points of the plotted range compared. The ratio d(−A_ext)_u / d(−A)_x ranges over [{}, {}] (−3M^l/M = {} would be an exact flip). Both fields inherit the 1/(α1 − α2)² growth at the singular line α1 = α2 (masked).",
+            p.r,
+            p.ml,
+            p.j,
+            p.mp,
+            3.0 * p.ml + p.mp,
+            self.compared,
+            number(self.ratio.0),
+            number(self.ratio.1),
+            number(-3.0 * p.ml / (3.0 * p.ml + p.mp)),
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let (tv, tn, tb) = self.torus_violations;
+        let tb = tb.unwrap_or([f64::NAN; 2]);
+        let mut torus = vec![("violations", tv as f64), ("points", tn as f64)];
+        if tv > 0 {
+            torus.extend([("example α1", tb[0]), ("example α2", tb[1])]);
+        }
+        vec![
+            Check::claim(
+                "u-flips-the-sign-of-x",
+                "d(−A_ext)_u < 0 wherever d(−A)_x > 0 on the plotted range",
+                self.sign_violations == 0 && self.compared > 0,
+                &[
+                    ("violations", self.sign_violations as f64),
+                    ("points", self.compared as f64),
+                ],
+            ),
+            Check::claim(
+                "v-resembles-reflected-theta",
+                "d(−A_ext)_v correlates with d(−A)_θ reflected about α1 = −α2 (correlation of asinh-scaled values above 0.9)",
+                self.v_theta_correlation > 0.9,
+                &[("correlation", self.v_theta_correlation)],
+            ),
+            Check::finding(
+                "u-is-not-a-scaled-copy",
+                "d(−A_ext)_u / d(−A)_x is not constant (its range is wider than 0.1)",
+                self.ratio.1 - self.ratio.0 > 0.1,
+                &[("min ratio", self.ratio.0), ("max ratio", self.ratio.1)],
+            ),
+            Check::finding(
+                "sign-flip-fails-somewhere-on-the-torus",
+                "on the whole torus [−π, π]² the sign relation fails at some points",
+                tv > 0,
+                &torus,
+            ),
+            Check::finding(
+                "independent-of-J",
+                "d(−A_ext) does not change when J is multiplied by 10 (relative change below 1e-12)",
+                self.j_dependence < 1e-12,
+                &[("relative change", self.j_dependence)],
+            ),
+            Check::finding(
+                "scales-with-mass-ratio",
+                "d(−A_ext) scales exactly with M^l/(3M^l + M^p) when M^p is tripled (relative deviation below 1e-12)",
+                self.mass_scaling < 1e-12,
+                &[("relative deviation", self.mass_scaling)],
+            ),
+        ]
+    }
+
+    fn tables(&self) -> Vec<Table> {
         vec![
             curvature_table("platform-curv", &self.external, &["u", "v"]),
             columns_table(
@@ -166,38 +305,6 @@ impl PlatformCurv {
                 ],
             ),
         ]
-    }
-
-    /// Claim and finding.
-    pub fn caption(&self) -> Caption {
-        let p = &self.params;
-        Caption {
-            label: "platform-curv".into(),
-            title: "u_p (top) and v_p (bottom) components of d(−A_ext), the exterior derivative of the mechanical connection from the robot's joint velocities to the platform's velocity in the robot's body frame".into(),
-            claim: "The u_p plot is in general a flipped version of the robot's x plot of Fig. TL-ED (the platform moves opposite to the robot, preserving zero momentum); the v_p plot resembles the robot's θ plot reflected about α1 = −α2.".into(),
-            finding: format!(
-                "R = {}, M^l = {}, J = {}, M^p = {} (M = {}). On {} regular grid points of the plotted range d(−A_ext)_u < 0 wherever d(−A)_x > 0 ({} exceptions): the sign is flipped there{}, but the shape is not a scaled copy — the ratio d(−A_ext)_u / d(−A)_x ranges over [{:.3}, {:.3}] (−3M^l/M = {:.3} would be an exact flip). v_p against the reflected θ plot: correlation {:.3} (of asinh-scaled values) — a resemblance, not an identity. Both fields inherit the 1/(α1 − α2)² growth at the singular line α1 = α2 (masked). A_ext does not depend on J, and scales exactly with M^l/(3M^l + M^p).",
-                p.r,
-                p.ml,
-                p.j,
-                p.mp,
-                3.0 * p.ml + p.mp,
-                self.compared,
-                self.sign_violations,
-                match self.torus_violations {
-                    (0, n, _) => format!(" and on the whole torus ({n} points)"),
-                    (v, n, Some(b)) => format!(
-                        " — though not on the whole torus: {v} of {n} points of [−π, π]² break it, e.g. ({:.3}, {:.3})",
-                        b[0], b[1]
-                    ),
-                    (v, n, None) => format!(" ({v:?} of {n} torus points break it)"),
-                },
-                self.ratio.0,
-                self.ratio.1,
-                -3.0 * p.ml / (3.0 * p.ml + p.mp),
-                self.v_theta_correlation
-            ),
-        }
     }
 }
 
@@ -214,7 +321,10 @@ pub struct BodyPlatformControl {
     pub inputs: Pushed<2, 2>,
 }
 
-/// Computes Fig. bodyPlatformControl (4 gait cycles).
+/// Gait cycles of Fig. bodyPlatformControl.
+pub const CYCLES: usize = 4;
+
+/// Computes Fig. bodyPlatformControl ([`CYCLES`] gait cycles).
 ///
 /// # Errors
 /// [`FigureError`] for invalid parameters or a gait that cannot be pushed through the connection.
@@ -224,15 +334,91 @@ pub fn body_platform_control(p: &PlatformParams) -> Result<BodyPlatformControl, 
     let opts = OdeOptions::with_tolerances(1e-11, 1e-13);
     Ok(BodyPlatformControl {
         params: *p,
-        trajectory: trajectory(sys.robot(), &gait, 4, 100, &opts)?,
+        trajectory: trajectory(sys.robot(), &gait, CYCLES, 100, &opts)?,
         inputs: push(&sys, &gait, 400, &opts)?,
         gait,
     })
 }
 
-impl BodyPlatformControl {
-    /// Data tables.
-    pub fn tables(&self) -> Vec<Table> {
+impl Figure for BodyPlatformControl {
+    type Params = PlatformParams;
+    const LABEL: &'static str = "bodyPlatformControl";
+
+    fn params(_: Detail) -> Result<PlatformParams, FigureError> {
+        Ok(PlatformParams::default())
+    }
+
+    fn compute(p: &PlatformParams) -> Result<Self, FigureError> {
+        body_platform_control(p)
+    }
+
+    fn parameters(&self) -> &PlatformParams {
+        &self.params
+    }
+
+    fn title(&self) -> String {
+        "Top: the robot's desired fiber trajectory, forward without reorientation. Bottom: the body-frame platform velocities that produce it through the mechanical connection".into()
+    }
+
+    fn claim(&self) -> String {
+        "Pushing the gait of Fig. platform-curv through the platform connection gives the required platform inputs; they contain a constant nonzero offset in u̇_p, so the platform has to travel with the robot.".into()
+    }
+
+    fn notes(&self) -> String {
+        let last = self.last();
+        format!(
+            "Gait B1 = B2 = {}, φ = {} (centred, clockwise), {CYCLES} cycles: per cycle the robot's link-1 frame moves by (x, y) = ({}, {}) in its initial frame ({}° from the link-1 axis). Required inputs over one period: mean (u̇_p, v̇_p) = ({}, {}), peak magnitudes ({}, {}). The inputs stay finite at the two removable crossings of α1 = α2.",
+            self.gait.amplitude()[0],
+            number(self.gait.phase()),
+            number(last.x / CYCLES as f64),
+            number(last.y / CYCLES as f64),
+            number(last.y.atan2(last.x).to_degrees()),
+            number(self.inputs.mean[0]),
+            number(self.inputs.mean[1]),
+            number(self.peak(0)),
+            number(self.peak(1)),
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let last = self.last();
+        let m = self.inputs.mean;
+        let finite = self.inputs.series.iter().all(|s| s.2.iter().all(|v| v.is_finite()));
+        vec![
+            Check::claim(
+                "u-has-a-nonzero-offset",
+                "the mean of u̇_p over a period is nonzero (above 1 % of its peak magnitude)",
+                m[0].abs() > 0.01 * self.peak(0),
+                &[("mean u̇_p", m[0]), ("peak |u̇_p|", self.peak(0))],
+            ),
+            Check::finding(
+                "v-averages-to-zero",
+                "the mean of v̇_p over a period vanishes (below 1e-9 of its peak magnitude)",
+                m[1].abs() < 1e-9 * self.peak(1),
+                &[("mean v̇_p", m[1]), ("peak |v̇_p|", self.peak(1))],
+            ),
+            Check::finding(
+                "platform-recoils",
+                "the u̇_p offset is backwards (the platform recoils while the robot advances)",
+                m[0] < 0.0 && last.x > 0.0,
+                &[("mean u̇_p", m[0]), ("robot x after the cycles", last.x)],
+            ),
+            Check::finding(
+                "forward-without-reorienting",
+                "the robot advances (x > 0) with net rotation below 1e-9 rad over the cycles shown",
+                last.x > 0.0 && last.theta.abs() < 1e-9,
+                &[("x", last.x), ("θ", last.theta)],
+            ),
+            Check::finding(
+                "inputs-finite",
+                "the required inputs are finite at every sample, including the crossings of α1 = α2",
+                finite && !self.inputs.series.is_empty(),
+                &[("samples", self.inputs.series.len() as f64)],
+            ),
+        ]
+    }
+
+    fn tables(&self) -> Vec<Table> {
         let tr = &self.trajectory;
         let inp = &self.inputs.series;
         vec![
@@ -259,32 +445,15 @@ impl BodyPlatformControl {
             ),
         ]
     }
+}
 
-    /// Claim and finding.
-    pub fn caption(&self) -> Caption {
-        let last = self.trajectory.last().map(|s| s.2).unwrap_or_else(Pose::identity);
-        let cycles = 4.0;
-        let amp = |k: usize| self.inputs.series.iter().map(|s| s.2[k].abs()).fold(0.0, f64::max);
-        let m = self.inputs.mean;
-        Caption {
-            label: "bodyPlatformControl".into(),
-            title: "Top: the robot's desired fiber trajectory, forward without reorientation. Bottom: the body-frame platform velocities that produce it through the mechanical connection".into(),
-            claim: "Pushing the gait of Fig. platform-curv through the platform connection gives the required platform inputs; they contain a constant nonzero offset in u̇_p, so the platform has to travel with the robot.".into(),
-            finding: format!(
-                "Gait B1 = B2 = {}, φ = {:.4} (centred, clockwise): per cycle the robot's link-1 frame moves by (x, y) = ({:.5}, {:.5}) in its initial frame ({:.1}° from the link-1 axis) with net rotation {:.1e}, so it advances steadily without reorienting ({} cycles shown). Required inputs over one period: mean (u̇_p, v̇_p) = ({:.5}, {:.1e}) against peak magnitudes ({:.4}, {:.4}); the u̇_p offset is nonzero and backwards (the platform recoils while the robot advances), v̇_p averages to zero — as the paper states. The inputs stay finite at the two removable crossings of α1 = α2.",
-                self.gait.amplitude()[0],
-                self.gait.phase(),
-                last.x / cycles,
-                last.y / cycles,
-                last.y.atan2(last.x).to_degrees(),
-                last.theta,
-                cycles,
-                m[0],
-                m[1],
-                amp(0),
-                amp(1)
-            ),
-        }
+impl BodyPlatformControl {
+    fn last(&self) -> Pose<f64> {
+        self.trajectory.last().map(|s| s.2).unwrap_or_else(Pose::identity)
+    }
+
+    fn peak(&self, k: usize) -> f64 {
+        self.inputs.series.iter().map(|s| s.2[k].abs()).fold(0.0, f64::max)
     }
 }
 
@@ -334,6 +503,11 @@ pub fn uv_platform_feedback(p: &PlatformParams) -> Result<UvPlatformFeedback, Fi
         phase_rate: PI / 100.0,
     };
     let run = |label: String, inputs: PlatformInputs| -> Result<DriveRun, FigureError> {
+        // large inputs reach a singular shape within a fraction of a second: sample them finely
+        let opts = DriveOptions {
+            sample_dt: if inputs.amplitude >= 0.1 { 0.002 } else { opts.sample_dt },
+            ..opts
+        };
         let outcome = drive(&sys, inputs, b0, 100.0, &opts)?;
         Ok(DriveRun {
             label,
@@ -385,8 +559,123 @@ pub fn uv_platform_feedback(p: &PlatformParams) -> Result<UvPlatformFeedback, Fi
 }
 
 impl UvPlatformFeedback {
-    /// Data tables.
-    pub fn tables(&self) -> Vec<Table> {
+    /// Heading change of the first run over `[t0, t1]` (from its nearest samples).
+    pub fn heading_change(&self, t0: f64, t1: f64) -> f64 {
+        let s = &self.runs[0].outcome.series;
+        let at = |t: f64| {
+            s.iter()
+                .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))
+                .map_or(0.0, |v| v.pose[2])
+        };
+        at(t1) - at(t0)
+    }
+}
+
+impl Figure for UvPlatformFeedback {
+    type Params = PlatformParams;
+    const LABEL: &'static str = "UVPlatformFeedback";
+
+    fn params(_: Detail) -> Result<PlatformParams, FigureError> {
+        Ok(PlatformParams::default())
+    }
+
+    fn compute(p: &PlatformParams) -> Result<Self, FigureError> {
+        uv_platform_feedback(p)
+    }
+
+    fn parameters(&self) -> &PlatformParams {
+        &self.params
+    }
+
+    fn title(&self) -> String {
+        "Top: platform inputs u̇_p = E sin ωt, v̇_p = E sin(ωt − φ(t)) with a growing lag. Bottom left: the joint trajectory; bottom right: the robot's fiber trajectory".into()
+    }
+
+    fn claim(&self) -> String {
+        "Increasing the relative phase shifts the centre of the resulting joint gait from the third quadrant to the first; the robot first moves forward curving clockwise and, around t = 60, begins curving counter-clockwise.".into()
+    }
+
+    fn notes(&self) -> String {
+        let describe = |r: &DriveRun| {
+            let o = &r.outcome;
+            match &o.stopped {
+                Some(s) => format!(
+                    "{}: stopped at t = {} s at shape ({}, {}) — {}",
+                    r.label,
+                    number(s.t),
+                    number(s.shape[0]),
+                    number(s.shape[1]),
+                    s.reason
+                ),
+                None => format!(
+                    "{}: ran to t = {} s, ending at shape ({}, {}) and pose (x, y, θ) = ({}, {}, {})",
+                    r.label,
+                    number(o.last.t),
+                    number(o.last.shape[0]),
+                    number(o.last.shape[1]),
+                    number(o.last.pose[0]),
+                    number(o.last.pose[1]),
+                    number(o.last.pose[2])
+                ),
+            }
+        };
+        let runs: Vec<String> = self.runs.iter().map(describe).collect();
+        format!(
+            "Model ḃ = −A_ext⁻¹ (u̇_p, v̇_p), ω = 1, φ(t) = π/2 + πt/100, start at rest at α = (−0.6, −0.15). The paper does not state its amplitude; of E = {:?} the first to let the robot run 100 s was used. {}. Crossing α1 = α2 or α1 = −α2 means passing a singular shape of A_int or A_ext.",
+            self.amplitudes_tried,
+            runs.join("; ")
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let c0 = self.centres.first().map_or([f64::NAN; 2], |c| c.1);
+        let c1 = self.centres.last().map_or([f64::NAN; 2], |c| c.1);
+        let wedge = |c: [f64; 2]| ((c[0] - c[1]).signum(), (c[0] + c[1]).signum());
+        let in_wedge = self.centres.iter().all(|c| wedge(c.1) == wedge(c0));
+        let (early, late) = (self.heading_change(0.0, 60.0), self.heading_change(60.0, 100.0));
+        let first = &self.runs[0].outcome;
+        let unit = self.runs.last().map(|r| &r.outcome);
+        let unit_stop = unit.and_then(|o| o.stopped.as_ref()).map_or(f64::INFINITY, |s| s.t);
+        vec![
+            Check::claim(
+                "centre-moves-to-the-first-quadrant",
+                "the centre of the joint oscillation ends in the first quadrant (α1, α2 > 0)",
+                c1[0] > 0.0 && c1[1] > 0.0,
+                &[("final centre α1", c1[0]), ("final centre α2", c1[1])],
+            ),
+            Check::claim(
+                "turns-clockwise-then-counter-clockwise",
+                "the heading decreases over 0 ≤ t ≤ 60 and increases over 60 ≤ t ≤ 100",
+                early < 0.0 && late > 0.0,
+                &[("Δθ over [0, 60]", early), ("Δθ over [60, 100]", late)],
+            ),
+            Check::finding(
+                "centre-stays-in-its-wedge",
+                "the centre stays in the wedge between α1 = α2 and α1 = −α2 where it started",
+                in_wedge && !self.centres.is_empty(),
+                &[
+                    ("initial centre α1", c0[0]),
+                    ("initial centre α2", c0[1]),
+                    ("final centre α1", c1[0]),
+                    ("final centre α2", c1[1]),
+                ],
+            ),
+            Check::finding(
+                "small-inputs-run-the-full-horizon",
+                "the small-amplitude run reaches t = 100 s without meeting a singular shape",
+                first.stopped.is_none(),
+                &[("final t", first.last.t)],
+            ),
+            Check::finding(
+                "unit-inputs-reach-a-singular-shape",
+                "unit inputs drive the joints to a singular shape within 1 s",
+                unit_stop < 1.0,
+                &[("stop t", unit_stop)],
+            ),
+        ]
+    }
+
+    fn tables(&self) -> Vec<Table> {
         let mut out = Vec::new();
         for (k, r) in self.runs.iter().enumerate() {
             let s = &r.outcome.series;
@@ -414,40 +703,6 @@ impl UvPlatformFeedback {
         ));
         out
     }
-
-    /// Claim and finding.
-    pub fn caption(&self) -> Caption {
-        let describe = |r: &DriveRun| {
-            let o = &r.outcome;
-            match &o.stopped {
-                Some(s) => format!(
-                    "{}: stopped at t = {:.3} s at shape ({:.3}, {:.3}) — {}",
-                    r.label, s.t, s.shape[0], s.shape[1], s.reason
-                ),
-                None => format!(
-                    "{}: ran to t = {:.0} s, ending at shape ({:.3}, {:.3}) and pose (x, y, θ) = ({:.4}, {:.4}, {:.4})",
-                    r.label, o.last.t, o.last.shape[0], o.last.shape[1], o.last.pose[0], o.last.pose[1], o.last.pose[2]
-                ),
-            }
-        };
-        let c0 = self.centres.first().map(|c| c.1).unwrap_or([0.0; 2]);
-        let c1 = self.centres.last().map(|c| c.1).unwrap_or([0.0; 2]);
-        Caption {
-            label: "UVPlatformFeedback".into(),
-            title: "Top: platform inputs u̇_p = E sin ωt, v̇_p = E sin(ωt − φ(t)) with a growing lag. Bottom left: the joint trajectory; bottom right: the robot's fiber trajectory".into(),
-            claim: "Increasing the relative phase shifts the centre of the resulting joint gait from the third quadrant to the first; the robot first moves forward curving clockwise and, around t = 60, begins curving counter-clockwise.".into(),
-            finding: format!(
-                "Not reproduced with the stated model (ḃ = −A_ext⁻¹ (u̇_p, v̇_p), R = 1, M^l = 1, M^p = 1, ω = 1, φ(t) = π/2 + πt/100, start at rest at α = (−0.6, −0.15)). The paper does not state its amplitude; of E = {:?} the first to let the robot run 100 s was used. {}. The centre of the joint oscillation moved from ({:.3}, {:.3}) to ({:.3}, {:.3}): it stays in the wedge between α1 = α2 and α1 = −α2 where it started (crossing either line means passing a singular shape of A_int or A_ext), so it cannot travel from the third quadrant to the first, and the fiber motion stays small. {}: larger inputs drive the joints onto a singular line within a fraction of a second.",
-                self.amplitudes_tried,
-                describe(&self.runs[0]),
-                c0[0],
-                c0[1],
-                c1[0],
-                c1[1],
-                describe(&self.runs[1])
-            ),
-        }
-    }
 }
 
 /// Fig. rotationPlatformCurv: `d(Rot(θ) A_ext)` at fixed headings.
@@ -465,15 +720,20 @@ pub struct RotationPlatformCurv {
     pub identity_90: f64,
     /// Largest deviation from the 180° identity `x_p = −u_p(0)`, `y_p = −v_p(0)`.
     pub identity_180: f64,
+    /// Largest deviation from the 45° mix `x_p = (u_p − v_p)/√2`, `y_p = (u_p + v_p)/√2`.
+    pub identity_45: f64,
+    /// The grid parameters.
+    pub setup: CurvatureParams,
 }
 
 /// Computes Fig. rotationPlatformCurv (θ = 45°, 90°, 180°).
 ///
 /// # Errors
 /// [`FigureError`] for invalid parameters.
-pub fn rotation_platform_curv(p: &PlatformParams) -> Result<RotationPlatformCurv, FigureError> {
+pub fn rotation_platform_curv(cp: &CurvatureParams) -> Result<RotationPlatformCurv, FigureError> {
+    let p = &cp.system;
     let sys = p.system()?;
-    let grid = default_grid();
+    let grid = cp.grid;
     let headings = vec![PI / 4.0, FRAC_PI_2, PI];
     let fields: Vec<GridField<2>> = headings
         .iter()
@@ -495,7 +755,11 @@ pub fn rotation_platform_curv(p: &PlatformParams) -> Result<RotationPlatformCurv
     };
     let identity_90 = dev(&fields[1], &|b| [-b[1], b[0]]);
     let identity_180 = dev(&fields[2], &|b| [-b[0], -b[1]]);
+    let r = std::f64::consts::FRAC_1_SQRT_2;
+    let identity_45 = dev(&fields[0], &|b| [r * (b[0] - b[1]), r * (b[0] + b[1])]);
     Ok(RotationPlatformCurv {
+        setup: *cp,
+        identity_45,
         params: *p,
         headings,
         fields,
@@ -505,9 +769,58 @@ pub fn rotation_platform_curv(p: &PlatformParams) -> Result<RotationPlatformCurv
     })
 }
 
-impl RotationPlatformCurv {
-    /// Data tables.
-    pub fn tables(&self) -> Vec<Table> {
+impl Figure for RotationPlatformCurv {
+    type Params = CurvatureParams;
+    const LABEL: &'static str = "rotationPlatformCurv";
+
+    fn params(detail: Detail) -> Result<CurvatureParams, FigureError> {
+        Ok(CurvatureParams::at(detail))
+    }
+
+    fn compute(p: &CurvatureParams) -> Result<Self, FigureError> {
+        rotation_platform_curv(p)
+    }
+
+    fn parameters(&self) -> &CurvatureParams {
+        &self.setup
+    }
+
+    fn title(&self) -> String {
+        "x_p (top) and y_p (bottom) components of the exterior derivative of Rot(θ) A_ext at robot headings θ = 45°, 90°, 180°".into()
+    }
+
+    fn claim(&self) -> String {
+        "At 90° the x_p plot equals −v_p (the v_p plot of Fig. platform-curv inverted) and y_p equals u_p; at 180° both are inverted from u_p and v_p; the plots deform smoothly with θ.".into()
+    }
+
+    fn notes(&self) -> String {
+        "At fixed θ, d(Rot(θ) A_ext) = Rot(θ) dA_ext exactly, so each plot is a rotation of the pair (u_p, v_p) of Fig. platform-curv; deviations are relative to 1 + |d(−A_ext)|.".into()
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        vec![
+            Check::claim(
+                "identities-at-90-degrees",
+                "at 90°, x_p = −v_p(0) and y_p = u_p(0) (largest deviation below 1e-12)",
+                self.identity_90 < 1e-12,
+                &[("deviation", self.identity_90)],
+            ),
+            Check::claim(
+                "identities-at-180-degrees",
+                "at 180°, x_p = −u_p(0) and y_p = −v_p(0) (largest deviation below 1e-12)",
+                self.identity_180 < 1e-12,
+                &[("deviation", self.identity_180)],
+            ),
+            Check::claim(
+                "smooth-mix-at-45-degrees",
+                "at 45°, x_p = (u_p − v_p)/√2 and y_p = (u_p + v_p)/√2 (largest deviation below 1e-12)",
+                self.identity_45 < 1e-12,
+                &[("deviation", self.identity_45)],
+            ),
+        ]
+    }
+
+    fn tables(&self) -> Vec<Table> {
         self.headings
             .iter()
             .zip(&self.fields)
@@ -519,19 +832,6 @@ impl RotationPlatformCurv {
                 )
             })
             .collect()
-    }
-
-    /// Claim and finding.
-    pub fn caption(&self) -> Caption {
-        Caption {
-            label: "rotationPlatformCurv".into(),
-            title: "x_p (top) and y_p (bottom) components of the exterior derivative of Rot(θ) A_ext at robot headings θ = 45°, 90°, 180°".into(),
-            claim: "At 90° the x_p plot equals −v_p (the v_p plot of Fig. platform-curv inverted) and y_p equals u_p; at 180° both are inverted from u_p and v_p; the plots deform smoothly with θ.".into(),
-            finding: format!(
-                "At fixed θ, d(Rot(θ) A_ext) = Rot(θ) dA_ext exactly. Largest relative deviation from the 90° identities x_p = −v_p(0), y_p = u_p(0): {:.1e}; from the 180° identities x_p = −u_p(0), y_p = −v_p(0): {:.1e}. At 45° each plot is the mix (u_p ∓ v_p)/√2.",
-                self.identity_90, self.identity_180
-            ),
-        }
     }
 }
 
@@ -569,6 +869,8 @@ pub struct AveragePlatformCurv {
     pub params: PlatformParams,
     /// The two rows.
     pub rows: Vec<AverageRow>,
+    /// The grid parameters.
+    pub setup: CurvatureParams,
 }
 
 /// The centred `B1 = B2 = B`, `φ = −π/2` gait whose heading amplitude `Θ` is `target`.
@@ -612,9 +914,10 @@ fn median(mut v: Vec<f64>, what: &'static str) -> Result<f64, FigureError> {
 ///
 /// # Errors
 /// [`FigureError`] for invalid parameters or a harmonic balance that cannot be made.
-pub fn average_platform_curv(p: &PlatformParams) -> Result<AveragePlatformCurv, FigureError> {
+pub fn average_platform_curv(cp: &CurvatureParams) -> Result<AveragePlatformCurv, FigureError> {
+    let p = &cp.system;
     let sys = p.system()?;
-    let grid = default_grid();
+    let grid = cp.grid;
     let opts = OdeOptions::with_tolerances(1e-11, 1e-13);
     let mut rows = Vec::new();
     for (lo, hi, reference_heading) in [(FRAC_PI_2, 2.0 * PI / 3.0, FRAC_PI_2), (PI, 7.0 * PI / 6.0, PI)] {
@@ -693,12 +996,123 @@ pub fn average_platform_curv(p: &PlatformParams) -> Result<AveragePlatformCurv, 
             u_over_v,
         });
     }
-    Ok(AveragePlatformCurv { params: *p, rows })
+    Ok(AveragePlatformCurv {
+        params: *p,
+        setup: *cp,
+        rows,
+    })
 }
 
-impl AveragePlatformCurv {
-    /// Data tables.
-    pub fn tables(&self) -> Vec<Table> {
+impl Figure for AveragePlatformCurv {
+    type Params = CurvatureParams;
+    const LABEL: &'static str = "averagePlatformCurv";
+
+    fn params(detail: Detail) -> Result<CurvatureParams, FigureError> {
+        Ok(CurvatureParams::at(detail))
+    }
+
+    fn compute(p: &CurvatureParams) -> Result<Self, FigureError> {
+        average_platform_curv(p)
+    }
+
+    fn parameters(&self) -> &CurvatureParams {
+        &self.setup
+    }
+
+    fn title(&self) -> String {
+        "Exterior derivatives of the representative connection Rot(a1 α1 + a2 α2 + C) A_ext for θ between π/2 and 2π/3 (top) and between π and 7π/6 (bottom); left: θ(t) and its harmonic-balance fit".into()
+    }
+
+    fn claim(&self) -> String {
+        "The x_p plot of the first row and the y_p plot of the second are not very different from their constant-θ counterparts at 90° and 180°; the other two deform, first at the edges.".into()
+    }
+
+    fn notes(&self) -> String {
+        let row = |r: &AverageRow| {
+            format!(
+                "θ ∈ [{}, {}]: gait B1 = B2 = {}, φ = −π/2 gives Θ = {}, ψ = {}, a1 = {}, a2 = {} (harmonic residual {} rad rms); median relative difference from the fixed-heading plots at {}°: x_p {} inside |α| ≤ π/4 and {} outside, y_p {} and {}",
+                number(r.range.0),
+                number(r.range.1),
+                number(r.gait.amplitude()[0]),
+                number(r.balance.theta_amplitude),
+                number(r.balance.psi),
+                number(r.balance.a1),
+                number(r.balance.a2),
+                number(r.balance.residual_rms),
+                number(r.reference_heading.to_degrees()),
+                number(r.interior_difference[0]),
+                number(r.edge_difference[0]),
+                number(r.interior_difference[1]),
+                number(r.edge_difference[1])
+            )
+        };
+        let rows: Vec<String> = self.rows.iter().map(row).collect();
+        format!(
+            "{}. The heading is set to span each range (C' at its midpoint). |d(−A_ext)_u| is {}× |d(−A_ext)_v| (medians): a small extra rotation δ changes x_p ≈ −v_p − δ u_p more than y_p ≈ u_p − δ v_p at 90°, and the reverse at 180°.",
+            rows.join(". "),
+            number(self.rows[0].u_over_v)
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let (a, b) = (&self.rows[0], &self.rows[1]);
+        let mut checks = vec![
+            Check::claim(
+                "first-row-x-stays-close",
+                "in the first row x_p stays closer to its 90° counterpart than y_p (median relative difference inside |α| ≤ π/4)",
+                a.interior_difference[0] < a.interior_difference[1],
+                &[("x_p", a.interior_difference[0]), ("y_p", a.interior_difference[1])],
+            ),
+            Check::claim(
+                "second-row-y-stays-close",
+                "in the second row y_p stays closer to its 180° counterpart than x_p (median relative difference inside |α| ≤ π/4)",
+                b.interior_difference[1] < b.interior_difference[0],
+                &[("x_p", b.interior_difference[0]), ("y_p", b.interior_difference[1])],
+            ),
+        ];
+        // the plots that stay close, whichever they are, deform towards the edges
+        let close = |r: &AverageRow| usize::from(r.interior_difference[1] < r.interior_difference[0]);
+        let (ka, kb) = (close(a), close(b));
+        checks.push(Check::claim(
+            "deformation-grows-towards-the-edges",
+            "the plot that stays close in each row differs more outside |α| ≤ π/4 than inside",
+            a.edge_difference[ka] > a.interior_difference[ka] && b.edge_difference[kb] > b.interior_difference[kb],
+            &[
+                ("row 1 inside", a.interior_difference[ka]),
+                ("row 1 outside", a.edge_difference[ka]),
+                ("row 2 inside", b.interior_difference[kb]),
+                ("row 2 outside", b.edge_difference[kb]),
+            ],
+        ));
+        checks.push(Check::finding(
+            "opposite-pairing",
+            "the plots that stay close are y_p in the first row and x_p in the second",
+            ka == 1 && kb == 0,
+            &[
+                ("row 1 y_p", a.interior_difference[1]),
+                ("row 2 x_p", b.interior_difference[0]),
+            ],
+        ));
+        for (k, r) in self.rows.iter().enumerate() {
+            let half = 0.5 * (r.range.1 - r.range.0);
+            checks.push(Check::finding(
+                &format!("row-{}-heading-spans-its-range", k + 1),
+                format!(
+                    "row {}: the gait's heading amplitude Θ equals half the range (within 1e-9) and the harmonic fit's residual is below 1 % of Θ",
+                    k + 1
+                ),
+                (r.balance.theta_amplitude - half).abs() < 1e-9 && r.balance.residual_rms < 0.01 * half,
+                &[
+                    ("Θ", r.balance.theta_amplitude),
+                    ("half range", half),
+                    ("residual rms", r.balance.residual_rms),
+                ],
+            ));
+        }
+        checks
+    }
+
+    fn tables(&self) -> Vec<Table> {
         let mut out = Vec::new();
         for (k, r) in self.rows.iter().enumerate() {
             out.push(curvature_table(
@@ -716,38 +1130,5 @@ impl AveragePlatformCurv {
             ));
         }
         out
-    }
-
-    /// Claim and finding.
-    pub fn caption(&self) -> Caption {
-        let row = |r: &AverageRow| {
-            format!(
-                "θ ∈ [{:.4}, {:.4}]: gait B1 = B2 = {:.4}, φ = −π/2 gives Θ = {:.4}, ψ = {:.4}, a1 = {:.4}, a2 = {:.4} (harmonic residual {:.1e} rad rms); median relative difference of d(−A_rep) from the fixed-heading plots at {:.0}°: x_p {:.3} inside |α| ≤ π/4 vs {:.3} outside, y_p {:.3} vs {:.3}",
-                r.range.0,
-                r.range.1,
-                r.gait.amplitude()[0],
-                r.balance.theta_amplitude,
-                r.balance.psi,
-                r.balance.a1,
-                r.balance.a2,
-                r.balance.residual_rms,
-                r.reference_heading.to_degrees(),
-                r.interior_difference[0],
-                r.edge_difference[0],
-                r.interior_difference[1],
-                r.edge_difference[1]
-            )
-        };
-        Caption {
-            label: "averagePlatformCurv".into(),
-            title: "Exterior derivatives of the representative connection Rot(a1 α1 + a2 α2 + C) A_ext for θ between π/2 and 2π/3 (top) and between π and 7π/6 (bottom); left: θ(t) and its harmonic-balance fit".into(),
-            claim: "The x_p plot of the first row and the y_p plot of the second are not very different from their constant-θ counterparts at 90° and 180°; the other two deform, first at the edges.".into(),
-            finding: format!(
-                "{}. {}. The heading is set to span each range (C' at its midpoint). Which plot stays close is decided by which component of d(−A_ext) dominates: here |d(−A_ext)_u| is {:.1}× |d(−A_ext)_v| (medians), and a small extra rotation δ changes x_p ≈ −v_p − δ u_p a lot but y_p ≈ u_p − δ v_p little at 90° (the reverse at 180°). So the stable plots are y_p in the first row and x_p in the second — the opposite pairing from the paper's text; the deformations do grow towards the edges, where |a1 α1 + a2 α2| is large.",
-                row(&self.rows[0]),
-                row(&self.rows[1]),
-                self.rows[0].u_over_v
-            ),
-        }
     }
 }

@@ -1,8 +1,9 @@
 //! Figures of the three-link kinematic wheeled snake.
 
-use super::{Caption, FigureError, Table, curvature_field, curvature_table, gait_path};
+use super::{Check, Detail, Figure, FigureError, Table, curvature_field, curvature_table, gait_path, number};
 use crate::connection::grid::{GridField, ShapeGrid};
-use crate::gait::{EllipseGait, GaitOutcome, StokesEstimate, reconstruct, stokes};
+use crate::gait::{EllipseGait, Gait, GaitOutcome, StokesEstimate, reconstruct, stokes, trajectory};
+use crate::lie::Pose;
 use crate::ode::OdeOptions;
 use crate::system::wheeled_chain::{BodyFrame, WheeledChain};
 use std::f64::consts::FRAC_PI_2;
@@ -58,6 +59,10 @@ pub struct TlEd {
     pub outcome: GaitOutcome,
     /// Its Stokes estimate (none: the singular line is inside).
     pub stokes: StokesEstimate,
+    /// The exact displacement of the same circle run the other way (counter-clockwise).
+    pub reversed: GaitOutcome,
+    /// The robot's motion over two cycles of the gait: `(t, shape, pose of link 1)`.
+    pub trajectory: Vec<(f64, [f64; 2], Pose<f64>)>,
     /// The checks of the paper's claims.
     pub checks: TlEdChecks,
 }
@@ -93,7 +98,11 @@ pub fn tl_ed(p: &TlEdParams) -> Result<TlEd, FigureError> {
             }
         }
     }
-    let outcome = reconstruct(&snake, &gait, &OdeOptions::with_tolerances(1e-11, 1e-13))?;
+    let ode = OdeOptions::with_tolerances(1e-11, 1e-13);
+    let outcome = reconstruct(&snake, &gait, &ode)?;
+    let reverse = EllipseGait::new(gait.center(), gait.amplitude(), -gait.phase(), gait.omega())?;
+    let reversed = reconstruct(&snake, &reverse, &ode)?;
+    let trajectory = trajectory(&snake, &gait, 2, 60, &ode)?;
     let st = stokes(&snake, &gait, &outcome.crossings, 1e-9);
     let masked = field.masked();
     Ok(TlEd {
@@ -102,6 +111,8 @@ pub fn tl_ed(p: &TlEdParams) -> Result<TlEd, FigureError> {
         field,
         outcome,
         stokes: st,
+        reversed,
+        trajectory,
         checks: TlEdChecks {
             min_x,
             symmetry_error: sym,
@@ -112,9 +123,111 @@ pub fn tl_ed(p: &TlEdParams) -> Result<TlEd, FigureError> {
     })
 }
 
-impl TlEd {
-    /// The figure's data tables.
-    pub fn tables(&self) -> Vec<Table> {
+impl Figure for TlEd {
+    type Params = TlEdParams;
+    const LABEL: &'static str = "TL-ED";
+
+    fn params(detail: Detail) -> Result<TlEdParams, FigureError> {
+        let p = TlEdParams::default();
+        Ok(match detail {
+            Detail::Full => p,
+            Detail::Reduced => TlEdParams {
+                grid: ShapeGrid::from_valid_parts(-FRAC_PI_2, FRAC_PI_2, 41),
+                ..p
+            },
+        })
+    }
+
+    fn compute(p: &TlEdParams) -> Result<Self, FigureError> {
+        tl_ed(p)
+    }
+
+    fn parameters(&self) -> &TlEdParams {
+        &self.params
+    }
+
+    fn title(&self) -> String {
+        "x (top) and θ (bottom) components of the exterior derivative d(−A) of the three-link robot's connection, with a gait".into()
+    }
+
+    fn claim(&self) -> String {
+        "The x plot is non-negative everywhere and both plots are symmetric about the α1 = α2 diagonal; the θ plot is anti-symmetric about α1 = −α2; the body-y component is zero everywhere. Any closed loop therefore yields net displacement along ξx.".into()
+    }
+
+    fn notes(&self) -> String {
+        let d = self.outcome.displacement;
+        let l = self.outcome.loop_integral;
+        let g = &self.params.gait;
+        format!(
+            "{n}×{n} grid over [{lo}, {hi}]², R = {r}; in closed form d(−A)_x = R / (4 sin²((α1 − α2)/2)). The singular line α1 = α2 (dashed; {masked} grid points masked in gray) passes through the straight shape, where d(−A) grows like 1/(α1 − α2)². The drawn gait (B1 = B2 = {b1}, φ = {ph}, centred, clockwise) crosses it removably at {nc} points; its exact displacement is (x, y, θ) = ({dx}, {dy}, {dt}) and its loop integral −∮A = ({lx}, {ly}, {lt}). Every loop around the origin encloses part of the singular line, so the plain area integral of d(−A) over its interior diverges and the sign of d(−A)_x does not decide the direction of motion.",
+            n = self.field.grid.n(),
+            lo = number(self.field.grid.lo()),
+            hi = number(self.field.grid.hi()),
+            r = self.params.r,
+            masked = self.checks.masked,
+            b1 = g.amplitude()[0],
+            ph = number(g.phase()),
+            nc = self.outcome.crossings.len(),
+            dx = number(d.x),
+            dy = number(d.y),
+            dt = number(d.theta),
+            lx = number(l[0]),
+            ly = number(l[1]),
+            lt = number(l[2]),
+        )
+    }
+
+    fn checks(&self) -> Vec<Check> {
+        let c = &self.checks;
+        let r = self.params.r;
+        let (cw, ccw) = (self.outcome.displacement, self.reversed.displacement);
+        vec![
+            Check::claim(
+                "x-non-negative",
+                "d(−A)_x ≥ 0 on the grid (in fact ≥ R/4)",
+                c.min_x.0 >= 0.0 && c.min_x.0 >= 0.25 * r * (1.0 - 1e-12),
+                &[("min d(−A)_x", c.min_x.0), ("R/4", 0.25 * r)],
+            ),
+            Check::claim(
+                "symmetric-about-diagonal",
+                "d(−A)_x and d(−A)_θ are symmetric about α1 = α2 (largest relative mismatch below 1e-9)",
+                c.symmetry_error < 1e-9,
+                &[("mismatch", c.symmetry_error)],
+            ),
+            Check::claim(
+                "theta-anti-symmetric",
+                "d(−A)_θ is anti-symmetric about α1 = −α2 (largest relative mismatch below 1e-9)",
+                c.antisymmetry_error < 1e-9,
+                &[("mismatch", c.antisymmetry_error)],
+            ),
+            Check::claim(
+                "y-zero",
+                "d(−A)_y vanishes on the grid (max |d(−A)_y| below 1e-9)",
+                c.max_abs_y < 1e-9,
+                &[("max |d(−A)_y|", c.max_abs_y)],
+            ),
+            Check::claim(
+                "every-loop-moves-forward",
+                "the centred circle moves the robot forward (x > 0) in both directions",
+                cw.x > 0.0 && ccw.x > 0.0,
+                &[("x clockwise", cw.x), ("x counter-clockwise", ccw.x)],
+            ),
+            Check::finding(
+                "drawn-gait-forward-without-rotation",
+                "the drawn clockwise gait moves forward (x > 0) with net rotation below 1e-9 rad",
+                cw.x > 0.0 && cw.theta.abs() < 1e-9,
+                &[("x", cw.x), ("θ", cw.theta)],
+            ),
+            Check::finding(
+                "area-integral-diverges",
+                "the plain Stokes estimate of the drawn gait does not exist (the loop encloses part of the singular line)",
+                self.stokes.plain.is_none(),
+                &[("crossings", self.outcome.crossings.len() as f64)],
+            ),
+        ]
+    }
+
+    fn tables(&self) -> Vec<Table> {
         let mut gait = Table {
             name: "TL-ED-gait".into(),
             columns: vec!["alpha1".into(), "alpha2".into()],
@@ -122,46 +235,5 @@ impl TlEd {
         };
         gait.rows.shrink_to_fit();
         vec![curvature_table("TL-ED", &self.field, &["x", "y", "theta"]), gait]
-    }
-
-    /// What the paper claims and what the computation shows.
-    pub fn caption(&self) -> Caption {
-        let c = &self.checks;
-        let r = self.params.r;
-        let d = self.outcome.displacement;
-        let l = self.outcome.loop_integral;
-        let g = &self.params.gait;
-        Caption {
-            label: "TL-ED".into(),
-            title: "x (top) and θ (bottom) components of the exterior derivative d(−A) of the three-link robot's connection, with a gait".into(),
-            claim: "The x plot is non-negative everywhere and both plots are symmetric about the α1 = α2 diagonal; the θ plot is anti-symmetric about α1 = −α2; the body-y component is zero everywhere. Any closed loop therefore yields net displacement along ξx.".into(),
-            finding: format!(
-                "On a {n}×{n} grid over [{lo:.4}, {hi:.4}]² (R = {r}): min d(−A)_x = {mx:.6} at ({a:.3}, {b:.3}), i.e. ≥ R/4 = {q:.6}; in closed form d(−A)_x = R / (4 sin²((α1 − α2)/2)), so the bound holds on the whole torus. \
-                 Largest symmetry mismatch about α1 = α2: {sym:.1e}; largest anti-symmetry mismatch of θ about α1 = −α2: {anti:.1e}; max |d(−A)_y| = {my:.1e}. \
-                 The singular line α1 = α2 (dashed; {masked} grid points masked in gray) passes through the straight shape, where d(−A) grows like 1/(α1 − α2)². \
-                 The drawn gait (B1 = B2 = {b1}, φ = {ph:.4}, centred) crosses it removably at {nc} points; its exact displacement is (x, y, θ) = ({dx:.6}, {dy:.6}, {dt:.1e}), forward without net rotation. \
-                 Every loop around the origin encloses part of the singular line, so the plain area integral of d(−A) over its interior diverges: the \"non-negative everywhere ⇒ forward\" argument does not apply (its Hadamard finite part, the loop integral −∮A = ({lx:.6}, {ly:.1e}, {lt:.1e}), is what the loop actually integrates; a counter-clockwise centred circle moves the robot backwards).",
-                n = self.field.grid.n(),
-                lo = self.field.grid.lo(),
-                hi = self.field.grid.hi(),
-                mx = c.min_x.0,
-                a = c.min_x.1[0],
-                b = c.min_x.1[1],
-                q = r / 4.0,
-                sym = c.symmetry_error,
-                anti = c.antisymmetry_error,
-                my = c.max_abs_y,
-                masked = c.masked,
-                b1 = g.amplitude()[0],
-                ph = g.phase(),
-                nc = self.outcome.crossings.len(),
-                dx = d.x,
-                dy = d.y,
-                dt = d.theta,
-                lx = l[0],
-                ly = l[1],
-                lt = l[2],
-            ),
-        }
     }
 }

@@ -1,0 +1,417 @@
+//! PGFPlots/TikZ output: a standalone `.tex` document per figure that compiles with
+//! `pdflatex`, its data as tables next to it (one `.dat` per curve, contour set and marker
+//! set) and each heat map's raster as a PNG drawn with `\addplot graphics`. Labels become TeX:
+//! `J_{LT}` → `J\textsubscript{LT}`, Greek letters and symbols → math mode.
+
+use crate::heatmap::{colorbar_ticks, contour_lines, tick_label};
+use crate::markup::{Piece, parse_markup};
+use crate::{Chart, Color, ColorScale, Curve, Figure, Heatmap, LineStyle, Panel, PlotError};
+use std::fmt::Write as _;
+
+/// A figure as TeX source and the files it reads.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PgfOutput {
+    /// The standalone document.
+    pub tex: String,
+    /// Files the document reads, by name (relative to the `.tex` file).
+    pub files: Vec<(String, Vec<u8>)>,
+}
+
+/// TeX for a label with markup: text mode, Greek letters and symbols in math mode, scripts
+/// with `\textsubscript`/`\textsuperscript`. Characters TeX cannot set become `?`.
+pub fn tex_label(s: &str) -> String {
+    parse_markup(s)
+        .into_iter()
+        .map(|p| match p {
+            Piece::Text(t) => tex_text(&t),
+            Piece::Sub(t) => format!("\\textsubscript{{{}}}", tex_text(&t)),
+            Piece::Sup(t) => format!("\\textsuperscript{{{}}}", tex_text(&t)),
+        })
+        .collect()
+}
+
+fn symbol(c: char) -> Option<&'static str> {
+    Some(match c {
+        'α' => "\\alpha",
+        'β' => "\\beta",
+        'γ' => "\\gamma",
+        'δ' => "\\delta",
+        'ε' => "\\varepsilon",
+        'θ' => "\\theta",
+        'λ' => "\\lambda",
+        'μ' => "\\mu",
+        'ν' => "\\nu",
+        'ξ' => "\\xi",
+        'π' => "\\pi",
+        'ρ' => "\\rho",
+        'σ' => "\\sigma",
+        'τ' => "\\tau",
+        'φ' => "\\varphi",
+        'ψ' => "\\psi",
+        'ω' => "\\omega",
+        'Θ' => "\\Theta",
+        'Φ' => "\\Phi",
+        'Ω' => "\\Omega",
+        '−' => "-",
+        '≤' => "\\le",
+        '≥' => "\\ge",
+        '∈' => "\\in",
+        '×' => "\\times",
+        '·' => "\\cdot",
+        '√' => "\\surd",
+        '∬' => "\\int\\!\\!\\int",
+        '→' => "\\to",
+        '°' => "^\\circ",
+        '≈' => "\\approx",
+        '∓' => "\\mp",
+        '±' => "\\pm",
+        '∞' => "\\infty",
+        '‖' => "\\|",
+        '²' => "^2",
+        '³' => "^3",
+        '₁' => "_1",
+        '₂' => "_2",
+        '₃' => "_3",
+        '∂' => "\\partial",
+        '⁻' => "^-",
+        '¹' => "^1",
+        _ => return None,
+    })
+}
+
+fn tex_text(s: &str) -> String {
+    let mut out = String::new();
+    let chars: Vec<char> = s.chars().collect();
+    let mut k = 0;
+    while let Some(&c) = chars.get(k) {
+        // a letter with a combining dot above (u̇) is \dot{u}
+        if chars.get(k + 1) == Some(&'\u{307}') {
+            let inner = symbol(c).map_or_else(|| c.to_string(), str::to_string);
+            let _ = write!(out, "$\\dot{{{inner}}}$");
+            k += 2;
+            continue;
+        }
+        match c {
+            '#' | '$' | '%' | '&' | '_' | '{' | '}' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '~' => out.push_str("\\textasciitilde{}"),
+            '^' => out.push_str("\\textasciicircum{}"),
+            '\\' => out.push_str("\\textbackslash{}"),
+            '|' => out.push_str("$|$"),
+            '<' => out.push_str("$<$"),
+            '>' => out.push_str("$>$"),
+            c if c.is_ascii() => out.push(c),
+            c => match symbol(c) {
+                Some(m) => {
+                    let _ = write!(out, "${m}$");
+                }
+                None => out.push('?'),
+            },
+        }
+        k += 1;
+    }
+    out
+}
+
+fn rgb(c: Color) -> (u8, u8, u8) {
+    let r = c.rgb();
+    (r.0, r.1, r.2)
+}
+
+/// A number for a TeX table or option (finite; `nan` breaks a line).
+fn n(v: f64) -> String {
+    if v.is_finite() { format!("{v}") } else { "nan".into() }
+}
+
+fn color_name(c: Color, defs: &mut Vec<(String, (u8, u8, u8))>) -> String {
+    let v = rgb(c);
+    let name = format!("lm{:02x}{:02x}{:02x}", v.0, v.1, v.2);
+    if !defs.iter().any(|d| d.0 == name) {
+        defs.push((name.clone(), v));
+    }
+    name
+}
+
+fn style_options(c: &Curve, defs: &mut Vec<(String, (u8, u8, u8))>) -> String {
+    let dash = match c.style {
+        LineStyle::Solid => "solid",
+        LineStyle::Dashed => "dashed",
+        LineStyle::Dotted => "densely dotted",
+    };
+    let width = 0.4 * c.width.max(1) as f64;
+    if c.time_colored {
+        format!("mesh, colormap/viridis, point meta=explicit, {dash}, line width={width}pt, no markers")
+    } else {
+        format!(
+            "color={}, {dash}, line width={width}pt, no markers",
+            color_name(c.color, defs)
+        )
+    }
+}
+
+struct Writer<'a> {
+    stem: &'a str,
+    files: Vec<(String, Vec<u8>)>,
+    colors: Vec<(String, (u8, u8, u8))>,
+    body: String,
+}
+
+impl Writer<'_> {
+    fn file(&mut self, suffix: &str, bytes: Vec<u8>) -> String {
+        let name = format!("{}-{suffix}", self.stem);
+        self.files.push((name.clone(), bytes));
+        name
+    }
+
+    fn curve(&mut self, panel: usize, k: usize, c: &Curve) {
+        let mut dat = String::from(if c.time_colored { "x y t\n" } else { "x y\n" });
+        let count = c.points.len().max(2) - 1;
+        for (i, (x, y)) in c.points.iter().enumerate() {
+            if c.time_colored {
+                let _ = writeln!(dat, "{} {} {}", n(*x), n(*y), i as f64 / count as f64);
+            } else {
+                let _ = writeln!(dat, "{} {}", n(*x), n(*y));
+            }
+        }
+        let name = self.file(&format!("p{panel}-c{k}.dat"), dat.into_bytes());
+        let opts = style_options(c, &mut self.colors);
+        let meta = if c.time_colored { ", meta=t" } else { "" };
+        let _ = writeln!(
+            self.body,
+            "\\addplot[{opts}, unbounded coords=jump{}] table[x=x, y=y{meta}] {{{name}}};",
+            if c.label.is_none() { ", forget plot" } else { "" }
+        );
+        if let Some(l) = &c.label {
+            let _ = writeln!(self.body, "\\addlegendentry{{{}}}", tex_label(l));
+        }
+        if c.start_marker
+            && let Some((x, y)) = c.points.iter().find(|p| p.0.is_finite() && p.1.is_finite())
+        {
+            let col = color_name(if c.time_colored { Color::Black } else { c.color }, &mut self.colors);
+            let _ = writeln!(
+                self.body,
+                "\\addplot[only marks, mark=*, mark size=2pt, color={col}, forget plot] coordinates {{({}, {})}};",
+                n(*x),
+                n(*y)
+            );
+        }
+    }
+
+    fn chart(&mut self, panel: usize, c: &Chart) -> Result<(), PlotError> {
+        let [(x0, x1), (y0, y1)] = c.data_ranges()?;
+        let _ = writeln!(
+            self.body,
+            "\\nextgroupplot[title={{{}}}, xlabel={{{}}}, ylabel={{{}}}, xmin={}, xmax={}, ymin={}, ymax={}{}, legend pos=north east, legend style={{font=\\scriptsize}}]",
+            tex_label(&c.title),
+            tex_label(&c.x_label),
+            tex_label(&c.y_label),
+            n(x0),
+            n(x1),
+            n(y0),
+            n(y1),
+            if c.equal_aspect { ", axis equal" } else { "" }
+        );
+        for b in &c.bands {
+            let col = color_name(b.color, &mut self.colors);
+            let _ = writeln!(
+                self.body,
+                "\\addplot[fill={col}, fill opacity=0.18, draw=none, area legend] coordinates {{({}, {}) ({}, {}) ({}, {}) ({}, {})}} \\closedcycle;\n\\addlegendentry{{{}}}",
+                n(b.x0),
+                n(y0),
+                n(b.x0),
+                n(y1),
+                n(b.x1),
+                n(y1),
+                n(b.x1),
+                n(y0),
+                tex_label(&b.label)
+            );
+        }
+        for (k, curve) in c.curves.iter().enumerate() {
+            self.curve(panel, k, curve);
+        }
+        let mut groups: Vec<(Color, Vec<(f64, f64)>)> = Vec::new();
+        for &(x, y, col) in &c.markers {
+            match groups.iter_mut().find(|g| g.0 == col) {
+                Some(g) => g.1.push((x, y)),
+                None => groups.push((col, vec![(x, y)])),
+            }
+        }
+        for (k, (col, pts)) in groups.into_iter().enumerate() {
+            let mut dat = String::from("x y\n");
+            for (x, y) in pts {
+                let _ = writeln!(dat, "{} {}", n(x), n(y));
+            }
+            let name = self.file(&format!("p{panel}-m{k}.dat"), dat.into_bytes());
+            let cname = color_name(col, &mut self.colors);
+            let label = c.marker_labels.iter().find(|m| m.0 == col).map(|m| tex_label(&m.1));
+            let _ = writeln!(
+                self.body,
+                "\\addplot[only marks, mark=*, mark size=1.5pt, color={cname}{}] table[x=x, y=y] {{{name}}};",
+                if label.is_none() { ", forget plot" } else { "" }
+            );
+            if let Some(l) = label {
+                let _ = writeln!(self.body, "\\addlegendentry{{{l}}}");
+            }
+        }
+        Ok(())
+    }
+
+    fn heatmap(&mut self, panel: usize, h: &Heatmap) -> Result<(), PlotError> {
+        h.validate()?;
+        let limits = h.color_limits();
+        let tvals = h.transformed();
+        let (w, hh) = (
+            (h.x.len() * 2).clamp(64, 600) as u32,
+            (h.y.len() * 2).clamp(64, 600) as u32,
+        );
+        let png = crate::raster::encode_png(&h.raster(&tvals, limits, w, hh), w, hh, 300.0)?;
+        let image = self.file(&format!("p{panel}.png"), png);
+        // the colour map: 33 samples of the panel's own map
+        let stops: Vec<String> = (0..=32)
+            .map(|k| {
+                let t = k as f64 / 32.0;
+                let [r, g, b] = match h.scale {
+                    ColorScale::Diverging => crate::colors::diverging(t),
+                    ColorScale::Sequential => crate::colors::sequential(t),
+                };
+                format!("rgb255({k}cm)=({r},{g},{b})")
+            })
+            .collect();
+        let ticks = colorbar_ticks(h.transform, limits);
+        let tick_pos: Vec<String> = ticks.iter().filter_map(|v| h.transform.forward(*v)).map(n).collect();
+        let tick_labels: Vec<String> = ticks
+            .iter()
+            .map(|v| format!("{{{}}}", tex_label(&tick_label(*v))))
+            .collect();
+        let (x0, x1) = (h.x.first().copied().unwrap_or(0.0), h.x.last().copied().unwrap_or(1.0));
+        let (y0, y1) = (h.y.first().copied().unwrap_or(0.0), h.y.last().copied().unwrap_or(1.0));
+        let note = match h.transform {
+            crate::Transform::Linear => String::new(),
+            crate::Transform::Log => " (log scale)".into(),
+            crate::Transform::SymLog(c) => format!(" (asinh scale, linear for |v| < {})", tick_label(c)),
+        };
+        let _ = writeln!(
+            self.body,
+            "\\nextgroupplot[title={{{}}}, xlabel={{{}}}, ylabel={{{}}}, xmin={}, xmax={}, ymin={}, ymax={}, axis on top, enlargelimits=false, colorbar, colormap={{lm{panel}}}{{{}}}, point meta min={}, point meta max={}, colorbar style={{ytick={{{}}}, yticklabels={{{}}}, ylabel={{{}}}, font=\\scriptsize}}, legend pos=north west, legend style={{font=\\scriptsize}}]",
+            tex_label(&h.title),
+            tex_label(&h.x_label),
+            tex_label(&h.y_label),
+            n(x0),
+            n(x1),
+            n(y0),
+            n(y1),
+            stops.join(" "),
+            n(limits.0),
+            n(limits.1),
+            tick_pos.join(","),
+            tick_labels.join(","),
+            tex_label(&format!("{}{note}", h.value_label))
+        );
+        let _ = writeln!(
+            self.body,
+            "\\addplot graphics[xmin={}, xmax={}, ymin={}, ymax={}] {{{image}}};",
+            n(x0),
+            n(x1),
+            n(y0),
+            n(y1)
+        );
+        let lines = contour_lines(h, &tvals, limits)?;
+        if !lines.is_empty() {
+            let mut dat = String::from("x y\n");
+            for line in lines {
+                for (x, y) in line {
+                    let _ = writeln!(dat, "{} {}", n(x), n(y));
+                }
+                dat.push_str("nan nan\n");
+            }
+            let name = self.file(&format!("p{panel}-contours.dat"), dat.into_bytes());
+            let _ = writeln!(
+                self.body,
+                "\\addplot[black, opacity=0.45, line width=0.3pt, unbounded coords=jump, no markers, forget plot] table[x=x, y=y] {{{name}}};"
+            );
+        }
+        for (k, c) in h.curves.iter().enumerate() {
+            self.curve(panel, k, c);
+        }
+        Ok(())
+    }
+}
+
+/// A figure as a standalone PGFPlots document; `stem` names the files it reads
+/// (`<stem>-p1.png`, `<stem>-p1-c1.dat`, …).
+///
+/// # Errors
+/// [`PlotError`] when the data cannot be drawn.
+pub fn render_pgf(fig: &Figure, stem: &str) -> Result<PgfOutput, PlotError> {
+    if fig.panels.is_empty() {
+        return Err(PlotError::data("figure", "it has no panels"));
+    }
+    let mut w = Writer {
+        stem,
+        files: Vec::new(),
+        colors: Vec::new(),
+        body: String::new(),
+    };
+    for (k, p) in fig.panels.iter().enumerate() {
+        match p {
+            Panel::Heatmap(h) => w.heatmap(k + 1, h)?,
+            Panel::Chart(c) => w.chart(k + 1, c)?,
+        }
+    }
+    let cols = fig.columns.min(fig.panels.len()).max(1);
+    let rows = fig.panels.len().div_ceil(cols);
+    // the panel's physical size (96 SVG pixels to the inch), less room for labels
+    let (pw, ph) = (
+        fig.panel_size.0 as f64 / 96.0 * 2.54,
+        fig.panel_size.1 as f64 / 96.0 * 2.54,
+    );
+    let mut tex = String::from(
+        "% Generated by locomech; compile with pdflatex (needs the pgfplots package).\n\\documentclass{standalone}\n\\usepackage[utf8]{inputenc}\n\\usepackage[T1]{fontenc}\n\\usepackage{pgfplots}\n\\pgfplotsset{compat=1.16}\n\\usepgfplotslibrary{groupplots}\n",
+    );
+    for (name, (r, g, b)) in &w.colors {
+        let _ = writeln!(tex, "\\definecolor{{{name}}}{{RGB}}{{{r},{g},{b}}}");
+    }
+    let _ = write!(
+        tex,
+        "\\begin{{document}}\n\\begin{{tikzpicture}}\n\\begin{{groupplot}}[group style={{group size={cols} by {rows}, horizontal sep=3.2cm, vertical sep=2.4cm}}, width={:.2}cm, height={:.2}cm, scale only axis=false, tick label style={{font=\\footnotesize}}, label style={{font=\\small}}, title style={{font=\\small}}]\n{}\\end{{groupplot}}\n\\end{{tikzpicture}}\n\\end{{document}}\n",
+        pw * 0.8,
+        ph * 0.8,
+        w.body
+    );
+    Ok(PgfOutput { tex, files: w.files })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_become_tex() {
+        assert_eq!(tex_label("J_{LT} (m a/s)"), "J\\textsubscript{LT} (m a/s)");
+        assert_eq!(tex_label("α_1 ≤ 50%"), "$\\alpha$\\textsubscript{1} $\\le$ 50\\%");
+        assert_eq!(tex_label("u̇_p"), "$\\dot{u}$\\textsubscript{p}");
+        assert_eq!(tex_label("a_{b"), "a\\_\\{b");
+        assert_eq!(tex_label("日"), "?");
+    }
+
+    #[test]
+    fn a_chart_writes_its_curves_as_tables() {
+        let fig = Figure::single(Panel::Chart(
+            Chart::new("t", "x", "y").with_curve(
+                Curve::new(vec![(0.0, 1.0), (1.0, f64::NAN), (2.0, 3.0)])
+                    .dashed()
+                    .label("a_{b}"),
+            ),
+        ));
+        let out = render_pgf(&fig, "fig").unwrap();
+        assert!(out.tex.contains("\\addplot[color="), "{}", out.tex);
+        assert!(out.tex.contains("dashed"));
+        assert!(out.tex.contains("{fig-p1-c0.dat}"));
+        let (name, dat) = &out.files[0];
+        assert_eq!(name, "fig-p1-c0.dat");
+        assert_eq!(String::from_utf8_lossy(dat), "x y\n0 1\n1 nan\n2 3\n");
+    }
+}
