@@ -1,7 +1,7 @@
 //! `locomech.Beanie`: the paper's Chaplygin beanie on a platform — simulations, frequency
 //! sweeps of the mean forward momentum, and the passive stability result.
 
-use crate::convert::{array1, array2, finite, list};
+use crate::convert::{self, array1, array2, finite, list};
 use crate::error::{Error, Kind, Result};
 use crate::snake::load;
 use locomech::analysis::frequency::{Sweep, SweepPoint, mean_forward_momentum, sweep_with};
@@ -13,7 +13,7 @@ use locomech::system::beanie::{
 };
 use nalgebra::SVector;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -53,35 +53,6 @@ fn named(values: Option<HashMap<String, f64>>, names: &[&str], what: &str) -> Re
         finite(&format!("{what}[{k:?}]"), *v)?;
     }
     Ok(values)
-}
-
-/// Converts a JSON value (of the library's serialised results) to Python objects.
-fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
-    use pyo3::IntoPyObjectExt;
-    Ok(match v {
-        serde_json::Value::Null => py.None().into_bound(py),
-        serde_json::Value::Bool(b) => b.into_bound_py_any(py)?,
-        serde_json::Value::Number(n) => match (n.as_u64(), n.as_i64(), n.as_f64()) {
-            (Some(u), _, _) => u.into_bound_py_any(py)?,
-            (_, Some(i), _) => i.into_bound_py_any(py)?,
-            (_, _, f) => f.unwrap_or(f64::NAN).into_bound_py_any(py)?,
-        },
-        serde_json::Value::String(s) => s.into_bound_py_any(py)?,
-        serde_json::Value::Array(a) => {
-            let l = PyList::empty(py);
-            for x in a {
-                l.append(json_to_py(py, x)?)?;
-            }
-            l.into_any()
-        }
-        serde_json::Value::Object(o) => {
-            let d = PyDict::new(py);
-            for (k, x) in o {
-                d.set_item(k, json_to_py(py, x)?)?;
-            }
-            d.into_any()
-        }
-    })
 }
 
 /// The Chaplygin beanie on a platform (the paper's Section on the beanie).
@@ -352,7 +323,7 @@ impl Beanie {
         finite("phi0", phi0)?;
         let st = stability(&self.params, self.platform_mass, phi0).map_err(Error::from)?;
         let value = serde_json::to_value(&st).map_err(|e| Error::new(Kind::Other, e.to_string()))?;
-        let d = json_to_py(py, &value)?;
+        let d = convert::json_to_py(py, &value)?;
         let np = py.import("numpy")?;
         for key in ["jacobian", "char_poly", "eigenvalues"] {
             let v = d.get_item(key)?;

@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike1};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 use std::path::Path;
 
 /// Accepts a finite number, naming it in the error.
@@ -110,4 +110,33 @@ pub fn optional_array<'py>(py: Python<'py>, v: Option<[f64; 3]>) -> Option<Bound
 /// A new dictionary with string keys.
 pub fn dict(py: Python<'_>) -> Bound<'_, PyDict> {
     PyDict::new(py)
+}
+
+/// Converts a JSON value (of the library's serialised results) to Python objects.
+pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use pyo3::IntoPyObjectExt;
+    Ok(match v {
+        serde_json::Value::Null => py.None().into_bound(py),
+        serde_json::Value::Bool(b) => b.into_bound_py_any(py)?,
+        serde_json::Value::Number(n) => match (n.as_u64(), n.as_i64(), n.as_f64()) {
+            (Some(u), _, _) => u.into_bound_py_any(py)?,
+            (_, Some(i), _) => i.into_bound_py_any(py)?,
+            (_, _, f) => f.unwrap_or(f64::NAN).into_bound_py_any(py)?,
+        },
+        serde_json::Value::String(s) => s.into_bound_py_any(py)?,
+        serde_json::Value::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(json_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        serde_json::Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
 }

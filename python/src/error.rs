@@ -17,31 +17,31 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 
 create_exception!(
-    _locomech,
+    locomech,
     LocomechError,
     PyException,
     "Base class of every error raised by locomech (the message is the library's)."
 );
 create_exception!(
-    _locomech,
+    locomech,
     SingularShapeError,
     LocomechError,
     "The constraints do not determine the motion at this shape (a singular shape)."
 );
 create_exception!(
-    _locomech,
+    locomech,
     InvalidParameterError,
     LocomechError,
     "A parameter or input is out of range, not finite, or of the wrong size."
 );
 create_exception!(
-    _locomech,
+    locomech,
     SlantCrossingError,
     LocomechError,
     "The gait crosses the singular set at a slant, where the connection has a pole."
 );
 create_exception!(
-    _locomech,
+    locomech,
     RobotFileError,
     LocomechError,
     "A robot file cannot be read or does not describe a usable robot of the asked kind."

@@ -126,7 +126,7 @@ struct GaitOut<const NB: usize> {
     loop_integral: [f64; 3],
     stokes: Option<[f64; 3]>,
     stokes_bracket: Option<[f64; 3]>,
-    stokes_status: String,
+    stokes_status: serde_json::Value,
     stokes_note: String,
     crossings: Vec<locomech::gait::Crossing>,
     rhs_evals: usize,
@@ -157,7 +157,7 @@ fn evaluate<const NB: usize, G: Gait<NB>>(
         loop_integral: out.loop_integral,
         stokes: st.plain,
         stokes_bracket: st.bracket_corrected,
-        stokes_status: format!("{:?}", st.status),
+        stokes_status: serde_json::to_value(&st.status).unwrap_or(serde_json::Value::Null),
         stokes_note: st.note(),
         crossings: out.crossings,
         rhs_evals: out.stats.rhs_evals,
@@ -523,7 +523,8 @@ impl Snake {
 /// `A` at a shape of a chain: the number of columns and the row-major entries.
 fn connection_rows<const NB: usize>(c: &WheeledChain<NB>, b: &[f64]) -> Result<(usize, Vec<f64>)> {
     let b = exactly::<NB>(b, "shape", &format!("the robot has {NB} joints"))?;
-    let a = c.connection_at(b)?;
+    // the value of the exact Jacobian, as `locomech snake connection` reports it
+    let a = c.jacobian(b)?.value;
     Ok((
         NB,
         (0..3)
@@ -609,7 +610,7 @@ fn gait_dict<const NB: usize>(py: Python<'_>, out: GaitOut<NB>) -> PyResult<Boun
     d.set_item("stokes", optional_array(py, out.stokes))?;
     d.set_item("stokes_bracket", optional_array(py, out.stokes_bracket))?;
     d.set_item("stokes_note", out.stokes_note)?;
-    d.set_item("stokes_status", out.stokes_status)?;
+    d.set_item("stokes_status", convert::json_to_py(py, &out.stokes_status)?)?;
     let crossings = PyList::empty(py);
     for c in &out.crossings {
         let x = convert::dict(py);
