@@ -11,7 +11,9 @@ Workloads (the same as compare_snake_batch.py and compare_beanie_sweep.py):
 
 Each timing is the best of --reps calls, each call timed from Python (array conversion and
 call overhead included); both sides are warmed up first (numba's compilation, locomech's
-thread pool). Prints a markdown table and the largest disagreement of the two results.
+thread pool). Prints a markdown table and the largest disagreement of the two results: the
+absolute difference of the displacements, the relative difference of mean J_LT inside the band
+[ω_nat, ω_mod] (where the integrators must agree to about the tolerance).
 Needs `pip install ./python numba numbalsoda` (see README.md).
 """
 
@@ -90,7 +92,11 @@ def beanie_sweep(reps):
     t_lm, r_lm = best(lm, reps)
     t_nb, (means, _, ok) = best(nb, reps)
     assert ok.all()
-    return t_lm, t_nb, float(np.max(np.abs(r_lm["mean_J_LT"] - means)))
+    # agreement is expected inside the band [ω_nat, ω_mod] only (outside it the motion is
+    # sensitive to the integration; see compare_beanie_sweep.py)
+    inside = (omegas >= bc.omega_nat()) & (omegas <= bc.omega_mod())
+    a, b = r_lm["mean_J_LT"][inside], means[inside]
+    return t_lm, t_nb, float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300)))
 
 
 def main():
@@ -102,10 +108,10 @@ def main():
         ("beanie sweep (100 ω, T = 300)", *beanie_sweep(args.reps)),
     ]
     print(f"in-process, best of {args.reps}; {os.cpu_count()} cores; locomech {locomech.__version__}\n")
-    print("| workload | locomech (Python) | numba + numbalsoda (warm) | speed-up | max abs difference |")
+    print("| workload | locomech (Python) | numba + numbalsoda (warm) | speed-up | max difference |")
     print("|---|---|---|---|---|")
-    for name, t_lm, t_nb, diff in rows:
-        print(f"| {name} | {t_lm * 1e3:.1f} ms | {t_nb * 1e3:.1f} ms | {t_nb / t_lm:.2f}x | {diff:.1e} |")
+    for (name, t_lm, t_nb, diff), unit in zip(rows, ["abs", "rel, in band"]):
+        print(f"| {name} | {t_lm * 1e3:.1f} ms | {t_nb * 1e3:.1f} ms | {t_nb / t_lm:.2f}x | {diff:.1e} {unit} |")
 
 
 if __name__ == "__main__":
