@@ -124,3 +124,21 @@ def test_beanie_shapes():
 
 def test_version():
     assert isinstance(locomech.__version__, str)
+
+
+def test_abi3_extension_with_stubs():
+    import locomech._locomech as ext
+    from pathlib import Path
+
+    assert Path(ext.__file__).name.endswith(".abi3.so"), ext.__file__
+    pkg = Path(locomech.__file__).parent
+    assert (pkg / "py.typed").is_file()
+    stubs = (pkg / "_locomech.pyi").read_text()
+    # every public name of the extension is typed
+    for cls in [locomech.Snake, locomech.Platform, locomech.Beanie]:
+        assert f"class {cls.__name__}:" in stubs
+        for name in dir(cls):
+            if not name.startswith("_"):
+                assert f"def {name}(" in stubs, f"{cls.__name__}.{name} has no stub"
+    for name in locomech.__all__:
+        assert name in stubs, name
