@@ -17,6 +17,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib import colors  # noqa: E402
 import numpy as np  # noqa: E402
 
 import locomech  # noqa: E402
@@ -33,19 +34,27 @@ def main():
     axis, neg_da = field["axis"], field["neg_dA"]  # neg_dA[i2, i1, component]
     gait = snake.gait(amplitude=[1.0, 1.0], phase=-math.pi / 2, samples=400)
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.4), constrained_layout=True)
-    for ax, k, name in [(axes[0], 0, "x"), (axes[1], 2, "θ")]:
-        z = np.ma.masked_invalid(neg_da[:, :, k])
-        lim = np.nanpercentile(np.abs(neg_da[:, :, k]), 98)
-        im = ax.pcolormesh(axis, axis, z, shading="auto", cmap="RdBu_r", vmin=-lim, vmax=lim)
-        ax.contour(axis, axis, z.filled(np.nan), levels=12, colors="k", linewidths=0.4)
-        ax.plot(gait["shape"][:, 0], gait["shape"][:, 1], "k-", lw=1.6)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
+    x = np.ma.masked_invalid(neg_da[:, :, 0])
+    theta = np.ma.masked_invalid(neg_da[:, :, 2])
+    # d(−A) grows like 1/dist² towards the singular line: logarithmic colour scales, as the
+    # paper's figure (x is positive; θ changes sign, so a symmetric log scale)
+    panels = [
+        (axes[0], x, colors.LogNorm(vmin=x.min(), vmax=x.max()), "viridis", "d(−A), x component"),
+        (axes[1], theta, colors.SymLogNorm(linthresh=1.0, vmin=-abs(theta).max(), vmax=abs(theta).max()),
+         "RdBu_r", "d(−A), θ component"),
+    ]
+    for ax, z, norm, cmap, title in panels:
+        im = ax.pcolormesh(axis, axis, z, shading="auto", cmap=cmap, norm=norm)
+        ax.plot(axis, axis, "w--", lw=0.8, label="singular line α1 = α2")
+        ax.plot(gait["shape"][:, 0], gait["shape"][:, 1], "k-", lw=1.8, label="gait B1 = B2 = 1, φ = −π/2")
         ax.set_aspect("equal")
         ax.set_xlabel("α1 (rad)")
         ax.set_ylabel("α2 (rad)")
-        ax.set_title(f"d(−A)_{name}")
-        fig.colorbar(im, ax=ax, shrink=0.85)
-    fig.suptitle("Three-link wheeled snake, link-1 frame: curvature with the gait B1 = B2 = 1, φ = −π/2")
+        ax.set_title(f"{title} (R = 1)")
+        ax.legend(loc="upper left", fontsize=8)
+        fig.colorbar(im, ax=ax, shrink=0.9)
+    fig.suptitle("Fig. TL-ED: three-link wheeled snake, link-1 frame")
     fig.savefig(args.out, dpi=120)
 
     x, y, theta = gait["displacement"]
