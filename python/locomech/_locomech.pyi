@@ -76,6 +76,17 @@ class Snake:
     ) -> Dict[str, Any]:
         """displacement, loop_integral, stokes, stokes_bracket (or None), stokes_note,
         stokes_status, crossings, rhs_evals, t (n,), shape (n, joints), pose (n, 3)."""
+    def fourier_gait(
+        self,
+        mean: ArrayLike,
+        cos: Sequence[Sequence[float]],
+        sin: Sequence[Sequence[float]],
+        *,
+        frequency: float = 1.0,
+        rtol: float = 1e-10,
+        samples: int = 100,
+    ) -> Dict[str, Any]:
+        """A Fourier gait (the CLI's --gait FILE.json); the dict of gait()."""
     def gaits(
         self,
         B1: ArrayLike,

@@ -165,6 +165,28 @@ fn evaluate<const NB: usize, G: Gait<NB>>(
     })
 }
 
+/// Checks the number of trajectory samples of a gait: 0 (none) or 2 to 10⁶.
+fn check_samples(samples: usize) -> Result<usize> {
+    if samples == 1 || samples > 1_000_000 {
+        return Err(Error::invalid(format!(
+            "invalid samples {samples}: expected 0 or 2 to 1000000"
+        )));
+    }
+    Ok(samples)
+}
+
+/// A Fourier gait of `NB` joints from its coefficients (rows of `cos` and `sin`: harmonics).
+fn fourier<const NB: usize>(mean: &[f64], cos: &[Vec<f64>], sin: &[Vec<f64>], omega: f64) -> Result<FourierGait<NB>> {
+    let what = format!("the robot has {NB} joints");
+    let rows = |m: &[Vec<f64>], name: &str| -> Result<Vec<[f64; NB]>> {
+        m.iter()
+            .map(|r| exactly::<NB>(r, &format!("{name} rows"), &what))
+            .collect()
+    };
+    let mean = exactly::<NB>(mean, "mean", &what)?;
+    Ok(FourierGait::new(mean, rows(cos, "cos")?, rows(sin, "sin")?, omega)?)
+}
+
 /// The phases `(0, φ2, …, φ_NB)` of the lags of joints 2 … NB behind joint 1.
 fn lags<const NB: usize>(phase: &[f64]) -> Result<[f64; NB]> {
     if phase.len() + 1 != NB {
@@ -402,9 +424,7 @@ impl Snake {
         let center = optional_list(center, "center")?;
         finite("frequency", frequency)?;
         check_rtol(rtol)?;
-        if samples == 1 || samples > 1_000_000 {
-            return Err(Error::invalid(format!("invalid samples {samples}: expected 0 or 2 to 1000000")).into());
-        }
+        check_samples(samples)?;
         match &self.chain {
             Chain::J2(c) => {
                 let gait = ellipse_gait(center.as_deref(), &amplitude, &phase, frequency)?;
@@ -424,6 +444,32 @@ impl Snake {
                 gait_dict(py, py.detach(|| evaluate(c, &gait, rtol, samples))?)
             }
         }
+    }
+
+    /// A Fourier gait ``b_i(ωt) = mean_i + Σ_k (cos[k][i] cos((k+1)ωt) + sin[k][i] sin((k+1)ωt))``
+    /// (radians): ``mean`` (joints,), ``cos`` and ``sin`` (harmonics, joints), angular frequency
+    /// ``frequency`` — the command line's ``--gait FILE.json`` (``{"mean", "cos", "sin",
+    /// "omega"}``). Returns the dict of :meth:`gait`.
+    #[pyo3(signature = (mean, cos, sin, *, frequency = 1.0, rtol = 1e-10, samples = 100))]
+    #[expect(clippy::too_many_arguments, reason = "the gait's coefficients and settings")]
+    fn fourier_gait<'py>(
+        &self,
+        py: Python<'py>,
+        mean: &Bound<'py, PyAny>,
+        cos: Vec<Vec<f64>>,
+        sin: Vec<Vec<f64>>,
+        frequency: f64,
+        rtol: f64,
+        samples: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let mean = list(mean, "mean")?;
+        finite("frequency", frequency)?;
+        check_rtol(rtol)?;
+        check_samples(samples)?;
+        with_chain!(&self.chain, c => {
+            let gait = fourier(&mean, &cos, &sin, frequency)?;
+            gait_dict(py, py.detach(|| evaluate(c, &gait, rtol, samples))?)
+        })
     }
 
     /// Many two-joint gaits ``α1 = c1 + B1 cos ωt``, ``α2 = c2 + B2 cos(ωt − φ)`` at once, in

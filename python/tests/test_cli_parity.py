@@ -1,6 +1,7 @@
 """Every binding result against the command line's JSON on the same inputs, bit for bit."""
 
 import csv
+import json
 import math
 
 import numpy as np
@@ -232,3 +233,22 @@ def test_beanie_file(cli):
     b = locomech.Beanie.from_file(path)
     ref = cli("beanie", "stability", "--robot", path)
     assert b.stability()["J_LT_inf"] == ref["J_LT_inf"]
+
+
+@pytest.mark.parametrize("robot", [None, "four-link-snake.toml"])
+def test_fourier_gait(cli, tmp_path, robot):
+    if robot is None:
+        s, args = locomech.Snake(), []
+        spec = {"mean": [0.0, 0.0], "cos": [[1.0, 0.0]], "sin": [[0.0, -1.0]], "omega": 2.0}
+    else:
+        s, args = locomech.Snake.from_file(ROBOTS / robot), ["--robot", ROBOTS / robot]
+        spec = {"mean": [0.5, -0.1, -0.7], "cos": [[0.15, 0.08, -0.06], [0.01, 0.0, 0.02]],
+                "sin": [[0.0, 0.12, 0.14], [0.0, 0.01, 0.0]], "omega": 1.0}
+    f = tmp_path / "gait.json"
+    f.write_text(json.dumps(spec))
+    ref = cli("snake", "gait", "--gait", f, *args)
+    g = s.fourier_gait(spec["mean"], spec["cos"], spec["sin"], frequency=spec["omega"])
+    for key in ["displacement", "loop_integral", "stokes", "stokes_bracket"]:
+        same(g[key], ref[key])
+    assert g["stokes_note"] == ref["stokes_note"]
+    assert g["rhs_evals"] == ref["rhs_evals"]

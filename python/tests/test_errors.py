@@ -75,6 +75,12 @@ def test_invalid_parameters():
         locomech.Snake().curvature(grid=1)
     with pytest.raises(InvalidParameterError, match="slice"):
         locomech.Snake().curvature(grid=5, slice=(1, 1))
+    with pytest.raises(InvalidParameterError, match="harmonics"):
+        locomech.Snake().fourier_gait([0, 0], [[1, 0]], [])
+    with pytest.raises(InvalidParameterError, match="finite"):
+        locomech.Snake().fourier_gait([0, 0], [[1, math.nan]], [[0, 1]])
+    with pytest.raises(InvalidParameterError, match="cos rows"):
+        locomech.Snake().fourier_gait([0, 0], [[1, 0, 0]], [[0, 1, 0]])
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
