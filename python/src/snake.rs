@@ -335,10 +335,7 @@ impl Snake {
     /// more than two joints.
     #[getter]
     fn pairs(&self) -> Vec<(usize, usize)> {
-        let p = |n: usize| -> Vec<(usize, usize)> {
-            (0..n).flat_map(|i| (i + 1..n).map(move |j| (i + 1, j + 1))).collect()
-        };
-        p(self.chain.joints())
+        with_chain!(&self.chain, c => pairs_of(c))
     }
 
     fn __repr__(&self) -> String {
@@ -564,6 +561,11 @@ impl Snake {
         }
         Ok((array2(py, n, 3, disp)?, PyArray1::from_vec(py, errors)))
     }
+}
+
+/// The joint pairs (1-based) in the library's order.
+fn pairs_of<const NB: usize>(_: &WheeledChain<NB>) -> Vec<(usize, usize)> {
+    joint_pairs::<NB>().map(|(i, j)| (i + 1, j + 1)).collect()
 }
 
 /// `A` at a shape of a chain: the number of columns and the row-major entries.
