@@ -294,6 +294,10 @@ fn sweeps_at_extreme_scales_still_answer() {
             velocity_law: false,
         };
         let p = mean_forward_momentum(&s, 1.2).unwrap_or_else(|e| panic!("a = {a:e}, m = {m:e}: {e}"));
-        assert!(p.mean_j_lt.is_finite() && p.mean_j_lt != 0.0, "a = {a:e}, m = {m:e}: {}", p.mean_j_lt);
+        assert!(
+            p.mean_j_lt.is_finite() && p.mean_j_lt != 0.0,
+            "a = {a:e}, m = {m:e}: {}",
+            p.mean_j_lt
+        );
     }
 }
