@@ -7,8 +7,8 @@ use locomech_plot::Color;
 use locomech_plot::animation::{Animation, Frame, Shape};
 
 /// Frames per animation and their delay (hundredths of a second).
-const FRAMES: usize = 72;
-const DELAY: u16 = 7;
+const FRAMES: usize = 60;
+const DELAY: u16 = 8;
 const SIZE: (u32, u32) = (420, 420);
 
 /// `count` indices spread evenly over `0..len`.
@@ -122,20 +122,22 @@ pub fn tl_ed(f: &TlEd) -> Option<Animation> {
     })
 }
 
-/// Fig. beanieplattraj: the beanie on its free platform (the grid moves with the platform).
+/// Fig. beanieplattraj: the first 15 s of the beanie on its free platform (the grid moves
+/// with the platform).
 pub fn beanie_platform(f: &BeaniePlatTraj) -> Option<Animation> {
     let run = &f.0;
     let a = run.params.a;
-    let com: Vec<(f64, f64)> = run
-        .samples
+    // the transient: the first 15 s, where the heading settles
+    let samples: Vec<_> = run.samples.iter().filter(|s| s.t <= 15.0).collect();
+    let com: Vec<(f64, f64)> = samples
         .iter()
         .map(|s| (s.state[0] + s.state[4], s.state[1] + s.state[5]))
         .collect();
     let view = bounds(com.iter().copied(), 1.6 * a);
-    let frames = picks(run.samples.len(), FRAMES)
+    let frames = picks(samples.len(), FRAMES)
         .into_iter()
         .filter_map(|i| {
-            let s = run.samples.get(i)?;
+            let s = samples.get(i)?;
             let mut shapes = platform_grid(view, (s.state[4], s.state[5]), a);
             shapes.push(Shape::line(com.get(..=i)?.to_vec(), Color::Blue, 2.0).opacity(0.6));
             shapes.extend(beanie(*com.get(i)?, s.state[2], s.state[3], a, Color::Blue));
@@ -149,18 +151,19 @@ pub fn beanie_platform(f: &BeaniePlatTraj) -> Option<Animation> {
     })
 }
 
-/// One or more driven beanies relative to the platform; the view follows the first when its
-/// path is much larger than the body.
-fn driven(runs: &[(&HeadingRun, Color)], a: f64) -> Option<Animation> {
+/// One or more driven beanies relative to the platform, over the samples from `start` on
+/// (the whole trail is drawn); with `follow` the view follows the first beanie.
+fn driven(runs: &[(&HeadingRun, Color)], a: f64, start: f64, follow: bool) -> Option<Animation> {
     let (first, _) = runs.first()?;
     let whole = bounds(
         runs.iter().flat_map(|(r, _)| r.path.iter().map(|p| (p.1, p.2))),
         1.5 * a,
     );
     let extent = (whole.0.1 - whole.0.0).max(whole.1.1 - whole.1.0);
-    let follow = extent > 40.0 * a;
-    let frames = picks(first.path.len(), FRAMES)
+    let from = first.path.iter().position(|p| p.0 >= start).unwrap_or(0);
+    let frames = picks(first.path.len() - from, FRAMES)
         .into_iter()
+        .map(|i| i + from)
         .filter_map(|i| {
             let view = if follow {
                 let p = first.path.get(i)?;
@@ -192,17 +195,28 @@ fn driven(runs: &[(&HeadingRun, Color)], a: f64) -> Option<Animation> {
     })
 }
 
-/// Fig. trajectories: the run inside the band (the view follows it).
+/// Fig. trajectories: the final 20 s of the run inside the band, the view following it (the
+/// undulation along its heading).
 pub fn trajectories(f: &Trajectories) -> Option<Animation> {
-    driven(&[(&f.inside, Color::Blue)], f.setup.beanie.a)
+    driven(
+        &[(&f.inside, Color::Blue)],
+        f.setup.beanie.a,
+        f.setup.t_end - 20.0,
+        true,
+    )
 }
 
-/// Fig. twoBeaniesOnAPlatform.
+/// Fig. twoBeaniesOnAPlatform: both beanies over the whole run.
 pub fn two_beanies(f: &TwoBeanies) -> Option<Animation> {
-    driven(&[(&f.first, Color::Blue), (&f.second, Color::Red)], f.setup.beanie.a)
+    driven(
+        &[(&f.first, Color::Blue), (&f.second, Color::Red)],
+        f.setup.beanie.a,
+        0.0,
+        false,
+    )
 }
 
-/// Fig. trajectoryabovemodal.
+/// Fig. trajectoryabovemodal: the whole run.
 pub fn above_modal(f: &AboveModal) -> Option<Animation> {
-    driven(&[(&f.run, Color::Blue)], f.setup.beanie.a)
+    driven(&[(&f.run, Color::Blue)], f.setup.beanie.a, 0.0, false)
 }

@@ -209,7 +209,7 @@ pub fn uv_platform_feedback(f: &UvPlatformFeedback) -> Figure {
     };
     let s = &r.outcome.series;
     let inputs = Chart::new(
-        format!("platform inputs, {}", r.label),
+        format!("platform inputs, E = {}", r.inputs.amplitude),
         "t (s)",
         "platform velocity (R/s)",
     )
@@ -258,7 +258,7 @@ pub fn uv_platform_feedback(f: &UvPlatformFeedback) -> Figure {
     // the small-amplitude run is a blob at this scale: a zoom with the centres
     let blob: Vec<(f64, f64)> = s.iter().map(|v| (v.shape[0], v.shape[1])).collect();
     let (bx, by) = bounds(&blob);
-    let zoom = Chart::new(format!("zoom: joints, {}", r.label), ALPHA[0], ALPHA[1])
+    let zoom = Chart::new(format!("zoom: joints, E = {}", r.inputs.amplitude), ALPHA[0], ALPHA[1])
         .with_curve(
             Curve::new(blob)
                 .color(Color::cycle(0))
@@ -279,19 +279,28 @@ pub fn uv_platform_feedback(f: &UvPlatformFeedback) -> Figure {
     zoom.x_range = Some(locomech_pad(bx));
     zoom.y_range = Some(locomech_pad(by));
     let mut panels = vec![Panel::Chart(inputs), Panel::Chart(shapes), Panel::Chart(zoom)];
-    for (k, run) in f.runs.iter().enumerate() {
+    for run in &f.runs {
         let pts: Vec<(f64, f64)> = run.outcome.series.iter().map(|v| (v.pose[0], v.pose[1])).collect();
+        // the small run's path is far longer than wide: its own scales show the curvature
         panels.push(Panel::Chart(
             Chart::new(
-                format!("robot relative to the platform, {}", run.label),
+                format!("robot on the platform, E = {}", run.inputs.amplitude),
                 "x / R",
                 "y / R",
             )
-            .with_curve(Curve::new(pts).color(Color::cycle(k)).arrows(3).start())
-            .equal_aspect(),
+            .with_curve(
+                Curve::new(pts)
+                    .width(1)
+                    .time_colored()
+                    .arrows(3)
+                    .start()
+                    .label("colour: time, dark → light"),
+            ),
         ));
     }
-    Figure::grid(panels, 2)
+    let mut fig = Figure::grid(panels, 2);
+    fig.panel_size = (560, 440);
+    fig
 }
 
 /// The range of each coordinate of some points.
@@ -327,7 +336,7 @@ pub fn rotation_platform_curv(f: &RotationPlatformCurv) -> Figure {
     }
     let [a, b] = rows;
     let mut fig = Figure::grid(a.into_iter().chain(b).collect(), 3);
-    fig.panel_size = (620, 500);
+    fig.panel_size = (540, 430);
     fig.share_color_scale();
     fig
 }
@@ -360,7 +369,7 @@ pub fn average_platform_curv(f: &AveragePlatformCurv) -> Figure {
         ));
     }
     let mut fig = Figure::grid(panels, 3);
-    fig.panel_size = (620, 500);
+    fig.panel_size = (540, 430);
     fig.share_color_scale();
     fig
 }
@@ -446,7 +455,7 @@ pub fn momentum_plot(f: &MomentumPlot) -> Figure {
     let phi = Chart::new("rotor angle", "t (s)", "φ (rad)")
         .with_curve(Curve::new(series(&|s| s.state[3])).color(Color::Green).label("φ"));
     let mut fig = Figure::grid(vec![Panel::Chart(lt), Panel::Chart(rw), Panel::Chart(phi)], 1);
-    fig.panel_size = (720, 360);
+    fig.panel_size = (640, 320);
     fig
 }
 
@@ -489,7 +498,7 @@ fn frequency_responses(f: &FrequencyResponses) -> Figure {
         .collect();
     let mut fig = Figure::grid(panels, 1);
     if f.responses.len() > 1 {
-        fig.panel_size = (720, 400);
+        fig.panel_size = (640, 360);
     }
     fig
 }
@@ -678,6 +687,7 @@ pub fn four_link_stokes(f: &FourLinkStokes) -> Figure {
     chart.y_range = Some((0.0, f.errors.iter().map(|e| e.link1).fold(0.0, f64::max) * 1.1));
     panels.push(Panel::Chart(chart));
     let mut fig = Figure::grid(panels, 2);
+    fig.panel_size = (560, 440);
     fig.share_color_scale();
     fig
 }

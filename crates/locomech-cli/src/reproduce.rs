@@ -195,7 +195,20 @@ pub fn run(args: ReproduceArgs, ui: &Ui) -> Result<ExitCode> {
 fn write_figure(out: &Path, label: &str, r: &Rendered) -> Result<()> {
     // the folder's files appear together, or (on a failure) none of them
     let mut dir = Staging::new(&out.join(label))?;
-    dir.write(&format!("{label}.png"), &locomech_plot::render_png(&r.figure)?)?;
+    // the raster, and the TeX and the animation, drawn side by side
+    let (png, (pgf, gif)) = rayon::join(
+        || locomech_plot::render_png(&r.figure),
+        || {
+            (
+                locomech_plot::pgf::render_pgf(&r.figure, label),
+                r.animation
+                    .as_ref()
+                    .map(locomech_plot::animation::render_gif)
+                    .transpose(),
+            )
+        },
+    );
+    dir.write(&format!("{label}.png"), &png?)?;
     dir.write(
         &format!("{label}.svg"),
         locomech_plot::render_svg(&r.figure)?.as_bytes(),
@@ -203,11 +216,11 @@ fn write_figure(out: &Path, label: &str, r: &Rendered) -> Result<()> {
     for t in &r.tables {
         dir.write(&format!("{}.csv", t.name), &table_csv(t)?)?;
     }
-    if let Some(a) = &r.animation {
-        dir.write(&format!("{label}.gif"), &locomech_plot::animation::render_gif(a)?)?;
+    if let Some(gif) = gif? {
+        dir.write(&format!("{label}.gif"), &gif)?;
     }
     // the figure for LaTeX: PGFPlots source and the tables and rasters it reads
-    let pgf = locomech_plot::pgf::render_pgf(&r.figure, label)?;
+    let pgf = pgf?;
     dir.write(&format!("{label}.tex"), pgf.tex.as_bytes())?;
     for (name, bytes) in &pgf.files {
         dir.write(name, bytes)?;

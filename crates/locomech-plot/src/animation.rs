@@ -177,7 +177,7 @@ pub fn render_gif(a: &Animation) -> Result<Vec<u8>, PlotError> {
         enc.set_repeat(gif::Repeat::Infinite).map_err(crate::backend)?;
         for f in &a.frames {
             let mut rgba = draw_frame(f, a.size)?.take();
-            let mut frame = gif::Frame::from_rgba_speed(gw, gh, &mut rgba, 20);
+            let mut frame = gif::Frame::from_rgba_speed(gw, gh, &mut rgba, 30);
             frame.delay = a.delay;
             enc.write_frame(&frame).map_err(crate::backend)?;
         }

@@ -210,7 +210,7 @@ impl Figure {
         Self {
             panels,
             columns: columns.max(1),
-            panel_size: (720, 560),
+            panel_size: (640, 500),
         }
     }
 

@@ -312,7 +312,7 @@ impl Writer<'_> {
         );
         let _ = writeln!(
             self.body,
-            "\\addplot graphics[xmin={}, xmax={}, ymin={}, ymax={}] {{{image}}};",
+            "\\addplot[forget plot] graphics[xmin={}, xmax={}, ymin={}, ymax={}] {{{image}}};",
             n(x0),
             n(x1),
             n(y0),
