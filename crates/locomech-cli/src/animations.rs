@@ -21,12 +21,16 @@ fn picks(len: usize, count: usize) -> Vec<usize> {
         .collect()
 }
 
+/// The square (the frames are square) around some points, padded by `pad`, so that the
+/// platform grid fills the frame.
 fn bounds(pts: impl Iterator<Item = (f64, f64)>, pad: f64) -> ((f64, f64), (f64, f64)) {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for (x, y) in pts.filter(|p| p.0.is_finite() && p.1.is_finite()) {
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
-    ((x0 - pad, x1 + pad), (y0 - pad, y1 + pad))
+    let half = 0.5 * (x1 - x0).max(y1 - y0) + pad;
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    ((cx - half, cx + half), (cy - half, cy + half))
 }
 
 /// A rectangle of length `l` and width `w` centred at `c`, its length along `angle`.
