@@ -684,7 +684,8 @@ pub fn four_link_stokes(f: &FourLinkStokes) -> Figure {
         chart.markers.push((e.amplitude, e.link1, Color::Red));
         chart.markers.push((e.amplitude, e.fitted, Color::Blue));
     }
-    chart.y_range = Some((0.0, f.errors.iter().map(|e| e.link1).fold(0.0, f64::max) * 1.1));
+    // headroom above the curves for the legend
+    chart.y_range = Some((0.0, f.errors.iter().map(|e| e.link1).fold(0.0, f64::max) * 1.4));
     panels.push(Panel::Chart(chart));
     let mut fig = Figure::grid(panels, 2);
     fig.panel_size = (560, 440);
