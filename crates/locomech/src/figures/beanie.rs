@@ -588,6 +588,36 @@ impl FrequencyResponses {
     }
 }
 
+/// The [`Figure`] methods both frequency-response figures take from their
+/// [`FrequencyResponses`] (they differ only in label, parameters and title).
+macro_rules! frequency_response_methods {
+    () => {
+        fn compute(p: &SweepParams) -> Result<Self, FigureError> {
+            frequency_responses(p).map(Self)
+        }
+
+        fn parameters(&self) -> &SweepParams {
+            &self.0.setup
+        }
+
+        fn claim(&self) -> String {
+            FrequencyResponses::claim()
+        }
+
+        fn notes(&self) -> String {
+            self.0.notes()
+        }
+
+        fn checks(&self) -> Vec<Check> {
+            self.0.checks()
+        }
+
+        fn tables(&self) -> Vec<Table> {
+            self.0.tables(Self::LABEL)
+        }
+    };
+}
+
 impl Figure for FrequencyResponse {
     type Params = SweepParams;
     const LABEL: &'static str = "frequencyresponse";
@@ -601,33 +631,11 @@ impl Figure for FrequencyResponse {
         })
     }
 
-    fn compute(p: &SweepParams) -> Result<Self, FigureError> {
-        frequency_responses(p).map(Self)
-    }
-
-    fn parameters(&self) -> &SweepParams {
-        &self.0.setup
-    }
-
     fn title(&self) -> String {
         "Frequency response of a passive Chaplygin beanie under platform actuation (x_p, y_p) = Rot(θ)(0, A sin ωt), unit parameters".into()
     }
 
-    fn claim(&self) -> String {
-        FrequencyResponses::claim()
-    }
-
-    fn notes(&self) -> String {
-        self.0.notes()
-    }
-
-    fn checks(&self) -> Vec<Check> {
-        self.0.checks()
-    }
-
-    fn tables(&self) -> Vec<Table> {
-        self.0.tables(Self::LABEL)
-    }
+    frequency_response_methods!();
 }
 
 impl Figure for FrequencyResponse2 {
@@ -648,33 +656,11 @@ impl Figure for FrequencyResponse2 {
         })
     }
 
-    fn compute(p: &SweepParams) -> Result<Self, FigureError> {
-        frequency_responses(p).map(Self)
-    }
-
-    fn parameters(&self) -> &SweepParams {
-        &self.0.setup
-    }
-
     fn title(&self) -> String {
         "Frequency responses of a Chaplygin beanie for parameter variations (C = 0.5, k = 2, B = 0.5; the paper shows two combinations)".into()
     }
 
-    fn claim(&self) -> String {
-        FrequencyResponses::claim()
-    }
-
-    fn notes(&self) -> String {
-        self.0.notes()
-    }
-
-    fn checks(&self) -> Vec<Check> {
-        self.0.checks()
-    }
-
-    fn tables(&self) -> Vec<Table> {
-        self.0.tables(Self::LABEL)
-    }
+    frequency_response_methods!();
 }
 
 /// One heading history.
