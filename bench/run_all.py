@@ -8,7 +8,7 @@
                         rtol 1e-8; whole processes: locomech CLI vs numba and SciPy scripts;
                         the C++ baseline in-process.
   3. dA grid 201x201    locomech's in-process median from the divan benchmark
-                        `cargo bench -p locomech --bench snake -- exterior_derivative_grid_201x201`
+                        `cargo bench -p locomech-bench --bench snake -- exterior_derivative_grid_201x201`
                         (run by this script) vs the in-process time of da_grid_numpy.py (best of 20).
   4. curvature grid     `locomech snake curvature --grid 1501 --out DIR` as whole processes
                         (locomech only, best and median of a few runs) writing into a temporary
@@ -169,9 +169,9 @@ UNITS = {"ns": 1e-9, "µs": 1e-6, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
 def divan_estimate(bench=DA_BENCH):
-    """(seconds, description): the median of a divan benchmark of `cargo bench --bench snake`,
+    """(seconds, description): the median of a divan benchmark of `cargo bench -p locomech-bench --bench snake`,
     or (None, reason)."""
-    cmd = ["cargo", "bench", "-q", "-p", "locomech", "--bench", "snake", "--", bench]
+    cmd = ["cargo", "bench", "-q", "-p", "locomech-bench", "--bench", "snake", "--", bench]
     log("running: " + " ".join(cmd))
     try:
         proc = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -1,7 +1,7 @@
 //! Benchmarks of the robot-on-platform workloads: the mechanical connection, its exact
 //! exterior-derivative grid, and a drive of a passive robot.
 //!
-//! `cargo bench -p locomech --bench platform`.
+//! `cargo bench -p locomech-bench --bench platform`.
 
 #![allow(clippy::unwrap_used)] // a benchmark: an unwrap that fails is a failed run
 

@@ -1,7 +1,7 @@
 //! Benchmarks of the three-link snake workloads: connection evaluation, the 201×201 exact
 //! exterior-derivative grid, one gait, and the 1000-gait batch (in process, both cores).
 //!
-//! `cargo bench -p locomech --bench snake`; `bench/run_all.py` reads divan's table.
+//! `cargo bench -p locomech-bench --bench snake`; `bench/run_all.py` reads divan's table.
 
 #![allow(clippy::unwrap_used)] // a benchmark: an unwrap that fails is a failed run
 
