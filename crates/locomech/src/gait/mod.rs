@@ -18,6 +18,7 @@
 // Indexing cannot panic here: shape vectors indexed below their const dimension NB.
 #![allow(clippy::indexing_slicing)]
 
+pub mod optimize;
 pub mod push;
 pub mod reconstruct;
 pub mod stokes;
@@ -90,6 +91,14 @@ pub enum InvalidGait {
     /// All oscillating coefficients vanish.
     #[error("invalid gait: every amplitude is zero, so the gait does not move")]
     Motionless,
+    /// A coefficient vector does not hold `NB (2N + 1)` numbers.
+    #[error("invalid gait: {len} coefficients do not form a Fourier gait in {joints} joints (NB (2N + 1) numbers)")]
+    Coefficients {
+        /// Numbers given.
+        len: usize,
+        /// Joints.
+        joints: usize,
+    },
     /// Cosine and sine harmonics do not match.
     #[error("invalid gait: {cos} cosine but {sin} sine harmonics")]
     Harmonics {

@@ -1,0 +1,890 @@
+//! Optimal Fourier gaits: the gait of order 1–5 in all joints that maximises a net displacement
+//! per period (`x`, `y` or `θ` of `g(T)`) or an efficiency (`x` displacement per path length in
+//! a constant shape metric), with every joint bounded and the whole gait kept clear of the
+//! singular set.
+//!
+//! * **Exact objective.** The displacement is the reconstruction's `g(T)` (the same
+//!   integration as [`reconstruct`]), not a Stokes estimate.
+//! * **Exact gradient.** With `ġ = g ξ` and `ξ = −A(b) b'`, the first variation of the
+//!   reconstruction is `δg(T) g(T)⁻¹ = ∫₀^{2π} Ad_{g(s)} δξ(s) ds`, with
+//!   `δξ = −(∂_i A b') δb_i − A_i δb'_i` from the exact connection Jacobian (dual numbers). The
+//!   integrand is smooth and periodic, so the trapezoidal rule on the reconstruction's own
+//!   dense output converges geometrically ([`displacement_gradient`]; tested against finite
+//!   differences).
+//! * **Constraints, typed.** Every joint obeys `|b_i(s)| ≤ B`, and the singularity measure
+//!   `σ` of the connection keeps one sign with `side · σ(b(s)) ≥ ε` along the whole gait, so
+//!   a gait never meets the singular set, removably or not (a removable crossing is a set of
+//!   measure zero among gaits, and near a non-removable one the displacement grows without
+//!   bound: the clearance `ε` is what makes the problem well posed). Each constraint is
+//!   evaluated at its minimum along the gait (samples, then golden-section refinement of every
+//!   local minimum). The optimiser is a log-barrier method: L-BFGS (argmin) with a backtracking
+//!   Armijo line search on `−J − μ Σ ln(slack)`, whose cost is `+∞` outside the feasible set,
+//!   so no accepted iterate violates a constraint; `μ` falls by ten per stage. The returned gait
+//!   is checked again on a scan twice as fine, and a violation is an error
+//!   ([`OptimizeError::ConstraintViolated`]), never a result.
+
+// Indexing cannot panic here: coefficient vectors hold NB (2N + 1) entries, indexed by the
+// layout of `coefficient_index`.
+#![allow(clippy::indexing_slicing)]
+
+use super::velocity::golden_min;
+use super::{FourierGait, Gait, GaitError, InvalidGait, reconstruct, trajectory};
+use crate::connection::LocalConnection;
+use crate::lie::Pose;
+use crate::ode::OdeOptions;
+use argmin::core::observers::{Observe, ObserverMode};
+use argmin::core::{CostFunction, Executor, Gradient, IterState, KV, State, TerminationReason};
+use argmin::solver::linesearch::BacktrackingLineSearch;
+use argmin::solver::linesearch::condition::ArmijoCondition;
+use argmin::solver::quasinewton::LBFGS;
+use nalgebra::{SMatrix, SVector};
+use num_dual::Dual64;
+use std::cell::RefCell;
+use std::f64::consts::TAU;
+use std::sync::{Arc, Mutex};
+
+/// The highest Fourier order optimised.
+pub const MAX_ORDER: usize = 5;
+
+/// What the optimiser maximises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Objective {
+    /// The net displacement `x(T)` per period (in the initial body frame).
+    X,
+    /// The net displacement `y(T)` per period.
+    Y,
+    /// The net rotation `θ(T)` per period.
+    Theta,
+    /// `x(T)` per unit path length of the gait in the shape metric.
+    Efficiency,
+}
+
+/// A problem that cannot be posed, or an optimum that cannot be certified.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OptimizeError {
+    /// A setting is out of range.
+    #[error("invalid {name} {value}: {reason}")]
+    InvalidParameter {
+        /// The setting.
+        name: &'static str,
+        /// Its value, as given.
+        value: String,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// No small gait inside the bounds keeps the clearance.
+    #[error(
+        "no starting gait: no shape with |b_i| ≤ B/2 has singularity measure above the clearance {clearance} (the feasible set is empty or too thin)"
+    )]
+    NoFeasibleStart {
+        /// The clearance asked for.
+        clearance: f64,
+    },
+    /// A gait violates a constraint (checked on every returned gait).
+    #[error("the gait violates the {constraint} at phase {phase:.6}: slack {slack:e}")]
+    ConstraintViolated {
+        /// Which constraint.
+        constraint: String,
+        /// Where along the gait.
+        phase: f64,
+        /// The (non-positive) slack there.
+        slack: f64,
+    },
+    /// A gait cannot be built from the coefficients.
+    #[error(transparent)]
+    Gait(#[from] InvalidGait),
+    /// The reconstruction failed.
+    #[error(transparent)]
+    Reconstruction(#[from] GaitError),
+    /// The optimiser itself failed.
+    #[error("the optimiser failed: {0}")]
+    Solver(String),
+}
+
+/// The optimisation problem: objective, gait order, constraints, accuracy and budget.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitProblem<const NB: usize> {
+    objective: Objective,
+    order: usize,
+    bound: f64,
+    clearance: f64,
+    metric: SMatrix<f64, NB, NB>,
+    rtol: f64,
+    max_iter: u64,
+}
+
+impl<const NB: usize> GaitProblem<NB> {
+    /// A problem with the identity metric, `rtol = 1e-10` and at most 500 iterations.
+    ///
+    /// ```
+    /// use locomech::gait::optimize::{GaitProblem, Objective};
+    /// assert!(GaitProblem::<2>::new(Objective::X, 1, 1.0, 0.1).is_ok());
+    /// assert!(GaitProblem::<2>::new(Objective::X, 6, 1.0, 0.1).is_err());
+    /// assert!(GaitProblem::<2>::new(Objective::X, 1, -1.0, 0.1).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`OptimizeError::InvalidParameter`] for an order outside 1–5, a bound that is not a
+    /// positive finite angle, or a clearance outside `(0, 1)`.
+    pub fn new(objective: Objective, order: usize, bound: f64, clearance: f64) -> Result<Self, OptimizeError> {
+        if !(1..=MAX_ORDER).contains(&order) {
+            return Err(OptimizeError::InvalidParameter {
+                name: "order",
+                value: order.to_string(),
+                reason: "Fourier gaits of order 1 to 5 are optimised",
+            });
+        }
+        if !(bound > 0.0 && bound.is_finite()) {
+            return Err(OptimizeError::InvalidParameter {
+                name: "bound",
+                value: format!("{bound:?}"),
+                reason: "the joint bound must be a positive finite angle",
+            });
+        }
+        if !(clearance > 0.0 && clearance < 1.0) {
+            return Err(OptimizeError::InvalidParameter {
+                name: "clearance",
+                value: format!("{clearance:?}"),
+                reason: "the clearance bounds the singularity measure, which lies in [-1, 1]; it must lie in (0, 1)",
+            });
+        }
+        Ok(Self {
+            objective,
+            order,
+            bound,
+            clearance,
+            metric: SMatrix::identity(),
+            rtol: 1e-10,
+            max_iter: 500,
+        })
+    }
+
+    /// The same problem with a constant shape metric (symmetric positive definite).
+    ///
+    /// # Errors
+    /// [`OptimizeError::InvalidParameter`] for a metric that is not finite, symmetric and
+    /// positive definite.
+    pub fn with_metric(mut self, metric: SMatrix<f64, NB, NB>) -> Result<Self, OptimizeError> {
+        let bad = |reason| OptimizeError::InvalidParameter {
+            name: "metric",
+            value: format!("{:?}", metric.as_slice()),
+            reason,
+        };
+        if metric.iter().any(|v| !v.is_finite()) {
+            return Err(bad("every entry must be finite"));
+        }
+        if (metric - metric.transpose()).amax() > 1e-12 * metric.amax() {
+            return Err(bad("the metric must be symmetric"));
+        }
+        if metric.cholesky().is_none() {
+            return Err(bad("the metric must be positive definite"));
+        }
+        self.metric = metric;
+        Ok(self)
+    }
+
+    /// The same problem with another iteration budget (L-BFGS iterations over all stages).
+    ///
+    /// # Errors
+    /// [`OptimizeError::InvalidParameter`] for zero.
+    pub fn with_max_iter(mut self, max_iter: u64) -> Result<Self, OptimizeError> {
+        if max_iter == 0 {
+            return Err(OptimizeError::InvalidParameter {
+                name: "max-iter",
+                value: "0".into(),
+                reason: "at least one iteration is needed",
+            });
+        }
+        self.max_iter = max_iter;
+        Ok(self)
+    }
+
+    /// The same problem with another relative tolerance of the reconstruction.
+    ///
+    /// # Errors
+    /// [`OptimizeError::InvalidParameter`] outside `[1e-14, 1e-6]`.
+    pub fn with_rtol(mut self, rtol: f64) -> Result<Self, OptimizeError> {
+        if !(1e-14..=1e-6).contains(&rtol) {
+            return Err(OptimizeError::InvalidParameter {
+                name: "rtol",
+                value: format!("{rtol:?}"),
+                reason: "the optimiser's tolerance must lie in [1e-14, 1e-6]",
+            });
+        }
+        self.rtol = rtol;
+        Ok(self)
+    }
+
+    /// The objective.
+    pub fn objective(&self) -> Objective {
+        self.objective
+    }
+
+    /// The Fourier order.
+    pub fn order(&self) -> usize {
+        self.order
+    }
+
+    /// The joint bound `B`.
+    pub fn bound(&self) -> f64 {
+        self.bound
+    }
+
+    /// The clearance `ε` from the singular set.
+    pub fn clearance(&self) -> f64 {
+        self.clearance
+    }
+
+    /// The shape metric.
+    pub fn metric(&self) -> &SMatrix<f64, NB, NB> {
+        &self.metric
+    }
+
+    /// The integration options of every reconstruction (those of `snake gait` at this `rtol`).
+    pub fn ode_options(&self) -> OdeOptions {
+        OdeOptions::with_tolerances(self.rtol, self.rtol * 1e-3)
+    }
+}
+
+/// The coefficient vector `[mean, cos₁, sin₁, …, cos_N, sin_N]` (each block one value per
+/// joint) of a Fourier gait.
+pub fn coefficients<const NB: usize>(g: &FourierGait<NB>) -> Vec<f64> {
+    let mut p = g.mean().to_vec();
+    for (c, s) in g.cos().iter().zip(g.sin()) {
+        p.extend_from_slice(c);
+        p.extend_from_slice(s);
+    }
+    p
+}
+
+/// The Fourier gait of a coefficient vector laid out as by [`coefficients`].
+///
+/// # Errors
+/// [`InvalidGait`] for a length that is not `NB (2N + 1)`, non-finite values or a motionless gait.
+pub fn from_coefficients<const NB: usize>(p: &[f64], omega: f64) -> Result<FourierGait<NB>, InvalidGait> {
+    let blocks = p.len() / NB.max(1);
+    if NB == 0 || p.len() % NB != 0 || blocks.is_multiple_of(2) {
+        return Err(InvalidGait::Coefficients { len: p.len(), joints: NB });
+    }
+    let block = |k: usize| -> [f64; NB] { std::array::from_fn(|i| p[k * NB + i]) };
+    let order = (blocks - 1) / 2;
+    FourierGait::new(
+        block(0),
+        (0..order).map(|k| block(2 * k + 1)).collect(),
+        (0..order).map(|k| block(2 * k + 2)).collect(),
+        omega,
+    )
+}
+
+/// `(φ(s), φ'(s))` of the basis function of block `block` (0: mean, `2k − 1`: `cos ks`, `2k`:
+/// `sin ks`).
+fn basis(block: usize, s: f64) -> (f64, f64) {
+    if block == 0 {
+        return (1.0, 0.0);
+    }
+    let k = block.div_ceil(2) as f64;
+    let (sn, cs) = (k * s).sin_cos();
+    if block % 2 == 1 { (cs, -k * sn) } else { (sn, k * cs) }
+}
+
+/// The net displacement `g(T) = (x, y, θ)` of a Fourier gait and its exact gradient with
+/// respect to the coefficients (layout of [`coefficients`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DisplacementGradient {
+    /// `(x, y, θ)` of `g(T)`.
+    pub displacement: [f64; 3],
+    /// `∂x/∂p`, `∂y/∂p`, `∂θ/∂p`.
+    pub gradient: [Vec<f64>; 3],
+}
+
+/// The trapezoidal nodes per cycle of the gradient integrals.
+fn gradient_samples(order: usize) -> usize {
+    256 * order.max(1)
+}
+
+/// `g(T)` by the reconstruction and its gradient by the first variation
+/// `δg(T) g(T)⁻¹ = ∫ Ad_{g(s)} δξ(s) ds` (trapezoidal rule on `samples` phases of the dense
+/// output; the integrand is smooth and periodic off the singular set).
+///
+/// # Errors
+/// [`GaitError`] when the gait cannot be reconstructed, or when it meets the singular set
+/// (the gradient needs the connection's Jacobian at every node).
+pub fn displacement_gradient<C, const NB: usize>(
+    conn: &C,
+    gait: &FourierGait<NB>,
+    samples: usize,
+    opts: &OdeOptions,
+) -> Result<DisplacementGradient, GaitError>
+where
+    C: LocalConnection<3, NB>,
+{
+    let m = samples.max(16);
+    let traj = trajectory(conn, gait, 1, m, opts)?;
+    let last = traj.last().map_or(Pose::new(0.0, 0.0, 0.0), |(_, _, g)| *g);
+    let np = NB * (2 * gait.order() + 1);
+    let mut w = [vec![0.0; np], vec![0.0; np], vec![0.0; np]];
+    let h = TAU / m as f64;
+    for (s, b, g) in traj.iter().take(m) {
+        let (_, bd) = gait.at_phase(*s);
+        let jac = conn.jacobian(*b)?;
+        let (sn, cs) = g.theta.sin_cos();
+        // Ad_g (v, ω) = (R(θ) v + ω (y, −x), ω)
+        let ad = |v: SVector<f64, 3>| -> [f64; 3] {
+            [
+                cs * v[0] - sn * v[1] + v[2] * g.y,
+                sn * v[0] + cs * v[1] - v[2] * g.x,
+                v[2],
+            ]
+        };
+        for i in 0..NB {
+            // δξ = u φ + a φ' for δb_i = φ
+            let u = ad(-(jac.partials[i] * bd));
+            let a = ad(-jac.value.column(i).into_owned());
+            for block in 0..2 * gait.order() + 1 {
+                let (f, fd) = basis(block, *s);
+                let j = block * NB + i;
+                for c in 0..3 {
+                    w[c][j] += h * (u[c] * f + a[c] * fd);
+                }
+            }
+        }
+    }
+    // ∂(x, y) = W_v + W_θ (−y, x), ∂θ = W_θ at g(T)
+    let [wx, wy, wt] = w;
+    let gx = wx.iter().zip(&wt).map(|(a, t)| a - t * last.y).collect();
+    let gy = wy.iter().zip(&wt).map(|(a, t)| a + t * last.x).collect();
+    Ok(DisplacementGradient {
+        displacement: [last.x, last.y, last.theta],
+        gradient: [gx, gy, wt],
+    })
+}
+
+/// The path length `∮ √(b'ᵀ G b') ds` of a Fourier gait in the metric `G` and its gradient
+/// with respect to the coefficients (trapezoidal rule on `samples` phases: exact up to
+/// round-off for a trigonometric polynomial sampled well above its order, wherever `b' ≠ 0`).
+pub fn path_length<const NB: usize>(
+    gait: &FourierGait<NB>,
+    metric: &SMatrix<f64, NB, NB>,
+    samples: usize,
+) -> (f64, Vec<f64>) {
+    let m = samples.max(16);
+    let h = TAU / m as f64;
+    let nblocks = 2 * gait.order() + 1;
+    let mut grad = vec![0.0; NB * nblocks];
+    let mut len = 0.0;
+    for k in 0..m {
+        let s = h * k as f64;
+        let (_, bd) = gait.at_phase(s);
+        let gb = metric * bd;
+        let speed = bd.dot(&gb).max(0.0).sqrt();
+        len += h * speed;
+        if speed > 0.0 {
+            for block in 0..nblocks {
+                let (_, fd) = basis(block, s);
+                for i in 0..NB {
+                    grad[block * NB + i] += h * gb[i] * fd / speed;
+                }
+            }
+        }
+    }
+    (len, grad)
+}
+
+/// The tightest point of one constraint along a gait.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Slack {
+    /// Which constraint: `clearance` or `bound on joint k` (upper/lower).
+    pub constraint: String,
+    /// Its smallest slack along the gait (positive: satisfied).
+    pub slack: f64,
+    /// The phase where it is smallest.
+    pub phase: f64,
+    /// The gradient of the slack with respect to the coefficients (Danskin: at that phase).
+    pub gradient: Vec<f64>,
+}
+
+/// The slacks of every constraint along `gait`, tightest point first refined: clearance
+/// `side · σ(b) − ε` and joint bounds `B ∓ b_i`, each minimised over the gait (`samples`
+/// phases, then golden-section refinement of every sampled local minimum).
+pub fn slacks<C, const NB: usize>(conn: &C, gait: &FourierGait<NB>, problem: &GaitProblem<NB>, side: f64, samples: usize) -> Vec<Slack>
+where
+    C: LocalConnection<3, NB>,
+{
+    let m = samples.max(16);
+    let h = TAU / m as f64;
+    let (eps, bound) = (problem.clearance, problem.bound);
+    let mut out = Vec::with_capacity(1 + 2 * NB);
+    let nblocks = 2 * gait.order() + 1;
+    let q_clear = |s: f64| side * conn.singularity_measure(&gait.shape_at_phase(s)) - eps;
+    // ∂/∂p of a shape function with gradient `gb` at phase s
+    let chain = |gb: &SVector<f64, NB>, s: f64| -> Vec<f64> {
+        let mut g = vec![0.0; NB * nblocks];
+        for block in 0..nblocks {
+            let (f, _) = basis(block, s);
+            for i in 0..NB {
+                g[block * NB + i] = gb[i] * f;
+            }
+        }
+        g
+    };
+    let (s, v) = minimum(&q_clear, m, h);
+    let b = gait.shape_at_phase(s);
+    let gb = SVector::<f64, NB>::from_fn(|i, _| {
+        let bd = SVector::<Dual64, NB>::from_fn(|k, _| {
+            let x = Dual64::from_re(b[k]);
+            if k == i { x.derivative() } else { x }
+        });
+        side * conn.singularity_measure(&bd).eps
+    });
+    out.push(Slack {
+        constraint: "clearance from the singular set".into(),
+        slack: v,
+        phase: s,
+        gradient: chain(&gb, s),
+    });
+    for i in 0..NB {
+        for (sign, what) in [(1.0, "upper"), (-1.0, "lower")] {
+            let q = |s: f64| bound - sign * gait.shape_at_phase(s)[i];
+            let (s, v) = minimum(&q, m, h);
+            let gb = SVector::<f64, NB>::from_fn(|k, _| if k == i { -sign } else { 0.0 });
+            out.push(Slack {
+                constraint: format!("{what} bound on joint {}", i + 1),
+                slack: v,
+                phase: s,
+                gradient: chain(&gb, s),
+            });
+        }
+    }
+    out
+}
+
+/// The smallest value of a periodic `q` over `[0, 2π)`: `m` samples, every sampled local
+/// minimum refined by golden section over its two neighbouring intervals.
+fn minimum(q: &impl Fn(f64) -> f64, m: usize, h: f64) -> (f64, f64) {
+    let vals: Vec<f64> = (0..m).map(|k| q(h * k as f64)).collect();
+    let mut best = (0.0, f64::INFINITY);
+    for k in 0..m {
+        let (prev, here, next) = (vals[(k + m - 1) % m], vals[k], vals[(k + 1) % m]);
+        if here <= prev && here <= next {
+            let s0 = h * k as f64;
+            let (s, v) = golden_min(q, s0 - h, s0 + h);
+            let (s, v) = if v < here { (s.rem_euclid(TAU), v) } else { (s0, here) };
+            if v < best.1 {
+                best = (s, v);
+            }
+        }
+    }
+    if best.1.is_infinite() {
+        // a constant function: every sample is a minimum of the others' value
+        best = (0.0, vals.first().copied().unwrap_or(f64::INFINITY));
+    }
+    best
+}
+
+/// One optimiser iteration, as reported to a progress monitor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    /// The barrier stage (0-based) and the number of stages.
+    pub stage: (usize, usize),
+    /// L-BFGS iterations so far, over all stages.
+    pub iterations: u64,
+    /// The iteration budget.
+    pub max_iter: u64,
+    /// The barrier cost at the current iterate.
+    pub cost: f64,
+}
+
+/// A progress callback, called after every iteration.
+pub type Monitor = Box<dyn FnMut(&Progress) + Send>;
+
+/// An optimal gait with its certificate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Optimum<const NB: usize> {
+    /// The gait (ω = 1).
+    pub gait: FourierGait<NB>,
+    /// `g(T)` by [`reconstruct`] at the problem's tolerance.
+    pub displacement: [f64; 3],
+    /// The path length in the shape metric.
+    pub cost: f64,
+    /// `x(T)` per unit path length.
+    pub efficiency: f64,
+    /// The objective's value.
+    pub objective: f64,
+    /// L-BFGS iterations over all stages.
+    pub iterations: u64,
+    /// Whether every barrier stage converged within the budget.
+    pub converged: bool,
+    /// Why the optimiser stopped.
+    pub stop: String,
+    /// The slack of every constraint at the returned gait (all positive).
+    pub slacks: Vec<Slack>,
+    /// Which sign of the singularity measure the gait keeps.
+    pub side: f64,
+}
+
+/// The barrier stages: `μ = |J| · 10^{−k}`, `k = 1 … STAGES`.
+const STAGES: usize = 7;
+
+/// A feasible point's objective, slacks and gradients.
+#[derive(Clone)]
+struct Point {
+    objective: f64,
+    gradient: Vec<f64>,
+    slacks: Vec<Slack>,
+}
+
+struct Evaluator<'a, C, const NB: usize> {
+    conn: &'a C,
+    problem: &'a GaitProblem<NB>,
+    side: f64,
+    samples: usize,
+}
+
+impl<C: LocalConnection<3, NB>, const NB: usize> Evaluator<'_, C, NB> {
+    /// `None` outside the feasible set (or where the gait cannot be reconstructed).
+    fn point(&self, p: &[f64]) -> Option<Point> {
+        let gait = from_coefficients::<NB>(p, 1.0).ok()?;
+        let slacks = slacks(self.conn, &gait, self.problem, self.side, self.samples);
+        if slacks.iter().any(|s| !(s.slack > 0.0)) {
+            return None;
+        }
+        let opts = self.problem.ode_options();
+        let d = displacement_gradient(self.conn, &gait, gradient_samples(self.problem.order), &opts).ok()?;
+        let (objective, gradient) = match self.problem.objective {
+            Objective::X => (d.displacement[0], d.gradient[0].clone()),
+            Objective::Y => (d.displacement[1], d.gradient[1].clone()),
+            Objective::Theta => (d.displacement[2], d.gradient[2].clone()),
+            Objective::Efficiency => {
+                let (len, dl) = path_length(&gait, &self.problem.metric, gradient_samples(self.problem.order));
+                let x = d.displacement[0];
+                let g = d.gradient[0].iter().zip(&dl).map(|(dx, dl)| (dx * len - x * dl) / (len * len)).collect();
+                (x / len, g)
+            }
+        };
+        objective.is_finite().then_some(Point {
+            objective,
+            gradient,
+            slacks,
+        })
+    }
+}
+
+/// The barrier function of one stage, caching its last point.
+struct Barrier<'a, C, const NB: usize> {
+    eval: &'a Evaluator<'a, C, NB>,
+    mu: f64,
+    cache: RefCell<Option<(Vec<f64>, Option<Point>)>>,
+}
+
+impl<C: LocalConnection<3, NB>, const NB: usize> Barrier<'_, C, NB> {
+    fn point(&self, p: &[f64]) -> Option<Point> {
+        if let Some((q, pt)) = self.cache.borrow().as_ref()
+            && q.as_slice() == p
+        {
+            return pt.clone();
+        }
+        let pt = self.eval.point(p);
+        *self.cache.borrow_mut() = Some((p.to_vec(), pt.clone()));
+        pt
+    }
+}
+
+impl<C: LocalConnection<3, NB>, const NB: usize> CostFunction for Barrier<'_, C, NB> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        Ok(match self.point(p) {
+            Some(pt) => -pt.objective - self.mu * pt.slacks.iter().map(|s| s.slack.ln()).sum::<f64>(),
+            None => f64::INFINITY,
+        })
+    }
+}
+
+impl<C: LocalConnection<3, NB>, const NB: usize> Gradient for Barrier<'_, C, NB> {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+    fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, argmin::core::Error> {
+        let pt = self
+            .point(p)
+            .ok_or_else(|| argmin::core::Error::msg("gradient requested outside the feasible set"))?;
+        let mut g: Vec<f64> = pt.gradient.iter().map(|v| -v).collect();
+        for s in &pt.slacks {
+            for (gi, si) in g.iter_mut().zip(&s.gradient) {
+                *gi -= self.mu * si / s.slack;
+            }
+        }
+        Ok(g)
+    }
+}
+
+type Iter = IterState<Vec<f64>, Vec<f64>, (), (), (), f64>;
+
+/// Forwards argmin's iterations to a [`Monitor`].
+struct Relay {
+    monitor: Arc<Mutex<Option<Monitor>>>,
+    stage: (usize, usize),
+    before: u64,
+    max_iter: u64,
+}
+
+impl Observe<Iter> for Relay {
+    fn observe_iter(&mut self, state: &Iter, _kv: &KV) -> Result<(), argmin::core::Error> {
+        if let Ok(mut m) = self.monitor.lock()
+            && let Some(f) = m.as_mut()
+        {
+            f(&Progress {
+                stage: self.stage,
+                iterations: self.before + state.get_iter(),
+                max_iter: self.max_iter,
+                cost: state.get_cost(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The result of one start.
+struct Run {
+    p: Vec<f64>,
+    objective: f64,
+    iterations: u64,
+    converged: bool,
+    stop: String,
+}
+
+/// Maximises the problem's objective over Fourier gaits of its order from one feasible start.
+fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
+    eval: &Evaluator<'_, C, NB>,
+    start: Vec<f64>,
+    budget: u64,
+    monitor: &Arc<Mutex<Option<Monitor>>>,
+) -> Result<Run, OptimizeError> {
+    let mut p = start;
+    let mut pt = eval.point(&p).ok_or(OptimizeError::Solver("the start is not feasible".into()))?;
+    let mut iterations = 0;
+    let mut converged = true;
+    let mut stop = "converged".to_string();
+    let scale_p = eval.problem.bound;
+    for stage in 0..STAGES {
+        let scale = pt.objective.abs().max(f64::MIN_POSITIVE);
+        let mu = scale * 10f64.powi(-(stage as i32 + 1));
+        let barrier = Barrier {
+            eval,
+            mu,
+            cache: RefCell::new(None),
+        };
+        let ls = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).map_err(solver)?)
+            .rho(0.5)
+            .map_err(solver)?;
+        let lbfgs = LBFGS::new(ls, 10)
+            .with_tolerance_grad(1e-9 * scale / scale_p)
+            .map_err(solver)?
+            .with_tolerance_cost(1e-15 * scale)
+            .map_err(solver)?;
+        let relay = Relay {
+            monitor: Arc::clone(monitor),
+            stage: (stage, STAGES),
+            before: iterations,
+            max_iter: iterations + budget,
+        };
+        let left = budget.saturating_sub(iterations);
+        if left == 0 {
+            converged = false;
+            stop = format!("stopped after {iterations} iterations (the --max-iter budget) in barrier stage {stage} of {STAGES}, before convergence");
+            break;
+        }
+        let res = Executor::new(barrier, lbfgs)
+            .configure(|s| s.param(p.clone()).max_iters(left))
+            .add_observer(relay, ObserverMode::Always)
+            .run()
+            .map_err(solver)?;
+        let state = res.state();
+        iterations += state.get_iter();
+        let best = state.get_best_param().or(state.get_param()).cloned().unwrap_or_else(|| p.clone());
+        match eval.point(&best) {
+            Some(q) => {
+                p = best;
+                pt = q;
+            }
+            None => return Err(OptimizeError::Solver("the optimiser returned an infeasible iterate".into())),
+        }
+        match state.get_termination_reason() {
+            Some(TerminationReason::SolverConverged) => {}
+            Some(TerminationReason::MaxItersReached) => {
+                converged = false;
+                stop = format!(
+                    "stopped after {iterations} iterations (the --max-iter budget) in barrier stage {} of {STAGES}, before convergence",
+                    stage + 1
+                );
+                break;
+            }
+            Some(other) => {
+                converged = false;
+                stop = format!("barrier stage {} of {STAGES} stopped without convergence: {other}", stage + 1);
+                break;
+            }
+            None => {}
+        }
+    }
+    Ok(Run {
+        p,
+        objective: pt.objective,
+        iterations,
+        converged,
+        stop,
+    })
+}
+
+fn solver(e: argmin::core::Error) -> OptimizeError {
+    OptimizeError::Solver(e.to_string())
+}
+
+/// Small feasible circles through the grid of centres `{−B/2, 0, B/2}^NB`, the better
+/// orientation of each, best objective first, with the side of the singular set they keep.
+fn starts<C: LocalConnection<3, NB>, const NB: usize>(
+    conn: &C,
+    problem: &GaitProblem<NB>,
+) -> Vec<(f64, f64, Vec<f64>)> {
+    let b = problem.bound;
+    let mut out = Vec::new();
+    let n = 3usize.pow(NB as u32);
+    for idx in 0..n {
+        let centre: [f64; NB] = std::array::from_fn(|i| (((idx / 3usize.pow(i as u32)) % 3) as f64 - 1.0) * 0.5 * b);
+        let sigma = conn.singularity_measure(&SVector::<f64, NB>::from(centre));
+        if sigma.abs() <= problem.clearance {
+            continue;
+        }
+        let side = sigma.signum();
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        for dir in [1.0, -1.0] {
+            let mut r = 0.25 * b;
+            for _ in 0..12 {
+                let amp = [r; NB];
+                let phases: [f64; NB] = std::array::from_fn(|i| dir * std::f64::consts::PI * i as f64 / NB as f64);
+                let Ok(mut g) = FourierGait::harmonic(centre, amp, phases, 1.0) else { break };
+                if problem.order > 1 {
+                    let mut p = coefficients(&g);
+                    p.resize(NB * (2 * problem.order + 1), 0.0);
+                    let Ok(h) = from_coefficients(&p, 1.0) else { break };
+                    g = h;
+                }
+                let eval = Evaluator {
+                    conn,
+                    problem,
+                    side,
+                    samples: scan(problem.order),
+                };
+                let p = coefficients(&g);
+                if let Some(pt) = eval.point(&p) {
+                    if best.as_ref().is_none_or(|(j, _)| pt.objective > *j) {
+                        best = Some((pt.objective, p));
+                    }
+                    break;
+                }
+                r *= 0.5;
+            }
+        }
+        if let Some((j, p)) = best {
+            out.push((j, side, p));
+        }
+    }
+    out.sort_by(|a, b| b.0.total_cmp(&a.0));
+    out
+}
+
+/// Constraint samples per cycle.
+fn scan(order: usize) -> usize {
+    64 * order.max(1)
+}
+
+/// The optimal gait: from the best small feasible circle on each side of the singular set
+/// (centres on the grid `{−B/2, 0, B/2}^NB`), a log-barrier L-BFGS run; the better optimum is
+/// checked on a scan twice as fine and reconstructed once more at the problem's tolerance.
+///
+/// # Errors
+/// [`OptimizeError::NoFeasibleStart`] when no start keeps the clearance;
+/// [`OptimizeError::ConstraintViolated`] if the returned gait fails the final check;
+/// [`OptimizeError::Reconstruction`] and [`OptimizeError::Solver`] for failures on the way.
+pub fn optimize<C, const NB: usize>(
+    conn: &C,
+    problem: &GaitProblem<NB>,
+    monitor: Option<Monitor>,
+) -> Result<Optimum<NB>, OptimizeError>
+where
+    C: LocalConnection<3, NB>,
+{
+    let candidates = starts(conn, problem);
+    let monitor = Arc::new(Mutex::new(monitor));
+    let mut best: Option<(Run, f64)> = None;
+    let mut used = 0;
+    for side in [1.0, -1.0] {
+        let Some((_, _, p)) = candidates.iter().find(|c| c.1 == side) else { continue };
+        let eval = Evaluator {
+            conn,
+            problem,
+            side,
+            samples: scan(problem.order),
+        };
+        let run = run_from(&eval, p.clone(), problem.max_iter.saturating_sub(used), &monitor)?;
+        used += run.iterations;
+        if best.as_ref().is_none_or(|(b, _)| run.objective > b.objective) {
+            best = Some((run, side));
+        }
+    }
+    let Some((run, side)) = best else {
+        return Err(OptimizeError::NoFeasibleStart {
+            clearance: problem.clearance,
+        });
+    };
+    let gait = from_coefficients::<NB>(&run.p, 1.0)?;
+    let slacks = certify(conn, &gait, problem, side)?;
+    let out = reconstruct(conn, &gait, &problem.ode_options())?;
+    let displacement: [f64; 3] = out.displacement.into();
+    let (cost, _) = path_length(&gait, &problem.metric, gradient_samples(problem.order));
+    let efficiency = displacement[0] / cost;
+    let objective = match problem.objective {
+        Objective::X => displacement[0],
+        Objective::Y => displacement[1],
+        Objective::Theta => displacement[2],
+        Objective::Efficiency => efficiency,
+    };
+    Ok(Optimum {
+        gait,
+        displacement,
+        cost,
+        efficiency,
+        objective,
+        iterations: used,
+        converged: run.converged,
+        stop: run.stop,
+        slacks,
+        side,
+    })
+}
+
+/// Checks every constraint of `problem` along `gait` on a scan twice as fine as the
+/// optimiser's, keeping `side · σ > ε`.
+///
+/// # Errors
+/// [`OptimizeError::ConstraintViolated`] naming the first violated constraint.
+pub fn certify<C, const NB: usize>(
+    conn: &C,
+    gait: &FourierGait<NB>,
+    problem: &GaitProblem<NB>,
+    side: f64,
+) -> Result<Vec<Slack>, OptimizeError>
+where
+    C: LocalConnection<3, NB>,
+{
+    let s = slacks(conn, gait, problem, side, 2 * scan(gait.order()));
+    if let Some(v) = s.iter().find(|v| !(v.slack > 0.0)) {
+        return Err(OptimizeError::ConstraintViolated {
+            constraint: v.constraint.clone(),
+            phase: v.phase,
+            slack: v.slack,
+        });
+    }
+    Ok(s)
+}
