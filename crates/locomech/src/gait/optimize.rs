@@ -116,7 +116,7 @@ pub struct GaitProblem<const NB: usize> {
 }
 
 impl<const NB: usize> GaitProblem<NB> {
-    /// A problem with the identity metric, `rtol = 1e-10` and at most 500 iterations.
+    /// A problem with the identity metric, `rtol = 1e-10` and at most 3000 iterations.
     ///
     /// ```
     /// use locomech::gait::optimize::{GaitProblem, Objective};
@@ -157,7 +157,7 @@ impl<const NB: usize> GaitProblem<NB> {
             clearance,
             metric: SMatrix::identity(),
             rtol: 1e-10,
-            max_iter: 500,
+            max_iter: 3000,
         })
     }
 
@@ -679,7 +679,7 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
             .rho(0.5)
             .map_err(solver)?;
         let lbfgs = LBFGS::new(ls, 10)
-            .with_tolerance_grad(1e-9 * scale / scale_p)
+            .with_tolerance_grad(1e-2 * mu / scale_p)
             .map_err(solver)?
             .with_tolerance_cost(1e-15 * scale)
             .map_err(solver)?;

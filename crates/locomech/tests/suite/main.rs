@@ -13,6 +13,7 @@ mod lie_laws;
 mod mechanical;
 mod ode;
 mod optimal_frames;
+mod optimize;
 mod platform;
 mod probes;
 mod properties;

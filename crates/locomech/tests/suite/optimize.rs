@@ -1,0 +1,226 @@
+//! Optimal gaits: the exact gradients against finite differences of the exact reconstruction,
+//! the constraints on every returned gait, and the optimiser against a brute-force search over
+//! ellipses.
+
+use locomech::connection::LocalConnection;
+use locomech::gait::optimize::{
+    GaitProblem, Objective, OptimizeError, certify, coefficients, displacement_gradient, from_coefficients, optimize,
+    path_length, slacks,
+};
+use locomech::gait::{EllipseGait, FourierGait, Gait, reconstruct};
+use locomech::ode::OdeOptions;
+use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
+use nalgebra::SMatrix;
+use rayon::prelude::*;
+use std::f64::consts::TAU;
+
+fn snake() -> WheeledChain {
+    WheeledChain::three_link(1.0, BodyFrame::Link1).unwrap()
+}
+
+/// A second-order gait below the singular line α1 = α2, away from it.
+fn test_gait() -> FourierGait<2> {
+    FourierGait::new(
+        [0.35, -0.45],
+        vec![[-0.3, -0.25], [0.04, -0.03]],
+        vec![[0.2, 0.1], [0.02, 0.05]],
+        1.0,
+    )
+    .unwrap()
+}
+
+fn x_of(c: &WheeledChain, p: &[f64], opts: &OdeOptions) -> [f64; 3] {
+    let g = from_coefficients::<2>(p, 1.0).unwrap();
+    reconstruct(c, &g, opts).unwrap().displacement.into()
+}
+
+#[test]
+fn displacement_gradient_matches_finite_differences() {
+    let c = snake();
+    let gait = test_gait();
+    let opts = OdeOptions::with_tolerances(1e-13, 1e-16);
+    let d = displacement_gradient(&c, &gait, 512, &opts).unwrap();
+    let exact: [f64; 3] = reconstruct(&c, &gait, &opts).unwrap().displacement.into();
+    for k in 0..3 {
+        assert!((d.displacement[k] - exact[k]).abs() < 1e-12, "{k}: {:?} vs {exact:?}", d.displacement);
+    }
+    let p = coefficients(&gait);
+    let h = 1e-5;
+    for j in 0..p.len() {
+        let (mut a, mut b) = (p.clone(), p.clone());
+        a[j] += h;
+        b[j] -= h;
+        let (fa, fb) = (x_of(&c, &a, &opts), x_of(&c, &b, &opts));
+        for k in 0..3 {
+            let fd = (fa[k] - fb[k]) / (2.0 * h);
+            let g = d.gradient[k][j];
+            assert!((fd - g).abs() < 1e-7 * (1.0 + g.abs()), "∂{k}/∂p{j}: exact {g}, finite differences {fd}");
+        }
+    }
+}
+
+#[test]
+fn path_length_and_slack_gradients_match_finite_differences() {
+    let c = snake();
+    let gait = test_gait();
+    let metric = SMatrix::<f64, 2, 2>::new(2.0, 0.3, 0.3, 1.0);
+    let problem = GaitProblem::<2>::new(Objective::X, 2, 1.0, 0.1).unwrap();
+    let (len, dl) = path_length(&gait, &metric, 512);
+    // the circle of radius r has length 2πr in the identity metric
+    let circle = FourierGait::new([0.0, 0.0], vec![[0.3, 0.0]], vec![[0.0, 0.3]], 1.0).unwrap();
+    assert!((path_length(&circle, &SMatrix::identity(), 64).0 - TAU * 0.3).abs() < 1e-14);
+    let sl = slacks(&c, &gait, &problem, -1.0, 128);
+    let p = coefficients(&gait);
+    let h = 1e-6;
+    for j in 0..p.len() {
+        let (mut a, mut b) = (p.clone(), p.clone());
+        a[j] += h;
+        b[j] -= h;
+        let (ga, gb) = (from_coefficients::<2>(&a, 1.0).unwrap(), from_coefficients::<2>(&b, 1.0).unwrap());
+        let fd = (path_length(&ga, &metric, 512).0 - path_length(&gb, &metric, 512).0) / (2.0 * h);
+        assert!((fd - dl[j]).abs() < 1e-7 * (1.0 + len), "∂L/∂p{j}: {} vs {fd}", dl[j]);
+        let (sa, sb) = (slacks(&c, &ga, &problem, -1.0, 128), slacks(&c, &gb, &problem, -1.0, 128));
+        for (k, s) in sl.iter().enumerate() {
+            let fd = (sa[k].slack - sb[k].slack) / (2.0 * h);
+            assert!((fd - s.gradient[j]).abs() < 1e-6, "{}: ∂/∂p{j} {} vs {fd}", s.constraint, s.gradient[j]);
+        }
+    }
+}
+
+/// The smallest `side · σ − ε` and the largest joint excursion over `n` phases: an
+/// independent check of a gait's constraints.
+fn dense_check<G: Gait<2>>(c: &WheeledChain, g: &G, side: f64, n: usize) -> (f64, f64) {
+    (0..n).fold((f64::INFINITY, 0.0f64), |(m, e), k| {
+        let b = g.shape_at_phase(TAU * k as f64 / n as f64);
+        (m.min(side * c.singularity_measure(&b)), e.max(b.amax()))
+    })
+}
+
+#[test]
+fn returned_gaits_keep_every_constraint() {
+    let c = snake();
+    for (objective, order, bound, clearance) in [
+        (Objective::X, 1, 1.0, 0.1),
+        (Objective::Theta, 1, 0.8, 0.2),
+        (Objective::Efficiency, 1, 1.0, 0.05),
+        (Objective::Y, 2, 1.0, 0.1),
+    ] {
+        let problem = GaitProblem::<2>::new(objective, order, bound, clearance).unwrap();
+        let o = optimize(&c, &problem, None).unwrap();
+        let (sigma, extent) = dense_check(&c, &o.gait, o.side, 20_000);
+        assert!(sigma > clearance, "{objective:?}: σ {sigma} ≤ ε {clearance}");
+        assert!(extent <= bound, "{objective:?}: a joint reaches {extent} > {bound}");
+        assert!(o.slacks.iter().all(|s| s.slack > 0.0));
+        // the optimum is reconstructed without any crossing of the singular set
+        let out = reconstruct(&c, &o.gait, &problem.ode_options()).unwrap();
+        assert!(out.crossings.is_empty());
+        assert_eq!(<[f64; 3]>::from(out.displacement), o.displacement);
+        assert!(o.objective > 0.0, "{objective:?}: {}", o.objective);
+    }
+}
+
+#[test]
+fn a_violating_gait_is_a_typed_error() {
+    let c = snake();
+    let problem = GaitProblem::<2>::new(Objective::X, 1, 1.0, 0.1).unwrap();
+    // a centred circle crosses α1 = α2 (removably): it breaks the clearance
+    let circle = FourierGait::new([0.0, 0.0], vec![[0.5, 0.0]], vec![[0.0, 0.5]], 1.0).unwrap();
+    for side in [1.0, -1.0] {
+        let e = certify(&c, &circle, &problem, side).unwrap_err();
+        assert!(matches!(e, OptimizeError::ConstraintViolated { ref constraint, .. } if constraint.contains("clearance")), "{e}");
+    }
+    // inside the clearance but beyond the joint bound
+    let wide = FourierGait::new([0.6, -0.6], vec![[0.45, 0.0]], vec![[0.0, 0.1]], 1.0).unwrap();
+    let e = certify(&c, &wide, &problem, -1.0).unwrap_err();
+    assert!(matches!(e, OptimizeError::ConstraintViolated { ref constraint, .. } if constraint == "upper bound on joint 1"), "{e}");
+    for bad in [
+        GaitProblem::<2>::new(Objective::X, 0, 1.0, 0.1),
+        GaitProblem::<2>::new(Objective::X, 1, f64::NAN, 0.1),
+        GaitProblem::<2>::new(Objective::X, 1, 1.0, 0.0),
+        GaitProblem::<2>::new(Objective::X, 1, 1.0, 1.0),
+    ] {
+        assert!(matches!(bad, Err(OptimizeError::InvalidParameter { .. })));
+    }
+    let p = GaitProblem::<2>::new(Objective::X, 1, 1.0, 0.1).unwrap();
+    assert!(p.clone().with_metric(SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 1.0)).is_err());
+    assert!(p.clone().with_metric(SMatrix::<f64, 2, 2>::new(1.0, 0.1, 0.0, 1.0)).is_err());
+    assert!(p.with_max_iter(0).is_err());
+    // no shape within B/2 = 0.05 of the straight snake keeps |σ| > 0.9
+    let thin = GaitProblem::<2>::new(Objective::X, 1, 0.1, 0.9).unwrap();
+    assert!(matches!(optimize(&c, &thin, None), Err(OptimizeError::NoFeasibleStart { .. })));
+}
+
+/// `x(T)` of the ellipse `(c1 + B1 cos s, c2 + B2 cos(s − φ))` if it keeps the constraints
+/// (an exact bound check, the clearance on 2048 phases), else −∞.
+fn ellipse_x(c: &WheeledChain, v: [f64; 5], bound: f64, clearance: f64, side: f64) -> f64 {
+    let [c1, c2, b1, b2, phi] = v;
+    if b1 < 0.0 || b2 < 0.0 || c1.abs() + b1 > bound || c2.abs() + b2 > bound {
+        return f64::NEG_INFINITY;
+    }
+    let Ok(g) = EllipseGait::new([c1, c2], [b1, b2], phi, 1.0) else {
+        return f64::NEG_INFINITY;
+    };
+    if dense_check(c, &g, side, 2048).0 <= clearance {
+        return f64::NEG_INFINITY;
+    }
+    reconstruct(c, &g, &OdeOptions::with_tolerances(1e-10, 1e-13)).map_or(f64::NEG_INFINITY, |o| o.displacement.x)
+}
+
+/// A brute-force maximum of `x(T)` over ellipses: a global grid (`n` values per parameter),
+/// then grids of 3⁵ ellipses about the best, halving the spacing whenever the centre stays best.
+fn brute_force(c: &WheeledChain, bound: f64, clearance: f64, side: f64, n: usize) -> (f64, [f64; 5]) {
+    let axis = |lo: f64, hi: f64, k: usize| lo + (hi - lo) * (k as f64 + 0.5) / n as f64;
+    let points: Vec<[f64; 5]> = (0..n.pow(5))
+        .map(|i| {
+            let d = |k: u32| (i / n.pow(k)) % n;
+            [
+                axis(-bound, bound, d(0)),
+                axis(-bound, bound, d(1)),
+                axis(0.0, bound, d(2)),
+                axis(0.0, bound, d(3)),
+                axis(0.0, TAU, d(4)),
+            ]
+        })
+        .collect();
+    let score = |v: &[f64; 5]| ellipse_x(c, *v, bound, clearance, side);
+    let mut best = points
+        .par_iter()
+        .map(|v| (score(v), *v))
+        .reduce(|| (f64::NEG_INFINITY, [0.0; 5]), |a, b| if b.0 > a.0 { b } else { a });
+    let mut h = [2.0 * bound / n as f64, 2.0 * bound / n as f64, bound / n as f64, bound / n as f64, TAU / n as f64];
+    while h[0] > 1e-7 {
+        let around: Vec<[f64; 5]> = (0..243)
+            .map(|i| std::array::from_fn(|k| best.1[k] + h[k] * (((i / 3usize.pow(k as u32)) % 3) as f64 - 1.0)))
+            .collect();
+        let next = around
+            .par_iter()
+            .map(|v| (score(v), *v))
+            .reduce(|| best, |a, b| if b.0 > a.0 { b } else { a });
+        if next.0 > best.0 {
+            best = next;
+        } else {
+            h = h.map(|v| v * 0.5);
+        }
+    }
+    best
+}
+
+#[test]
+fn optimiser_reaches_the_brute_force_optimum_over_ellipses() {
+    let c = snake();
+    let (bound, clearance) = (1.0, 0.1);
+    let problem = GaitProblem::<2>::new(Objective::X, 1, bound, clearance).unwrap();
+    let o = optimize(&c, &problem, None).unwrap();
+    assert!(o.converged, "{}", o.stop);
+    let n = if std::env::var_os("LOCOMECH_FULL_TESTS").is_some() { 8 } else { 4 };
+    let (x, v) = brute_force(&c, bound, clearance, o.side, n);
+    assert!(
+        (x - o.displacement[0]).abs() < 1e-4,
+        "brute force {x} at {v:?}, optimiser {} at {:?}",
+        o.displacement[0],
+        coefficients(&o.gait)
+    );
+    // the mirror image (α1, α2) → (−α2, −α1) on the other side of the line gives the same x
+    let (xm, _) = brute_force(&c, bound, clearance, -o.side, 3);
+    assert!((xm - x).abs() < 1e-4, "mirror {xm} vs {x}");
+}
