@@ -7,10 +7,10 @@
 //!   integration as [`reconstruct`]), not a Stokes estimate.
 //! * **Exact gradient.** With `ġ = g ξ` and `ξ = −A(b) b'`, the first variation of the
 //!   reconstruction is `δg(T) g(T)⁻¹ = ∫₀^{2π} Ad_{g(s)} δξ(s) ds`, with
-//!   `δξ = −(∂_i A b') δb_i − A_i δb'_i` from the exact connection Jacobian (dual numbers). The
-//!   integrand is smooth and periodic, so the trapezoidal rule on the reconstruction's own
-//!   dense output converges geometrically ([`displacement_gradient`]; tested against finite
-//!   differences).
+//!   `δξ = −(∂_i A b') δb_i − A_i δb'_i` from the exact connection Jacobian (dual numbers),
+//!   integrated by Simpson's rule on the reconstruction's own dense output (the integrand is
+//!   smooth but not periodic, since `g(2π) ≠ g(0)`) ([`displacement_gradient`]; tested against
+//!   finite differences).
 //! * **Constraints, typed.** Every joint obeys `|b_i(s)| ≤ B`, and the singularity measure
 //!   `σ` of the connection keeps one sign with `side · σ(b(s)) ≥ ε` along the whole gait, so
 //!   a gait never meets the singular set, removably or not (a removable crossing is a set of
@@ -266,7 +266,10 @@ pub fn coefficients<const NB: usize>(g: &FourierGait<NB>) -> Vec<f64> {
 pub fn from_coefficients<const NB: usize>(p: &[f64], omega: f64) -> Result<FourierGait<NB>, InvalidGait> {
     let blocks = p.len() / NB.max(1);
     if NB == 0 || p.len() % NB != 0 || blocks.is_multiple_of(2) {
-        return Err(InvalidGait::Coefficients { len: p.len(), joints: NB });
+        return Err(InvalidGait::Coefficients {
+            len: p.len(),
+            joints: NB,
+        });
     }
     let block = |k: usize| -> [f64; NB] { std::array::from_fn(|i| p[k * NB + i]) };
     let order = (blocks - 1) / 2;
@@ -305,8 +308,8 @@ fn gradient_samples(order: usize) -> usize {
 }
 
 /// `g(T)` by the reconstruction and its gradient by the first variation
-/// `δg(T) g(T)⁻¹ = ∫ Ad_{g(s)} δξ(s) ds` (trapezoidal rule on `samples` phases of the dense
-/// output; the integrand is smooth and periodic off the singular set).
+/// `δg(T) g(T)⁻¹ = ∫ Ad_{g(s)} δξ(s) ds` (Simpson's rule on `samples` intervals of the dense
+/// output, rounded up to even; fourth order, the integrand being smooth off the singular set).
 ///
 /// # Errors
 /// [`GaitError`] when the gait cannot be reconstructed, or when it meets the singular set
@@ -320,13 +323,22 @@ pub fn displacement_gradient<C, const NB: usize>(
 where
     C: LocalConnection<3, NB>,
 {
-    let m = samples.max(16);
+    // Simpson's rule needs an even number of intervals
+    let m = samples.max(16).next_multiple_of(2);
     let traj = trajectory(conn, gait, 1, m, opts)?;
     let last = traj.last().map_or(Pose::new(0.0, 0.0, 0.0), |(_, _, g)| *g);
     let np = NB * (2 * gait.order() + 1);
     let mut w = [vec![0.0; np], vec![0.0; np], vec![0.0; np]];
     let h = TAU / m as f64;
-    for (s, b, g) in traj.iter().take(m) {
+    for (k, (s, b, g)) in traj.iter().enumerate().take(m + 1) {
+        let weight = h / 3.0
+            * if k == 0 || k == m {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
         let (_, bd) = gait.at_phase(*s);
         let jac = conn.jacobian(*b)?;
         let (sn, cs) = g.theta.sin_cos();
@@ -346,7 +358,7 @@ where
                 let (f, fd) = basis(block, *s);
                 let j = block * NB + i;
                 for c in 0..3 {
-                    w[c][j] += h * (u[c] * f + a[c] * fd);
+                    w[c][j] += weight * (u[c] * f + a[c] * fd);
                 }
             }
         }
@@ -408,7 +420,13 @@ pub struct Slack {
 /// The slacks of every constraint along `gait`, tightest point first refined: clearance
 /// `side · σ(b) − ε` and joint bounds `B ∓ b_i`, each minimised over the gait (`samples`
 /// phases, then golden-section refinement of every sampled local minimum).
-pub fn slacks<C, const NB: usize>(conn: &C, gait: &FourierGait<NB>, problem: &GaitProblem<NB>, side: f64, samples: usize) -> Vec<Slack>
+pub fn slacks<C, const NB: usize>(
+    conn: &C,
+    gait: &FourierGait<NB>,
+    problem: &GaitProblem<NB>,
+    side: f64,
+    samples: usize,
+) -> Vec<Slack>
 where
     C: LocalConnection<3, NB>,
 {
@@ -559,7 +577,11 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Evaluator<'_, C, NB> {
             Objective::Efficiency => {
                 let (len, dl) = path_length(&gait, &self.problem.metric, gradient_samples(self.problem.order));
                 let x = d.displacement[0];
-                let g = d.gradient[0].iter().zip(&dl).map(|(dx, dl)| (dx * len - x * dl) / (len * len)).collect();
+                let g = d.gradient[0]
+                    .iter()
+                    .zip(&dl)
+                    .map(|(dx, dl)| (dx * len - x * dl) / (len * len))
+                    .collect();
                 (x / len, g)
             }
         };
@@ -662,7 +684,9 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
     monitor: &Arc<Mutex<Option<Monitor>>>,
 ) -> Result<Run, OptimizeError> {
     let mut p = start;
-    let mut pt = eval.point(&p).ok_or(OptimizeError::Solver("the start is not feasible".into()))?;
+    let mut pt = eval
+        .point(&p)
+        .ok_or(OptimizeError::Solver("the start is not feasible".into()))?;
     let mut iterations = 0;
     let mut converged = true;
     let mut stop = "converged".to_string();
@@ -692,7 +716,9 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
         let left = budget.saturating_sub(iterations);
         if left == 0 {
             converged = false;
-            stop = format!("stopped after {iterations} iterations (the --max-iter budget) in barrier stage {stage} of {STAGES}, before convergence");
+            stop = format!(
+                "stopped after {iterations} iterations (the --max-iter budget) in barrier stage {stage} of {STAGES}, before convergence"
+            );
             break;
         }
         let res = Executor::new(barrier, lbfgs)
@@ -702,13 +728,21 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
             .map_err(solver)?;
         let state = res.state();
         iterations += state.get_iter();
-        let best = state.get_best_param().or(state.get_param()).cloned().unwrap_or_else(|| p.clone());
+        let best = state
+            .get_best_param()
+            .or(state.get_param())
+            .cloned()
+            .unwrap_or_else(|| p.clone());
         match eval.point(&best) {
             Some(q) => {
                 p = best;
                 pt = q;
             }
-            None => return Err(OptimizeError::Solver("the optimiser returned an infeasible iterate".into())),
+            None => {
+                return Err(OptimizeError::Solver(
+                    "the optimiser returned an infeasible iterate".into(),
+                ));
+            }
         }
         match state.get_termination_reason() {
             Some(TerminationReason::SolverConverged) => {}
@@ -722,7 +756,10 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
             }
             Some(other) => {
                 converged = false;
-                stop = format!("barrier stage {} of {STAGES} stopped without convergence: {other}", stage + 1);
+                stop = format!(
+                    "barrier stage {} of {STAGES} stopped without convergence: {other}",
+                    stage + 1
+                );
                 break;
             }
             None => {}
@@ -763,7 +800,9 @@ fn starts<C: LocalConnection<3, NB>, const NB: usize>(
             for _ in 0..12 {
                 let amp = [r; NB];
                 let phases: [f64; NB] = std::array::from_fn(|i| dir * std::f64::consts::PI * i as f64 / NB as f64);
-                let Ok(mut g) = FourierGait::harmonic(centre, amp, phases, 1.0) else { break };
+                let Ok(mut g) = FourierGait::harmonic(centre, amp, phases, 1.0) else {
+                    break;
+                };
                 if problem.order > 1 {
                     let mut p = coefficients(&g);
                     p.resize(NB * (2 * problem.order + 1), 0.0);
@@ -820,7 +859,9 @@ where
     let mut best: Option<(Run, f64)> = None;
     let mut used = 0;
     for side in [1.0, -1.0] {
-        let Some((_, _, p)) = candidates.iter().find(|c| c.1 == side) else { continue };
+        let Some((_, _, p)) = candidates.iter().find(|c| c.1 == side) else {
+            continue;
+        };
         let eval = Evaluator {
             conn,
             problem,
