@@ -25,6 +25,7 @@ macro_rules! errln {
 mod animations;
 mod beanie;
 mod common;
+mod gait;
 mod journal;
 mod output;
 mod platform;
@@ -85,6 +86,8 @@ struct Cli {
 enum Command {
     /// The three-link kinematic wheeled snake: connection, curvature, gaits.
     Snake(snake::SnakeArgs),
+    /// Gaits of any kinematic chain: optimal Fourier gaits.
+    Gait(gait::GaitArgs),
     /// The three-link robot on a movable platform: mechanical connection, inputs, drives, harmonic balance.
     Platform(platform::PlatformArgs),
     /// The Chaplygin beanie on a platform: simulation, frequency sweeps, stability.
@@ -138,6 +141,7 @@ fn main() -> ExitCode {
     start_threads(&ui);
     let result = match cli.command {
         Command::Snake(a) => snake::run(a, &ui),
+        Command::Gait(a) => gait::run(a, &ui),
         Command::Platform(a) => platform::run(a, &ui),
         Command::Beanie(a) => beanie::run(a, &ui),
         Command::Reproduce(a) => reproduce::run(a, &ui),
