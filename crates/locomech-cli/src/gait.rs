@@ -142,7 +142,10 @@ fn optimize_gait<const NB: usize>(chain: &WheeledChain<NB>, set: &Settings, ui: 
     let o = result?;
     ui.detail(format!("optimised in {:.3} s", start.elapsed().as_secs_f64()));
     if !o.converged {
-        errln!("warning: the optimiser did not converge: {}; the gait printed is the best feasible one found", o.stop);
+        errln!(
+            "warning: the optimiser did not converge: {}; the gait printed is the best feasible one found",
+            o.stop
+        );
     }
     print_optimum(&o, set)?;
     Ok(ExitCode::SUCCESS)
@@ -193,7 +196,12 @@ fn print_optimum<const NB: usize>(o: &Optimum<NB>, set: &Settings) -> Result<()>
                 num(set.clearance),
             ];
             row.extend(o.displacement.iter().map(|v| num(*v)));
-            row.extend([num(o.cost), num(o.efficiency), o.iterations.to_string(), o.converged.to_string()]);
+            row.extend([
+                num(o.cost),
+                num(o.efficiency),
+                o.iterations.to_string(),
+                o.converged.to_string(),
+            ]);
             row.extend(coefficients(&o.gait).iter().map(|v| num(*v)));
             let header: Vec<&str> = header.iter().map(String::as_str).collect();
             print_csv(&header, &[row])
@@ -207,7 +215,12 @@ fn print_optimum<const NB: usize>(o: &Optimum<NB>, set: &Settings) -> Result<()>
                 num(set.clearance)
             );
             let d = o.displacement;
-            outln!("displacement g(T)   x {}   y {}   θ {}", fmt(d[0]), fmt(d[1]), fmt(d[2]));
+            outln!(
+                "displacement g(T)   x {}   y {}   θ {}",
+                fmt(d[0]),
+                fmt(d[1]),
+                fmt(d[2])
+            );
             outln!("path length (cost)  {}", fmt(o.cost));
             outln!("efficiency x/L      {}", fmt(o.efficiency));
             outln!(

@@ -8,6 +8,7 @@ mod attack;
 mod beanie_cli;
 mod common;
 mod hostile;
+mod optimize_cli;
 mod pgf;
 mod platform_cli;
 mod progress;
