@@ -265,7 +265,7 @@ pub fn coefficients<const NB: usize>(g: &FourierGait<NB>) -> Vec<f64> {
 /// [`InvalidGait`] for a length that is not `NB (2N + 1)`, non-finite values or a motionless gait.
 pub fn from_coefficients<const NB: usize>(p: &[f64], omega: f64) -> Result<FourierGait<NB>, InvalidGait> {
     let blocks = p.len() / NB.max(1);
-    if NB == 0 || p.len() % NB != 0 || blocks.is_multiple_of(2) {
+    if NB == 0 || !p.len().is_multiple_of(NB) || blocks.is_multiple_of(2) {
         return Err(InvalidGait::Coefficients {
             len: p.len(),
             joints: NB,
@@ -565,7 +565,7 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Evaluator<'_, C, NB> {
     fn point(&self, p: &[f64]) -> Option<Point> {
         let gait = from_coefficients::<NB>(p, 1.0).ok()?;
         let slacks = slacks(self.conn, &gait, self.problem, self.side, self.samples);
-        if slacks.iter().any(|s| !(s.slack > 0.0)) {
+        if slacks.iter().any(|s| s.slack.is_nan() || s.slack <= 0.0) {
             return None;
         }
         let opts = self.problem.ode_options();
@@ -920,7 +920,7 @@ where
     C: LocalConnection<3, NB>,
 {
     let s = slacks(conn, gait, problem, side, 2 * scan(gait.order()));
-    if let Some(v) = s.iter().find(|v| !(v.slack > 0.0)) {
+    if let Some(v) = s.iter().find(|v| v.slack.is_nan() || v.slack <= 0.0) {
         return Err(OptimizeError::ConstraintViolated {
             constraint: v.constraint.clone(),
             phase: v.phase,
