@@ -30,6 +30,18 @@ pub struct PlatformInputs {
     pub phase_rate: f64,
 }
 
+/// A body-frame platform input `t ↦ (u̇_p, v̇_p)` that a drive can follow.
+pub trait PlatformInput: Sync {
+    /// `(u̇_p, v̇_p)` at time `t`.
+    fn input(&self, t: f64) -> [f64; 2];
+}
+
+impl PlatformInput for PlatformInputs {
+    fn input(&self, t: f64) -> [f64; 2] {
+        self.at(t)
+    }
+}
+
 impl PlatformInputs {
     /// `(u̇_p, v̇_p)` at time `t`.
     pub fn at(&self, t: f64) -> [f64; 2] {
@@ -192,17 +204,17 @@ pub enum DriveError {
     Integration(#[source] OdeError<ConnectionError>),
 }
 
-struct Drive<'a, S> {
+struct Drive<'a, S, I> {
     platform: &'a OnPlatform<S, 3>,
-    inputs: PlatformInputs,
+    inputs: &'a I,
 }
 
-impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> OdeSystem<5> for Drive<'_, S> {
+impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>, I: PlatformInput> OdeSystem<5> for Drive<'_, S, I> {
     type Error = ConnectionError;
     /// State `[α1, α2, x, y, θ]`.
     fn rhs(&self, t: f64, y: &[f64; 5], dy: &mut [f64; 5]) -> Result<(), ConnectionError> {
         let b = [y[0], y[1]];
-        let bd = self.platform.shape_velocity(b, self.inputs.at(t))?;
+        let bd = self.platform.shape_velocity(b, self.inputs.input(t))?;
         let a = self.platform.robot().connection_at(b)?;
         let xi = -(a * SVector::<f64, 2>::from(bd));
         let (s, c) = y[4].sin_cos();
@@ -226,9 +238,9 @@ fn measures<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(p: &OnPlatform<S, 3>, 
 /// Singularity measures below this count as "at a singular shape" when a step fails.
 const NEAR_SINGULAR: f64 = 1e-2;
 
-struct Watch<'a, 'e, S> {
+struct Watch<'a, 'e, S, I> {
     platform: &'a OnPlatform<S, 3>,
-    inputs: PlatformInputs,
+    inputs: &'a I,
     margin: f64,
     dt: f64,
     next: f64,
@@ -238,16 +250,16 @@ struct Watch<'a, 'e, S> {
     stop: Option<DriveStop>,
 }
 
-fn sample(inputs: &PlatformInputs, t: f64, y: &[f64; 5]) -> DriveSample {
+fn sample<I: PlatformInput>(inputs: &I, t: f64, y: &[f64; 5]) -> DriveSample {
     DriveSample {
         t,
         shape: [y[0], y[1]],
         pose: [y[2], y[3], y[4]],
-        input: inputs.at(t),
+        input: inputs.input(t),
     }
 }
 
-impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> Observer<5> for Watch<'_, '_, S> {
+impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>, I: PlatformInput> Observer<5> for Watch<'_, '_, S, I> {
     fn observe(&mut self, step: &mut StepView<'_, 5>) -> Control<5> {
         let (mut t_stop, mut reason) = (f64::INFINITY, None);
         if step.t > step.t_prev {
@@ -271,7 +283,7 @@ impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> Observer<5> for Watch<'_, '_,
         let end = step.t.min(t_stop);
         while self.next <= end + 1e-12 * end.abs() {
             let y = step.at(self.next);
-            let s = sample(&self.inputs, self.next, &y);
+            let s = sample(self.inputs, self.next, &y);
             (self.each)(&s);
             self.last_sample = Some(s);
             self.count += 1;
@@ -352,6 +364,26 @@ pub fn drive_each<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(
             ));
         }
     }
+    drive_input_each(platform, &inputs, b0, t_end, opts, each)
+}
+
+/// [`drive_each`] for any body-frame platform input (e.g. a designed one,
+/// [`crate::analysis::design`]).
+///
+/// # Errors
+/// As [`drive`].
+pub fn drive_input_each<S: LocalConnection<3, 2> + RigidBodies<3, 2>, I: PlatformInput>(
+    platform: &OnPlatform<S, 3>,
+    inputs: &I,
+    b0: [f64; 2],
+    t_end: f64,
+    opts: &DriveOptions,
+    each: &mut dyn FnMut(&DriveSample),
+) -> Result<DriveEnd, DriveError> {
+    let invalid = |reason: String| Err(DriveError::Invalid { reason });
+    if !(t_end > 0.0 && t_end <= MAX_T_END) {
+        return invalid(format!("the final time must lie in (0, {MAX_T_END:e}], got {t_end:?}"));
+    }
     if !(opts.sample_dt > 0.0 && opts.sample_dt.is_finite()) || t_end / opts.sample_dt > MAX_SAMPLES {
         return invalid(format!(
             "the sampling interval {} gives more than {MAX_SAMPLES:e} samples over t-end {t_end}",
@@ -386,7 +418,7 @@ pub fn drive_each<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(
     let (t, y, stats) = match result {
         Ok(sol) => (sol.t, sol.y, sol.stats),
         Err(e) => {
-            let last = watch.last_sample.unwrap_or(sample(&inputs, 0.0, &y0));
+            let last = watch.last_sample.unwrap_or(sample(inputs, 0.0, &y0));
             let y = [last.shape[0], last.shape[1], last.pose[0], last.pose[1], last.pose[2]];
             let (si, se) = measures(platform, &y);
             // A connection that failed inside a step is a singular shape; a collapsed step or a
@@ -415,7 +447,7 @@ pub fn drive_each<S: LocalConnection<3, 2> + RigidBodies<3, 2>>(
             (last.t, y, OdeStats::default())
         }
     };
-    let last = sample(&inputs, t, &y);
+    let last = sample(inputs, t, &y);
     if watch.last_sample.is_none_or(|s| s.t < t) {
         (watch.each)(&last);
     }

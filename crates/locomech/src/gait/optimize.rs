@@ -283,7 +283,7 @@ pub fn from_coefficients<const NB: usize>(p: &[f64], omega: f64) -> Result<Fouri
 
 /// `(φ(s), φ'(s))` of the basis function of block `block` (0: mean, `2k − 1`: `cos ks`, `2k`:
 /// `sin ks`).
-fn basis(block: usize, s: f64) -> (f64, f64) {
+pub(crate) fn basis(block: usize, s: f64) -> (f64, f64) {
     if block == 0 {
         return (1.0, 0.0);
     }
@@ -480,7 +480,7 @@ where
 
 /// The smallest value of a periodic `q` over `[0, 2π)`: `m` samples, every sampled local
 /// minimum refined by golden section over its two neighbouring intervals.
-fn minimum(q: &impl Fn(f64) -> f64, m: usize, h: f64) -> (f64, f64) {
+pub(crate) fn minimum(q: &impl Fn(f64) -> f64, m: usize, h: f64) -> (f64, f64) {
     let vals: Vec<f64> = (0..m).map(|k| q(h * k as f64)).collect();
     let mut best = (0.0, f64::INFINITY);
     for k in 0..m {
@@ -545,12 +545,21 @@ pub struct Optimum<const NB: usize> {
 /// The barrier stages: `μ = |J| · 10^{−k}`, `k = 1 … STAGES`.
 const STAGES: usize = 7;
 
-/// A feasible point's objective, slacks and gradients.
+/// A feasible point's objective (maximised), slacks and gradients.
 #[derive(Clone)]
-struct Point {
-    objective: f64,
-    gradient: Vec<f64>,
-    slacks: Vec<Slack>,
+pub(crate) struct Point {
+    pub(crate) objective: f64,
+    pub(crate) gradient: Vec<f64>,
+    pub(crate) slacks: Vec<Slack>,
+}
+
+/// A problem the log-barrier runner maximises: a feasible point's objective and slacks, or
+/// `None` outside the feasible set.
+pub(crate) trait Feasible {
+    /// The objective, its gradient and the slacks at `p`, `None` where infeasible.
+    fn point(&self, p: &[f64]) -> Option<Point>;
+    /// A typical size of the parameters (sets the gradient tolerance).
+    fn parameter_scale(&self) -> f64;
 }
 
 struct Evaluator<'a, C, const NB: usize> {
@@ -560,7 +569,11 @@ struct Evaluator<'a, C, const NB: usize> {
     samples: usize,
 }
 
-impl<C: LocalConnection<3, NB>, const NB: usize> Evaluator<'_, C, NB> {
+impl<C: LocalConnection<3, NB>, const NB: usize> Feasible for Evaluator<'_, C, NB> {
+    fn parameter_scale(&self) -> f64 {
+        self.problem.bound
+    }
+
     /// `None` outside the feasible set (or where the gait cannot be reconstructed).
     fn point(&self, p: &[f64]) -> Option<Point> {
         let gait = from_coefficients::<NB>(p, 1.0).ok()?;
@@ -594,13 +607,13 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Evaluator<'_, C, NB> {
 }
 
 /// The barrier function of one stage, caching its last point.
-struct Barrier<'a, C, const NB: usize> {
-    eval: &'a Evaluator<'a, C, NB>,
+struct Barrier<'a, E> {
+    eval: &'a E,
     mu: f64,
     cache: RefCell<Option<(Vec<f64>, Option<Point>)>>,
 }
 
-impl<C: LocalConnection<3, NB>, const NB: usize> Barrier<'_, C, NB> {
+impl<E: Feasible> Barrier<'_, E> {
     fn point(&self, p: &[f64]) -> Option<Point> {
         if let Some((q, pt)) = self.cache.borrow().as_ref()
             && q.as_slice() == p
@@ -613,7 +626,7 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Barrier<'_, C, NB> {
     }
 }
 
-impl<C: LocalConnection<3, NB>, const NB: usize> CostFunction for Barrier<'_, C, NB> {
+impl<E: Feasible> CostFunction for Barrier<'_, E> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
@@ -624,7 +637,7 @@ impl<C: LocalConnection<3, NB>, const NB: usize> CostFunction for Barrier<'_, C,
     }
 }
 
-impl<C: LocalConnection<3, NB>, const NB: usize> Gradient for Barrier<'_, C, NB> {
+impl<E: Feasible> Gradient for Barrier<'_, E> {
     type Param = Vec<f64>;
     type Gradient = Vec<f64>;
     fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, argmin::core::Error> {
@@ -668,17 +681,18 @@ impl Observe<Iter> for Relay {
 }
 
 /// The result of one start.
-struct Run {
-    p: Vec<f64>,
-    objective: f64,
-    iterations: u64,
-    converged: bool,
-    stop: String,
+pub(crate) struct Run {
+    pub(crate) p: Vec<f64>,
+    pub(crate) objective: f64,
+    pub(crate) iterations: u64,
+    pub(crate) converged: bool,
+    pub(crate) stop: String,
 }
 
-/// Maximises the problem's objective over Fourier gaits of its order from one feasible start.
-fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
-    eval: &Evaluator<'_, C, NB>,
+/// Maximises a problem's objective from one feasible start: log-barrier stages with
+/// `μ = |J| · 10^{−k}`, L-BFGS with a backtracking Armijo line search in each.
+pub(crate) fn run_from<E: Feasible>(
+    eval: &E,
     start: Vec<f64>,
     budget: u64,
     monitor: &Arc<Mutex<Option<Monitor>>>,
@@ -690,7 +704,7 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
     let mut iterations = 0;
     let mut converged = true;
     let mut stop = "converged".to_string();
-    let scale_p = eval.problem.bound;
+    let scale_p = eval.parameter_scale();
     for stage in 0..STAGES {
         let scale = pt.objective.abs().max(f64::MIN_POSITIVE);
         let mu = scale * 10f64.powi(-(stage as i32 + 1));

@@ -256,9 +256,18 @@ where
     /// # Errors
     /// [`ConnectionError`] at singular or non-finite shapes.
     pub fn invertibility(&self, b: [f64; 2]) -> Result<f64, ConnectionError> {
-        let a = self.connection_at(b)?;
+        self.invertibility_of(&SVector::<f64, 2>::from(b))
+    }
+
+    /// [`Self::invertibility`] for any scalar (its exact gradient in dual numbers).
+    ///
+    /// # Errors
+    /// [`ConnectionError`] at singular or non-finite shapes.
+    pub fn invertibility_of<T: Scalar>(&self, b: &SVector<T, 2>) -> Result<T, ConnectionError> {
+        let a = self.connection(b)?;
         let norms = a.row(0).norm() * a.row(1).norm();
-        Ok(if norms > 0.0 { a.determinant() / norms } else { 0.0 })
+        let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+        Ok(if norms.value() > 0.0 { det / norms } else { T::zero() })
     }
 
     /// The shape velocity `ḃ = −A_ext(b)⁻¹ (u̇_p, v̇_p)` that body-frame platform velocities
