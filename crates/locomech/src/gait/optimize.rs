@@ -232,6 +232,11 @@ impl<const NB: usize> GaitProblem<NB> {
         self.bound
     }
 
+    /// The iteration budget.
+    pub fn max_iter(&self) -> u64 {
+        self.max_iter
+    }
+
     /// The clearance `ε` from the singular set.
     pub fn clearance(&self) -> f64 {
         self.clearance

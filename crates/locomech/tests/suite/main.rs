@@ -7,6 +7,7 @@
 mod beanie;
 mod beanie_reduction;
 mod chain_oracle;
+mod design;
 mod dynamics;
 mod gait;
 mod lie_laws;
