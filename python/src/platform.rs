@@ -10,35 +10,15 @@ use locomech::analysis::harmonic::harmonic_balance;
 use locomech::connection::rotated::Rotated;
 use locomech::connection::{LocalConnection, joint_pairs};
 use locomech::gait::{Gait, push_each};
-use locomech::model::Robot;
+use locomech::model::{AnyPlatform, Robot};
 use locomech::ode::OdeOptions;
 use locomech::system::platform::{INVERTIBILITY_TOLERANCE, OnPlatform};
 use locomech::system::wheeled_chain::WheeledChain;
+use locomech::with_platform;
 use nalgebra::SMatrix;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-
-/// A robot on a platform, of any supported number of joints.
-#[derive(Debug, Clone)]
-enum Sys {
-    J2(OnPlatform<WheeledChain<2>, 3>),
-    J3(OnPlatform<WheeledChain<3>, 4>),
-    J4(OnPlatform<WheeledChain<4>, 5>),
-    J5(OnPlatform<WheeledChain<5>, 6>),
-}
-
-/// Runs `$body` with `$p` bound to the robot on its platform, whatever its number of joints.
-macro_rules! with_platform {
-    ($sys:expr, $p:ident => $body:expr) => {
-        match $sys {
-            Sys::J2($p) => $body,
-            Sys::J3($p) => $body,
-            Sys::J4($p) => $body,
-            Sys::J5($p) => $body,
-        }
-    };
-}
 
 /// The integrator settings of `platform inputs` and `platform harmonic-balance`.
 fn tight() -> OdeOptions {
@@ -65,14 +45,14 @@ fn det2(m: &SMatrix<f64, 2, 2>) -> f64 {
 /// Velocities ``(u̇_p, v̇_p)`` are the platform's in the robot's body frame.
 #[pyclass(module = "locomech", frozen)]
 pub struct Platform {
-    sys: Sys,
+    sys: AnyPlatform,
 }
 
 impl Platform {
     /// The two-joint robot, for the operations that need one.
     fn two_joints(&self, what: &str, why: &str) -> Result<&OnPlatform<WheeledChain<2>, 3>> {
         match &self.sys {
-            Sys::J2(s) => Ok(s),
+            AnyPlatform::J2(s) => Ok(s),
             other => Err(Error::invalid(format!(
                 "{what} needs a two-joint robot ({why}); the robot has {} joints",
                 with_platform!(other, p => p.robot().links().len() - 1)
@@ -97,7 +77,9 @@ impl Platform {
     ) -> PyResult<Self> {
         let chain = paper_chain(R, [R1, R2, R3], "link1")?;
         let sys = OnPlatform::wheeled_chain(chain, Ml, J, Mp).map_err(Error::from)?;
-        Ok(Self { sys: Sys::J2(sys) })
+        Ok(Self {
+            sys: AnyPlatform::J2(sys),
+        })
     }
 
     /// The robot on its platform of a robot file (TOML, kind "on-platform"). Raises
@@ -115,20 +97,7 @@ impl Platform {
                 .into());
             }
         };
-        let e = |err| Error::from(err).context(&name);
-        let sys = match spec.joints() {
-            2 => Sys::J2(spec.system().map_err(e)?),
-            3 => Sys::J3(spec.system().map_err(e)?),
-            4 => Sys::J4(spec.system().map_err(e)?),
-            5 => Sys::J5(spec.system().map_err(e)?),
-            n => {
-                return Err(Error::file(format!(
-                    "{name}: links: {} links given; robots on a platform have 3 to 6 links",
-                    n + 1
-                ))
-                .into());
-            }
-        };
+        let sys = spec.any_system().map_err(|e| Error::from(e).context(&name))?;
         Ok(Self { sys })
     }
 
@@ -203,19 +172,19 @@ impl Platform {
         let center = optional_list(center, "center")?;
         let c = center.as_deref();
         let out = match &self.sys {
-            Sys::J2(p) => {
+            AnyPlatform::J2(p) => {
                 let g = ellipse_gait(Some(c.unwrap_or(&[0.0, 0.0])), &amplitude, &phase, 1.0)?;
                 py.detach(|| push_series(p, &g, samples))?
             }
-            Sys::J3(p) => {
+            AnyPlatform::J3(p) => {
                 let g = harmonic_gait::<3>(c, &amplitude, &phase, 1.0)?;
                 py.detach(|| push_series(p, &g, samples))?
             }
-            Sys::J4(p) => {
+            AnyPlatform::J4(p) => {
                 let g = harmonic_gait::<4>(c, &amplitude, &phase, 1.0)?;
                 py.detach(|| push_series(p, &g, samples))?
             }
-            Sys::J5(p) => {
+            AnyPlatform::J5(p) => {
                 let g = harmonic_gait::<5>(c, &amplitude, &phase, 1.0)?;
                 py.detach(|| push_series(p, &g, samples))?
             }

@@ -6,64 +6,16 @@ use crate::error::{Error, Result};
 use locomech::connection::grid::{ShapeGrid, evaluate_rows};
 use locomech::connection::{LocalConnection, Slice, joint_pairs};
 use locomech::gait::{EllipseGait, FourierGait, Gait, reconstruct, stokes, trajectory};
-use locomech::model::{self, ChainSpec, Robot};
+use locomech::model::{self, AnyChain, Robot};
 use locomech::ode::OdeOptions;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
+use locomech::with_chain;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-
-/// A kinematic chain of any supported number of joints.
-#[derive(Debug, Clone)]
-pub enum Chain {
-    /// Three links.
-    J2(WheeledChain<2>),
-    /// Four links.
-    J3(WheeledChain<3>),
-    /// Five links.
-    J4(WheeledChain<4>),
-    /// Six links.
-    J5(WheeledChain<5>),
-}
-
-/// Runs `$body` with `$c` bound to the chain, whatever its number of joints (a const).
-macro_rules! with_chain {
-    ($chain:expr, $c:ident => $body:expr) => {
-        match $chain {
-            Chain::J2($c) => $body,
-            Chain::J3($c) => $body,
-            Chain::J4($c) => $body,
-            Chain::J5($c) => $body,
-        }
-    };
-}
-
-impl Chain {
-    /// The chain of a robot description (`name` prefixes errors).
-    pub fn from_spec(spec: &ChainSpec, name: &str) -> Result<Self> {
-        let e = |err: model::ModelError| Error::from(err).context(name);
-        Ok(match spec.joints() {
-            2 => Chain::J2(spec.chain().map_err(e)?),
-            3 => Chain::J3(spec.chain().map_err(e)?),
-            4 => Chain::J4(spec.chain().map_err(e)?),
-            5 => Chain::J5(spec.chain().map_err(e)?),
-            n => {
-                return Err(Error::file(format!(
-                    "{name}: links: {} links given; kinematic chains have 3 to 6 links",
-                    n + 1
-                )));
-            }
-        })
-    }
-
-    /// The number of joints.
-    pub fn joints(&self) -> usize {
-        with_chain!(self, c => c.links().len() - 1)
-    }
-}
 
 /// Reads and parses a robot file; errors name the file.
 pub fn load(path: &Path) -> Result<Robot> {
@@ -279,7 +231,7 @@ type Batch<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<Py<PyAny>>>);
 /// radians, times in the gait's time units (the period is ``2π/ω``).
 #[pyclass(module = "locomech", frozen)]
 pub struct Snake {
-    chain: Chain,
+    chain: AnyChain,
 }
 
 #[pymethods]
@@ -289,7 +241,7 @@ impl Snake {
     #[expect(non_snake_case, reason = "keyword arguments are named by the paper's symbols")]
     fn new(R: Option<f64>, frame: &str, R1: Option<f64>, R2: Option<f64>, R3: Option<f64>) -> PyResult<Self> {
         Ok(Self {
-            chain: Chain::J2(paper_chain(R, [R1, R2, R3], frame)?),
+            chain: AnyChain::J2(paper_chain(R, [R1, R2, R3], frame)?),
         })
     }
 
@@ -309,7 +261,7 @@ impl Snake {
             }
         };
         Ok(Self {
-            chain: Chain::from_spec(&spec, &name)?,
+            chain: spec.any_chain().map_err(|e| Error::from(e).context(&name))?,
         })
     }
 
@@ -423,20 +375,20 @@ impl Snake {
         check_rtol(rtol)?;
         check_samples(samples)?;
         match &self.chain {
-            Chain::J2(c) => {
+            AnyChain::J2(c) => {
                 let gait = ellipse_gait(center.as_deref(), &amplitude, &phase, frequency)?;
                 let out = py.detach(|| evaluate(c, &gait, rtol, samples))?;
                 gait_dict(py, out)
             }
-            Chain::J3(c) => {
+            AnyChain::J3(c) => {
                 let gait = harmonic_gait::<3>(center.as_deref(), &amplitude, &phase, frequency)?;
                 gait_dict(py, py.detach(|| evaluate(c, &gait, rtol, samples))?)
             }
-            Chain::J4(c) => {
+            AnyChain::J4(c) => {
                 let gait = harmonic_gait::<4>(center.as_deref(), &amplitude, &phase, frequency)?;
                 gait_dict(py, py.detach(|| evaluate(c, &gait, rtol, samples))?)
             }
-            Chain::J5(c) => {
+            AnyChain::J5(c) => {
                 let gait = harmonic_gait::<5>(center.as_deref(), &amplitude, &phase, frequency)?;
                 gait_dict(py, py.detach(|| evaluate(c, &gait, rtol, samples))?)
             }
@@ -493,7 +445,7 @@ impl Snake {
         frequency: f64,
         rtol: f64,
     ) -> PyResult<Batch<'py>> {
-        let Chain::J2(chain) = &self.chain else {
+        let AnyChain::J2(chain) = &self.chain else {
             return Err(Error::invalid(format!(
                 "gaits: batches are two-joint gaits (B1, B2, phase, c1, c2), but the robot has {} joints; run one gait at a time with gait()",
                 self.chain.joints()

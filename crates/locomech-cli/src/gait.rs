@@ -3,12 +3,12 @@
 
 use crate::common::{self, Format, Ui, print_csv, print_json};
 use crate::output::{fmt, num};
-use crate::robot::with_chain;
 use crate::snake::RobotArgs;
 use anyhow::Result;
 use clap::{Args, Subcommand, ValueEnum};
 use locomech::gait::optimize::{GaitProblem, Monitor, Objective, Optimum, coefficients, optimize};
 use locomech::system::wheeled_chain::WheeledChain;
+use locomech::with_chain;
 use serde_json::json;
 use std::process::ExitCode;
 

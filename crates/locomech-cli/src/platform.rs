@@ -2,7 +2,7 @@
 
 use crate::common::{self, Format, Numbers, Ui, exactly, print_csv, print_json};
 use crate::output::{Spill, fmt, num};
-use crate::robot::{Platform, with_platform};
+use crate::robot::platform_from_file;
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use locomech::analysis::drive::{DriveOptions, DriveSample, PlatformInputs, drive_each};
@@ -11,10 +11,12 @@ use locomech::analysis::harmonic::harmonic_balance;
 use locomech::connection::rotated::Rotated;
 use locomech::connection::{LocalConnection, joint_pairs};
 use locomech::gait::{EllipseGait, FourierGait, Gait, push_each};
+use locomech::model::AnyPlatform;
 use locomech::ode::OdeOptions;
 use locomech::system::platform::INVERTIBILITY_TOLERANCE;
 use locomech::system::platform::OnPlatform;
 use locomech::system::wheeled_chain::WheeledChain;
+use locomech::with_platform;
 use nalgebra::SMatrix;
 use serde_json::json;
 use std::io::Write;
@@ -48,17 +50,17 @@ pub struct SystemArgs {
 
 impl SystemArgs {
     /// The robot on its platform.
-    fn system(&self) -> Result<Platform> {
+    fn system(&self) -> Result<AnyPlatform> {
         if let Some(path) = &self.robot {
-            return Platform::from_file(path);
+            return platform_from_file(path);
         }
-        Ok(Platform::J2(self.paper_system()?))
+        Ok(AnyPlatform::J2(self.paper_system()?))
     }
 
     /// The paper's robot on its platform, for the commands that need two joints.
     fn two_joints(&self, command: &str, why: &str) -> Result<OnPlatform<WheeledChain, 3>> {
         match self.system()? {
-            Platform::J2(sys) => Ok(sys),
+            AnyPlatform::J2(sys) => Ok(sys),
             other => bail!(
                 "platform {command} needs a two-joint robot ({why}); {} has {} joints",
                 self.robot
@@ -237,7 +239,7 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             }
             let center = center.as_deref();
             match system.system()? {
-                Platform::J2(sys) => {
+                AnyPlatform::J2(sys) => {
                     let [phase] = exactly::<1>(&phase, "--phase PHI")?;
                     let gait = unit_gait(center.unwrap_or(&[0.0, 0.0]), &amplitude, phase)?;
                     inputs(&sys, &gait, samples, format)

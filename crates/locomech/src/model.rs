@@ -588,6 +588,108 @@ impl ChainSpec {
     }
 }
 
+/// The numbers of joints a kinematic chain of a robot file may have (three to six links), each
+/// a shape dimension fixed at compile time in [`AnyChain`] and [`AnyPlatform`].
+pub const CHAIN_JOINTS: std::ops::RangeInclusive<usize> = 2..=5;
+
+fn unsupported_links(joints: usize, what: &str) -> ModelError {
+    ModelError::new(
+        "links",
+        format!(
+            "{} links given; {what} have {} to {} links",
+            joints + 1,
+            CHAIN_JOINTS.start() + 1,
+            CHAIN_JOINTS.end() + 1
+        ),
+    )
+}
+
+/// A kinematic chain of any number of joints in [`CHAIN_JOINTS`]; [`with_chain!`](crate::with_chain)
+/// runs code on it with the shape dimension as a const.
+#[derive(Debug, Clone)]
+pub enum AnyChain {
+    /// Three links.
+    J2(WheeledChain<2>),
+    /// Four links.
+    J3(WheeledChain<3>),
+    /// Five links.
+    J4(WheeledChain<4>),
+    /// Six links.
+    J5(WheeledChain<5>),
+}
+
+/// Runs `$body` with `$c` bound to the chain of an [`AnyChain`](crate::model::AnyChain)
+/// (by value or by reference, as the matched expression is), whatever its number of joints.
+#[macro_export]
+macro_rules! with_chain {
+    ($chain:expr, $c:ident => $body:expr) => {
+        match $chain {
+            $crate::model::AnyChain::J2($c) => $body,
+            $crate::model::AnyChain::J3($c) => $body,
+            $crate::model::AnyChain::J4($c) => $body,
+            $crate::model::AnyChain::J5($c) => $body,
+        }
+    };
+}
+
+impl AnyChain {
+    /// The number of joints.
+    pub fn joints(&self) -> usize {
+        crate::with_chain!(self, c => c.links().len() - 1)
+    }
+}
+
+/// A kinematic chain on a translating platform, of any number of joints in [`CHAIN_JOINTS`];
+/// [`with_platform!`](crate::with_platform) runs code on it with the sizes as consts.
+#[derive(Debug, Clone)]
+pub enum AnyPlatform {
+    /// Three links.
+    J2(OnPlatform<WheeledChain<2>, 3>),
+    /// Four links.
+    J3(OnPlatform<WheeledChain<3>, 4>),
+    /// Five links.
+    J4(OnPlatform<WheeledChain<4>, 5>),
+    /// Six links.
+    J5(OnPlatform<WheeledChain<5>, 6>),
+}
+
+/// Runs `$body` with `$p` bound to the robot on its platform of an
+/// [`AnyPlatform`](crate::model::AnyPlatform), whatever its number of joints.
+#[macro_export]
+macro_rules! with_platform {
+    ($platform:expr, $p:ident => $body:expr) => {
+        match $platform {
+            $crate::model::AnyPlatform::J2($p) => $body,
+            $crate::model::AnyPlatform::J3($p) => $body,
+            $crate::model::AnyPlatform::J4($p) => $body,
+            $crate::model::AnyPlatform::J5($p) => $body,
+        }
+    };
+}
+
+impl AnyPlatform {
+    /// The number of joints.
+    pub fn joints(&self) -> usize {
+        crate::with_platform!(self, p => p.robot().links().len() - 1)
+    }
+}
+
+impl ChainSpec {
+    /// The chain, with its number of joints dispatched to a const.
+    ///
+    /// # Errors
+    /// [`ModelError`] as [`Self::chain`] gives, or a number of links outside [`CHAIN_JOINTS`].
+    pub fn any_chain(&self) -> Result<AnyChain, ModelError> {
+        Ok(match self.joints() {
+            2 => AnyChain::J2(self.chain()?),
+            3 => AnyChain::J3(self.chain()?),
+            4 => AnyChain::J4(self.chain()?),
+            5 => AnyChain::J5(self.chain()?),
+            n => return Err(unsupported_links(n, "kinematic chains")),
+        })
+    }
+}
+
 impl OnPlatformSpec {
     /// The number of joints (`links − 1`).
     pub fn joints(&self) -> usize {
@@ -602,6 +704,20 @@ impl OnPlatformSpec {
             links: self.links.clone(),
             frame: self.frame.clone(),
         }
+    }
+
+    /// The robot on its platform, with its number of joints dispatched to a const.
+    ///
+    /// # Errors
+    /// [`ModelError`] as [`Self::system`] gives, or a number of links outside [`CHAIN_JOINTS`].
+    pub fn any_system(&self) -> Result<AnyPlatform, ModelError> {
+        Ok(match self.joints() {
+            2 => AnyPlatform::J2(self.system()?),
+            3 => AnyPlatform::J3(self.system()?),
+            4 => AnyPlatform::J4(self.system()?),
+            5 => AnyPlatform::J5(self.system()?),
+            n => return Err(unsupported_links(n, "robots on a platform")),
+        })
     }
 
     /// The robot on its platform, for `NB` joints and `NK = NB + 1` links.
@@ -902,6 +1018,25 @@ mod tests {
             };
             assert_eq!(e.key, key, "{text}: {e}");
             assert!(!e.to_string().contains('\n'), "{e}");
+        }
+    }
+
+    #[test]
+    fn chains_dispatch_on_their_number_of_joints() {
+        let link = "[[links]]\nlength = 1.0\nwheel = {}\n";
+        for links in 1..=8 {
+            let text = format!("kind = \"kinematic-chain\"\n{}", link.repeat(links));
+            let Ok(Robot::Chain(spec)) = parse(&text) else { panic!("{text}") };
+            match spec.any_chain() {
+                Ok(chain) => {
+                    assert!(CHAIN_JOINTS.contains(&(links - 1)), "{links} links");
+                    assert_eq!(chain.joints(), links - 1);
+                    assert_eq!(with_chain!(&chain, c => c.lengths().len()), links);
+                }
+                Err(e) if (3..=6).contains(&links) => panic!("{links} links: {e}"),
+                // too few links fail on the chain itself; too many on the dispatch
+                Err(e) => assert_eq!(e.key, "links", "{links} links: {e}"),
+            }
         }
     }
 

@@ -6,13 +6,15 @@ mod curvature;
 
 use crate::common::{self, Format, Numbers, Ui, exactly, print_csv, print_json};
 use crate::output::{fmt, num};
-use crate::robot::{Chain, with_chain};
+use crate::robot::chain_from_file;
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use locomech::connection::{LocalConnection, joint_pairs};
 use locomech::gait::{EllipseGait, FourierGait, Gait, GaitError, StokesStatus, reconstruct, stokes};
+use locomech::model::AnyChain;
 use locomech::ode::OdeOptions;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
+use locomech::with_chain;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -56,11 +58,11 @@ pub struct RobotArgs {
 
 impl RobotArgs {
     /// The chain these arguments describe.
-    pub fn chain(&self) -> Result<Chain> {
+    pub fn chain(&self) -> Result<AnyChain> {
         if let Some(path) = &self.robot {
-            return Chain::from_file(path);
+            return chain_from_file(path);
         }
-        Ok(Chain::J2(self.paper_chain()?))
+        Ok(AnyChain::J2(self.paper_chain()?))
     }
 
     /// The paper's snake with the `--frame` and `--param` given.
@@ -214,7 +216,7 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
             let chain = robot.chain()?;
             check_rtol(rtol)?;
             if let Some(file) = batch {
-                let Chain::J2(chain) = chain else {
+                let AnyChain::J2(chain) = chain else {
                     bail!(
                         "--batch: batch files hold two-joint gaits (columns B1,B2,phase,c1,c2), but the robot has {} joints; run one gait at a time with --amplitude/--phase or --gait",
                         chain.joints()
@@ -238,7 +240,7 @@ pub fn run(args: SnakeArgs, ui: &Ui) -> Result<ExitCode> {
             }
             let format = format.unwrap_or_default();
             match (chain, gait) {
-                (Chain::J2(c), None) => {
+                (AnyChain::J2(c), None) => {
                     // the paper's ellipse α2 = c2 + B2 cos(ωt − φ)
                     let amplitude = exactly::<2>(amplitude.as_deref().unwrap_or_default(), "--amplitude B1,B2")?;
                     let [phase] = exactly::<1>(phase.as_deref().unwrap_or_default(), "--phase PHI")?;
