@@ -1,7 +1,7 @@
 //! Optimal Fourier gaits: the gait of order 1–5 in all joints that maximises a net displacement
 //! per period (`x`, `y` or `θ` of `g(T)`) or an efficiency (`x` displacement per path length in
-//! a constant shape metric), with every joint bounded and the whole gait kept clear of the
-//! singular set.
+//! a constant shape metric), or that reaches a target displacement at the least path length,
+//! with every joint bounded and the whole gait kept clear of the singular set.
 //!
 //! * **Exact objective.** The displacement is the reconstruction's `g(T)` (the same
 //!   integration as [`reconstruct`]), not a Stokes estimate.
@@ -22,6 +22,9 @@
 //!   so no accepted iterate violates a constraint; `μ` falls by ten per stage. The returned gait
 //!   is checked again on a scan twice as fine, and a violation is an error
 //!   ([`OptimizeError::ConstraintViolated`]), never a result.
+//! * **Targets.** The equality `g(T) = target` of [`GaitProblem::reach`] is an augmented
+//!   Lagrangian on top of the barrier; a target no run reaches within its tolerance is
+//!   [`OptimizeError::Unreachable`], and the returned gait's own reconstruction must reach it.
 
 // Indexing cannot panic here: coefficient vectors hold NB (2N + 1) entries, indexed by the
 // layout of `coefficient_index`.
@@ -59,6 +62,9 @@ pub enum Objective {
     Theta,
     /// `x(T)` per unit path length of the gait in the shape metric.
     Efficiency,
+    /// The least path length in the shape metric among the gaits whose `g(T)` equals a target
+    /// displacement (posed by [`GaitProblem::reach`]).
+    Target,
 }
 
 /// A problem that cannot be posed, or an optimum that cannot be certified.
@@ -98,6 +104,20 @@ pub enum OptimizeError {
     /// The reconstruction failed.
     #[error(transparent)]
     Reconstruction(#[from] GaitError),
+    /// No gait within the bounds and the clearance was found whose displacement equals the
+    /// target.
+    #[error(
+        "the target displacement (x, y, θ) = ({:.6}, {:.6}, {:.6}) is not reached within the joint bound and the clearance: the closest gait found reaches ({:.6}, {:.6}, {:.6}), off by {residual:.3e}",
+        target[0], target[1], target[2], closest[0], closest[1], closest[2]
+    )]
+    Unreachable {
+        /// The target `(x, y, θ)`.
+        target: [f64; 3],
+        /// The displacement of the closest gait found.
+        closest: [f64; 3],
+        /// The largest component of `closest − target`.
+        residual: f64,
+    },
     /// The optimiser itself failed.
     #[error("the optimiser failed: {0}")]
     Solver(String),
@@ -113,6 +133,8 @@ pub struct GaitProblem<const NB: usize> {
     metric: SMatrix<f64, NB, NB>,
     rtol: f64,
     max_iter: u64,
+    target: Option<[f64; 3]>,
+    target_tol: f64,
 }
 
 impl<const NB: usize> GaitProblem<NB> {
@@ -127,8 +149,16 @@ impl<const NB: usize> GaitProblem<NB> {
     ///
     /// # Errors
     /// [`OptimizeError::InvalidParameter`] for an order outside 1–5, a bound that is not a
-    /// positive finite angle, or a clearance outside `(0, 1)`.
+    /// positive finite angle, a clearance outside `(0, 1)`, or [`Objective::Target`] (a target
+    /// is posed by [`Self::reach`]).
     pub fn new(objective: Objective, order: usize, bound: f64, clearance: f64) -> Result<Self, OptimizeError> {
+        if objective == Objective::Target {
+            return Err(OptimizeError::InvalidParameter {
+                name: "objective",
+                value: "target".into(),
+                reason: "a target displacement is posed with its target (GaitProblem::reach)",
+            });
+        }
         if !(1..=MAX_ORDER).contains(&order) {
             return Err(OptimizeError::InvalidParameter {
                 name: "order",
@@ -158,7 +188,69 @@ impl<const NB: usize> GaitProblem<NB> {
             metric: SMatrix::identity(),
             rtol: 1e-10,
             max_iter: 3000,
+            target: None,
+            target_tol: 1e-7,
         })
+    }
+
+    /// The gait of least path length (in the shape metric) whose net displacement `g(T)`
+    /// equals `target = (x, y, θ)` within the target tolerance (default `1e-7` in every
+    /// component), under the same bound and clearance.
+    ///
+    /// ```
+    /// use locomech::gait::optimize::{GaitProblem, Objective};
+    /// let p = GaitProblem::<2>::reach([0.5, 0.0, 0.0], 1, 1.0, 0.1).unwrap();
+    /// assert_eq!(p.objective(), Objective::Target);
+    /// assert!(GaitProblem::<2>::reach([0.0; 3], 1, 1.0, 0.1).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`OptimizeError::InvalidParameter`] as for [`Self::new`], and for a target that is not
+    /// finite or is zero (the least-cost gait would not move).
+    pub fn reach(target: [f64; 3], order: usize, bound: f64, clearance: f64) -> Result<Self, OptimizeError> {
+        let mut p = Self::new(Objective::X, order, bound, clearance)?;
+        let bad = |reason| OptimizeError::InvalidParameter {
+            name: "target",
+            value: format!("{target:?}"),
+            reason,
+        };
+        if target.iter().any(|v| !v.is_finite()) {
+            return Err(bad("every component must be finite"));
+        }
+        if target.iter().all(|v| *v == 0.0) {
+            return Err(bad("a zero displacement needs no motion: the target must be non-zero"));
+        }
+        p.objective = Objective::Target;
+        p.target = Some(target);
+        Ok(p)
+    }
+
+    /// The same problem with another target tolerance: the largest admissible component of
+    /// `g(T) − target`.
+    ///
+    /// # Errors
+    /// [`OptimizeError::InvalidParameter`] outside `[1e-9, 1e-2]` (the reconstruction's own
+    /// accuracy bounds it below).
+    pub fn with_target_tolerance(mut self, tol: f64) -> Result<Self, OptimizeError> {
+        if !(1e-9..=1e-2).contains(&tol) {
+            return Err(OptimizeError::InvalidParameter {
+                name: "target-tol",
+                value: format!("{tol:?}"),
+                reason: "the target tolerance must lie in [1e-9, 1e-2]",
+            });
+        }
+        self.target_tol = tol;
+        Ok(self)
+    }
+
+    /// The target displacement (for [`Objective::Target`]).
+    pub fn target(&self) -> Option<[f64; 3]> {
+        self.target
+    }
+
+    /// The target tolerance.
+    pub fn target_tolerance(&self) -> f64 {
+        self.target_tol
     }
 
     /// The same problem with a constant shape metric (symmetric positive definite).
@@ -551,6 +643,8 @@ struct Point {
     objective: f64,
     gradient: Vec<f64>,
     slacks: Vec<Slack>,
+    /// `g(T)` and its gradient.
+    displacement: DisplacementGradient,
 }
 
 struct Evaluator<'a, C, const NB: usize> {
@@ -584,19 +678,42 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Evaluator<'_, C, NB> {
                     .collect();
                 (x / len, g)
             }
+            // the least cost: maximise −L (the target enters through the penalty)
+            Objective::Target => {
+                let (len, dl) = path_length(&gait, &self.problem.metric, gradient_samples(self.problem.order));
+                (-len, dl.iter().map(|v| -v).collect())
+            }
         };
         objective.is_finite().then_some(Point {
             objective,
             gradient,
             slacks,
+            displacement: d,
         })
     }
 }
 
-/// The barrier function of one stage, caching its last point.
+/// The augmented-Lagrangian terms `λ·c + ρ/2 |c|²` of the equality `c = g(T) − target = 0`.
+#[derive(Debug, Clone, Copy)]
+struct Penalty {
+    target: [f64; 3],
+    lambda: [f64; 3],
+    rho: f64,
+}
+
+impl Penalty {
+    /// `c = g(T) − target`.
+    fn residual(&self, d: &[f64; 3]) -> [f64; 3] {
+        std::array::from_fn(|k| d[k] - self.target[k])
+    }
+}
+
+/// The barrier function of one stage (with the target's penalty, if any), caching its last
+/// point.
 struct Barrier<'a, C, const NB: usize> {
     eval: &'a Evaluator<'a, C, NB>,
     mu: f64,
+    penalty: Option<Penalty>,
     cache: RefCell<Option<(Vec<f64>, Option<Point>)>>,
 }
 
@@ -618,7 +735,13 @@ impl<C: LocalConnection<3, NB>, const NB: usize> CostFunction for Barrier<'_, C,
     type Output = f64;
     fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
         Ok(match self.point(p) {
-            Some(pt) => -pt.objective - self.mu * pt.slacks.iter().map(|s| s.slack.ln()).sum::<f64>(),
+            Some(pt) => {
+                let extra = self.penalty.map_or(0.0, |pen| {
+                    let c = pen.residual(&pt.displacement.displacement);
+                    (0..3).map(|k| pen.lambda[k] * c[k] + 0.5 * pen.rho * c[k] * c[k]).sum()
+                });
+                -pt.objective + extra - self.mu * pt.slacks.iter().map(|s| s.slack.ln()).sum::<f64>()
+            }
             None => f64::INFINITY,
         })
     }
@@ -632,6 +755,15 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Gradient for Barrier<'_, C, NB>
             .point(p)
             .ok_or_else(|| argmin::core::Error::msg("gradient requested outside the feasible set"))?;
         let mut g: Vec<f64> = pt.gradient.iter().map(|v| -v).collect();
+        if let Some(pen) = self.penalty {
+            let c = pen.residual(&pt.displacement.displacement);
+            for (k, dk) in pt.displacement.gradient.iter().enumerate() {
+                let w = pen.lambda[k] + pen.rho * c[k];
+                for (gi, di) in g.iter_mut().zip(dk) {
+                    *gi += w * di;
+                }
+            }
+        }
         for s in &pt.slacks {
             for (gi, si) in g.iter_mut().zip(&s.gradient) {
                 *gi -= self.mu * si / s.slack;
@@ -674,6 +806,64 @@ struct Run {
     iterations: u64,
     converged: bool,
     stop: String,
+    /// The largest component of `g(T) − target` (zero without a target).
+    residual: f64,
+    /// `g(T)` at `p`.
+    displacement: [f64; 3],
+}
+
+/// One L-BFGS minimisation of a barrier (and penalty) function from `p`, within `left`
+/// iterations: the best iterate, its point, the iterations used and why it stopped.
+struct Minimised {
+    p: Vec<f64>,
+    point: Point,
+    iterations: u64,
+    reason: Option<TerminationReason>,
+}
+
+fn minimise<C: LocalConnection<3, NB>, const NB: usize>(
+    barrier: Barrier<'_, C, NB>,
+    p: &[f64],
+    (tol_grad, tol_cost): (f64, f64),
+    left: u64,
+    relay: Relay,
+) -> Result<Minimised, OptimizeError> {
+    let eval = barrier.eval;
+    let ls = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).map_err(solver)?)
+        .rho(0.5)
+        .map_err(solver)?;
+    let lbfgs = LBFGS::new(ls, 10)
+        .with_tolerance_grad(tol_grad)
+        .map_err(solver)?
+        .with_tolerance_cost(tol_cost)
+        .map_err(solver)?;
+    let res = Executor::new(barrier, lbfgs)
+        .configure(|s| s.param(p.to_vec()).max_iters(left))
+        .add_observer(relay, ObserverMode::Always)
+        .run()
+        .map_err(solver)?;
+    let state = res.state();
+    let best = state
+        .get_best_param()
+        .or(state.get_param())
+        .cloned()
+        .unwrap_or_else(|| p.to_vec());
+    let point = eval.point(&best).ok_or(OptimizeError::Solver(
+        "the optimiser returned an infeasible iterate".into(),
+    ))?;
+    Ok(Minimised {
+        p: best,
+        point,
+        iterations: state.get_iter(),
+        reason: state.get_termination_reason().cloned(),
+    })
+}
+
+/// The message of a run stopped by the iteration budget.
+fn budget_stop(iterations: u64, stage: usize) -> String {
+    format!(
+        "stopped after {iterations} iterations (the --max-iter budget) in barrier stage {stage} of {STAGES}, before convergence"
+    )
 }
 
 /// Maximises the problem's objective over Fourier gaits of its order from one feasible start.
@@ -697,16 +887,9 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
         let barrier = Barrier {
             eval,
             mu,
+            penalty: None,
             cache: RefCell::new(None),
         };
-        let ls = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).map_err(solver)?)
-            .rho(0.5)
-            .map_err(solver)?;
-        let lbfgs = LBFGS::new(ls, 10)
-            .with_tolerance_grad(1e-2 * mu / scale_p)
-            .map_err(solver)?
-            .with_tolerance_cost(1e-15 * scale)
-            .map_err(solver)?;
         let relay = Relay {
             monitor: Arc::clone(monitor),
             stage: (stage, STAGES),
@@ -716,42 +899,18 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
         let left = budget.saturating_sub(iterations);
         if left == 0 {
             converged = false;
-            stop = format!(
-                "stopped after {iterations} iterations (the --max-iter budget) in barrier stage {stage} of {STAGES}, before convergence"
-            );
+            stop = budget_stop(iterations, stage);
             break;
         }
-        let res = Executor::new(barrier, lbfgs)
-            .configure(|s| s.param(p.clone()).max_iters(left))
-            .add_observer(relay, ObserverMode::Always)
-            .run()
-            .map_err(solver)?;
-        let state = res.state();
-        iterations += state.get_iter();
-        let best = state
-            .get_best_param()
-            .or(state.get_param())
-            .cloned()
-            .unwrap_or_else(|| p.clone());
-        match eval.point(&best) {
-            Some(q) => {
-                p = best;
-                pt = q;
-            }
-            None => {
-                return Err(OptimizeError::Solver(
-                    "the optimiser returned an infeasible iterate".into(),
-                ));
-            }
-        }
-        match state.get_termination_reason() {
-            Some(TerminationReason::SolverConverged) => {}
+        let m = minimise(barrier, &p, (1e-2 * mu / scale_p, 1e-15 * scale), left, relay)?;
+        iterations += m.iterations;
+        p = m.p;
+        pt = m.point;
+        match m.reason {
+            Some(TerminationReason::SolverConverged) | None => {}
             Some(TerminationReason::MaxItersReached) => {
                 converged = false;
-                stop = format!(
-                    "stopped after {iterations} iterations (the --max-iter budget) in barrier stage {} of {STAGES}, before convergence",
-                    stage + 1
-                );
+                stop = budget_stop(iterations, stage + 1);
                 break;
             }
             Some(other) => {
@@ -762,7 +921,6 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
                 );
                 break;
             }
-            None => {}
         }
     }
     Ok(Run {
@@ -771,6 +929,110 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
         iterations,
         converged,
         stop,
+        residual: 0.0,
+        displacement: pt.displacement.displacement,
+    })
+}
+
+/// The most augmented-Lagrangian rounds of a target problem.
+const ROUNDS: usize = 40;
+
+/// The least-cost gait reaching the problem's target from one feasible start: augmented
+/// Lagrangian rounds on the equality `g(T) = target` (multipliers updated after each round,
+/// the penalty raised tenfold when the residual falls by less than four), each an L-BFGS
+/// minimisation of `L + λ·c + ρ/2 |c|² − μ Σ ln(slack)` with `μ` falling by ten per round
+/// down to the last barrier stage's. Ends when the residual is within the tolerance at the
+/// final `μ`, or when the penalty has grown by 10¹⁰ without reaching the target.
+fn run_target<C: LocalConnection<3, NB>, const NB: usize>(
+    eval: &Evaluator<'_, C, NB>,
+    start: Vec<f64>,
+    target: [f64; 3],
+    budget: u64,
+    monitor: &Arc<Mutex<Option<Monitor>>>,
+) -> Result<Run, OptimizeError> {
+    let mut p = start;
+    let mut pt = eval
+        .point(&p)
+        .ok_or(OptimizeError::Solver("the start is not feasible".into()))?;
+    let tol = eval.problem.target_tol;
+    let len0 = (-pt.objective).max(f64::MIN_POSITIVE);
+    let size = target.iter().map(|v| v * v).sum::<f64>();
+    let mut pen = Penalty {
+        target,
+        lambda: [0.0; 3],
+        rho: 10.0 * len0 / size,
+    };
+    let rho_max = pen.rho * 1e10;
+    let (mut iterations, mut converged) = (0, false);
+    let mut stop = format!("the penalty grew by 1e10 without reaching the target within {ROUNDS} rounds");
+    let largest = |c: &[f64; 3]| c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut residual = largest(&pen.residual(&pt.displacement.displacement));
+    let mut previous = f64::INFINITY;
+    for round in 0..ROUNDS {
+        let stage = round.min(STAGES - 1);
+        let mu = len0 * 10f64.powi(-(stage as i32 + 1));
+        let left = budget.saturating_sub(iterations);
+        if left == 0 {
+            stop = budget_stop(iterations, stage + 1);
+            break;
+        }
+        let barrier = Barrier {
+            eval,
+            mu,
+            penalty: Some(pen),
+            cache: RefCell::new(None),
+        };
+        let relay = Relay {
+            monitor: Arc::clone(monitor),
+            stage: (stage, STAGES),
+            before: iterations,
+            max_iter: iterations + budget,
+        };
+        let m = minimise(
+            barrier,
+            &p,
+            (1e-2 * mu / eval.problem.bound, 1e-15 * len0),
+            left,
+            relay,
+        )?;
+        iterations += m.iterations;
+        p = m.p;
+        pt = m.point;
+        let c = pen.residual(&pt.displacement.displacement);
+        residual = largest(&c);
+        let settled = matches!(m.reason, Some(TerminationReason::SolverConverged) | None);
+        if matches!(m.reason, Some(TerminationReason::MaxItersReached)) {
+            stop = budget_stop(iterations, stage + 1);
+            break;
+        }
+        if residual <= tol && stage + 1 == STAGES {
+            converged = settled;
+            stop = if settled {
+                "converged".into()
+            } else {
+                format!("the target is reached, but the last round stopped without convergence: {:?}", m.reason)
+            };
+            break;
+        }
+        for (l, ck) in pen.lambda.iter_mut().zip(c) {
+            *l += pen.rho * ck;
+        }
+        if residual > 0.25 * previous {
+            pen.rho *= 10.0;
+        }
+        previous = residual;
+        if pen.rho > rho_max {
+            break;
+        }
+    }
+    Ok(Run {
+        p,
+        objective: pt.objective,
+        iterations,
+        converged,
+        stop,
+        residual,
+        displacement: pt.displacement.displacement,
     })
 }
 
@@ -817,8 +1079,9 @@ fn starts<C: LocalConnection<3, NB>, const NB: usize>(
                 };
                 let p = coefficients(&g);
                 if let Some(pt) = eval.point(&p) {
-                    if best.as_ref().is_none_or(|(j, _)| pt.objective > *j) {
-                        best = Some((pt.objective, p));
+                    let score = start_score(problem, &pt);
+                    if best.as_ref().is_none_or(|(j, _)| score > *j) {
+                        best = Some((score, p));
                     }
                     break;
                 }
@@ -833,6 +1096,17 @@ fn starts<C: LocalConnection<3, NB>, const NB: usize>(
     out
 }
 
+/// How good a start is: its objective, or for a target the negative squared distance of its
+/// displacement from the target.
+fn start_score<const NB: usize>(problem: &GaitProblem<NB>, pt: &Point) -> f64 {
+    match problem.target {
+        Some(t) if problem.objective == Objective::Target => {
+            -(0..3).map(|k| (pt.displacement.displacement[k] - t[k]).powi(2)).sum::<f64>()
+        }
+        _ => pt.objective,
+    }
+}
+
 /// Constraint samples per cycle.
 fn scan(order: usize) -> usize {
     64 * order.max(1)
@@ -841,9 +1115,13 @@ fn scan(order: usize) -> usize {
 /// The optimal gait: from the best small feasible circle on each side of the singular set
 /// (centres on the grid `{−B/2, 0, B/2}^NB`), a log-barrier L-BFGS run; the better optimum is
 /// checked on a scan twice as fine and reconstructed once more at the problem's tolerance.
+/// For a target ([`GaitProblem::reach`]) each run is an augmented-Lagrangian sequence from the
+/// start nearest the target, and the cheaper gait that reaches it wins; the final
+/// reconstruction must reach it too.
 ///
 /// # Errors
 /// [`OptimizeError::NoFeasibleStart`] when no start keeps the clearance;
+/// [`OptimizeError::Unreachable`] when no run reaches the target within its tolerance;
 /// [`OptimizeError::ConstraintViolated`] if the returned gait fails the final check;
 /// [`OptimizeError::Reconstruction`] and [`OptimizeError::Solver`] for failures on the way.
 pub fn optimize<C, const NB: usize>(
@@ -856,6 +1134,17 @@ where
 {
     let candidates = starts(conn, problem);
     let monitor = Arc::new(Mutex::new(monitor));
+    let target = problem.target.filter(|_| problem.objective == Objective::Target);
+    let tol = problem.target_tol;
+    // a run that reaches the target beats one that does not; then the better objective
+    let better = |a: &Run, b: &Run| match target {
+        Some(_) => match (a.residual <= tol, b.residual <= tol) {
+            (true, true) => a.objective > b.objective,
+            (false, false) => a.residual < b.residual,
+            (reached, _) => reached,
+        },
+        None => a.objective > b.objective,
+    };
     let mut best: Option<(Run, f64)> = None;
     let mut used = 0;
     for side in [1.0, -1.0] {
@@ -868,9 +1157,13 @@ where
             side,
             samples: scan(problem.order),
         };
-        let run = run_from(&eval, p.clone(), problem.max_iter.saturating_sub(used), &monitor)?;
+        let left = problem.max_iter.saturating_sub(used);
+        let run = match target {
+            Some(t) => run_target(&eval, p.clone(), t, left, &monitor)?,
+            None => run_from(&eval, p.clone(), left, &monitor)?,
+        };
         used += run.iterations;
-        if best.as_ref().is_none_or(|(b, _)| run.objective > b.objective) {
+        if best.as_ref().is_none_or(|(b, _)| better(&run, b)) {
             best = Some((run, side));
         }
     }
@@ -879,10 +1172,25 @@ where
             clearance: problem.clearance,
         });
     };
+    let unreachable = |closest: [f64; 3], residual: f64| OptimizeError::Unreachable {
+        target: target.unwrap_or_default(),
+        closest,
+        residual,
+    };
+    if target.is_some() && run.residual > tol {
+        return Err(unreachable(run.displacement, run.residual));
+    }
     let gait = from_coefficients::<NB>(&run.p, 1.0)?;
     let slacks = certify(conn, &gait, problem, side)?;
     let out = reconstruct(conn, &gait, &problem.ode_options())?;
     let displacement: [f64; 3] = out.displacement.into();
+    if let Some(t) = target {
+        // the certificate of a target: the final reconstruction reaches it too
+        let residual = (0..3).map(|k| (displacement[k] - t[k]).abs()).fold(0.0, f64::max);
+        if residual > tol {
+            return Err(unreachable(displacement, residual));
+        }
+    }
     let (cost, _) = path_length(&gait, &problem.metric, gradient_samples(problem.order));
     let efficiency = displacement[0] / cost;
     let objective = match problem.objective {
@@ -890,6 +1198,7 @@ where
         Objective::Y => displacement[1],
         Objective::Theta => displacement[2],
         Objective::Efficiency => efficiency,
+        Objective::Target => cost,
     };
     Ok(Optimum {
         gait,
