@@ -20,6 +20,7 @@ use crate::system::beanie::{BeanieParams, Beanies};
 use crate::system::mechanical::{KnifeEdge, Mechanical, MechanicalError, RevoluteJoint, RigidBody};
 use crate::system::platform::OnPlatform;
 use crate::system::wheeled_chain::{BodyFrame, ChainError, Link, MAX_LINKS, Wheel, WheeledChain};
+use nalgebra::SMatrix;
 use serde::Deserialize;
 
 /// Why a robot description is not usable.
@@ -157,6 +158,18 @@ pub struct ChainSpec {
     /// The body frame (default: the centre of link 1, x-axis along it).
     #[serde(default)]
     pub frame: Option<FrameSpec>,
+    /// A constant shape metric for gait costs (default: the identity).
+    #[serde(default)]
+    pub metric: Option<MetricSpec>,
+}
+
+/// A constant metric on shape space (`[metric]`): the path length `∮ √(b'ᵀ G b') ds` of a gait
+/// is its cost in `gait optimize` (efficiency, target).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricSpec {
+    /// `G`, one row per joint: symmetric positive definite.
+    pub matrix: Vec<Vec<f64>>,
 }
 
 /// The platform under a robot.
@@ -584,7 +597,59 @@ impl ChainSpec {
     /// [`ModelError`] naming the key of any invalid value, or a wrong number of wheels.
     pub fn chain<const NB: usize>(&self) -> Result<WheeledChain<NB>, ModelError> {
         let (links, frame) = links_and_frame(&self.links, &self.frame)?;
+        self.metric::<NB>()?;
         build_chain(links, frame)
+    }
+
+    /// The shape metric of `[metric]` for `NB` joints (none: the file gives none).
+    ///
+    /// # Errors
+    /// [`ModelError`] at `metric.matrix` for a matrix that is not `NB × NB`, has a non-finite
+    /// entry, is not symmetric or not positive definite.
+    pub fn metric<const NB: usize>(&self) -> Result<Option<SMatrix<f64, NB, NB>>, ModelError> {
+        let Some(spec) = &self.metric else {
+            return Ok(None);
+        };
+        let key = "metric.matrix";
+        let rows = &spec.matrix;
+        if rows.len() != NB || rows.iter().any(|r| r.len() != NB) {
+            let sizes: Vec<String> = rows.iter().map(|r| r.len().to_string()).collect();
+            return Err(ModelError::new(
+                key,
+                format!(
+                    "must be {NB}×{NB} (one row of {NB} entries per joint), got {} row(s) of [{}] entries",
+                    rows.len(),
+                    sizes.join(", ")
+                ),
+            ));
+        }
+        let g = SMatrix::<f64, NB, NB>::from_fn(|i, j| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0));
+        for i in 0..NB {
+            for j in 0..NB {
+                finite_at(&format!("{key}[{i}][{j}]"), g[(i, j)])?;
+            }
+        }
+        for i in 0..NB {
+            for j in i + 1..NB {
+                if (g[(i, j)] - g[(j, i)]).abs() > 1e-12 * g.amax() {
+                    return Err(ModelError::new(
+                        key,
+                        format!(
+                            "must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
+                            g[(i, j)],
+                            g[(j, i)]
+                        ),
+                    ));
+                }
+            }
+        }
+        if g.cholesky().is_none() {
+            return Err(ModelError::new(
+                key,
+                "must be positive definite (every gait needs a positive length): it has an eigenvalue ≤ 0",
+            ));
+        }
+        Ok(Some(g))
     }
 }
 
@@ -601,6 +666,7 @@ impl OnPlatformSpec {
             name: self.name.clone(),
             links: self.links.clone(),
             frame: self.frame.clone(),
+            metric: None,
         }
     }
 
@@ -903,6 +969,37 @@ mod tests {
             assert_eq!(e.key, key, "{text}: {e}");
             assert!(!e.to_string().contains('\n'), "{e}");
         }
+    }
+
+    #[test]
+    fn a_metric_is_read_and_checked() {
+        let with = |m: &str| format!("{SNAKE}[metric]\nmatrix = {m}\n");
+        let Ok(Robot::Chain(c)) = parse(&with("[[2.0, 0.5], [0.5, 1.0]]")) else {
+            panic!()
+        };
+        assert_eq!(
+            c.metric::<2>().unwrap(),
+            Some(SMatrix::<f64, 2, 2>::new(2.0, 0.5, 0.5, 1.0))
+        );
+        let Ok(Robot::Chain(plain)) = parse(SNAKE) else { panic!() };
+        assert_eq!(plain.metric::<2>().unwrap(), None);
+        for (m, key, words) in [
+            ("[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]", "metric.matrix", "must be 2×2"),
+            ("[[1.0], [0.0, 1.0]]", "metric.matrix", "must be 2×2"),
+            ("[[1.0, 0.2], [0.1, 1.0]]", "metric.matrix", "symmetric"),
+            ("[[1.0, 2.0], [2.0, 1.0]]", "metric.matrix", "positive definite"),
+            ("[[1.0, 0.0], [0.0, 0.0]]", "metric.matrix", "positive definite"),
+            ("[[1.0, 0.0], [0.0, nan]]", "metric.matrix[1][1]", "finite"),
+        ] {
+            let Ok(Robot::Chain(c)) = parse(&with(m)) else { panic!("{m}") };
+            // the chain itself is refused too: a file is checked as a whole
+            let e = c.chain::<2>().unwrap_err();
+            assert_eq!(e.key, key, "{m}: {e}");
+            assert!(e.to_string().contains(words), "{m}: {e}");
+            assert!(!e.to_string().contains('\n'), "{e}");
+        }
+        let e = parse(&format!("{SNAKE}[metric]\nmatrx = [[1.0]]\n")).unwrap_err();
+        assert!(e.key.starts_with("metric"), "{e}");
     }
 
     #[test]
