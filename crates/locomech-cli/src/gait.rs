@@ -1,14 +1,17 @@
 //! `locomech gait …`: gaits of any kinematic chain — `gait optimize`, the optimal Fourier gait
-//! under joint bounds and a clearance from the singular set.
+//! (or the cheapest one reaching a target displacement) under joint bounds and a clearance from
+//! the singular set, its cost measured in the robot file's `[metric]` (default: the identity).
 
-use crate::common::{self, Format, Ui, print_csv, print_json};
+use crate::common::{self, Format, Numbers, Ui, print_csv, print_json};
 use crate::output::{fmt, num};
-use crate::robot::with_chain;
+use crate::robot::{Chain, load, with_chain};
 use crate::snake::RobotArgs;
-use anyhow::Result;
+use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand, ValueEnum};
+use locomech::model::{ChainSpec, Robot};
 use locomech::gait::optimize::{GaitProblem, Monitor, Objective, Optimum, coefficients, optimize};
 use locomech::system::wheeled_chain::WheeledChain;
+use nalgebra::SMatrix;
 use serde_json::json;
 use std::process::ExitCode;
 
@@ -28,8 +31,10 @@ enum ObjectiveArg {
     Y,
     /// Net rotation θ(T) per period.
     Theta,
-    /// x(T) per unit path length in the shape metric (identity).
+    /// x(T) per unit path length in the shape metric (the robot file's [metric], else identity).
     Efficiency,
+    /// The least path length in the shape metric among the gaits with g(T) = --target.
+    Target,
 }
 
 impl ObjectiveArg {
@@ -39,6 +44,7 @@ impl ObjectiveArg {
             Self::Y => Objective::Y,
             Self::Theta => Objective::Theta,
             Self::Efficiency => Objective::Efficiency,
+            Self::Target => Objective::Target,
         }
     }
     fn name(self) -> &'static str {
@@ -47,6 +53,7 @@ impl ObjectiveArg {
             Self::Y => "y",
             Self::Theta => "theta",
             Self::Efficiency => "efficiency",
+            Self::Target => "target",
         }
     }
 }
@@ -58,9 +65,15 @@ enum GaitCommand {
     Optimize {
         #[command(flatten)]
         robot: RobotArgs,
-        /// What to maximise.
+        /// What to maximise (target: the least path length reaching --target).
         #[arg(long, value_enum)]
         objective: ObjectiveArg,
+        /// The net displacement g(T) = (x, y, θ) per period that --objective target must reach.
+        #[arg(long, value_name = "X,Y,THETA", allow_hyphen_values = true, value_parser = common::list)]
+        target: Option<Numbers>,
+        /// The largest admissible component of g(T) − target.
+        #[arg(long, value_name = "TOL", default_value = "1e-7", allow_hyphen_values = true, value_parser = common::finite)]
+        target_tol: f64,
         /// Fourier order of the gait (1 to 5; 1 is an ellipse).
         #[arg(long, value_name = "N", value_parser = common::count)]
         order: usize,
@@ -89,6 +102,8 @@ pub fn run(args: GaitArgs, ui: &Ui) -> Result<ExitCode> {
         GaitCommand::Optimize {
             robot,
             objective,
+            target,
+            target_tol,
             order,
             bound,
             clearance,
@@ -96,8 +111,16 @@ pub fn run(args: GaitArgs, ui: &Ui) -> Result<ExitCode> {
             rtol,
             format,
         } => {
+            let target = match (objective, target) {
+                (ObjectiveArg::Target, Some(t)) => Some(common::exactly::<3>(&t, "--target (x,y,θ)")?),
+                (ObjectiveArg::Target, None) => bail!("--objective target needs --target X,Y,THETA"),
+                (_, Some(_)) => bail!("--target is the goal of --objective target, not of --objective {}", objective.name()),
+                (_, None) => None,
+            };
             let set = Settings {
                 objective,
+                target,
+                target_tol,
                 order,
                 bound,
                 clearance,
@@ -105,13 +128,28 @@ pub fn run(args: GaitArgs, ui: &Ui) -> Result<ExitCode> {
                 rtol,
                 format,
             };
-            with_chain!(robot.chain()?, c => optimize_gait(&c, &set, ui))
+            // a robot file may carry the shape metric of the cost
+            let (chain, spec) = match robot.file() {
+                Some(path) => {
+                    let file = load(path)?;
+                    let chain = Chain::from_robot(&file, path)?;
+                    let spec = match file {
+                        Robot::Chain(spec) => Some((spec, path.to_path_buf())),
+                        Robot::OnPlatform(_) | Robot::Mechanical(_) => None,
+                    };
+                    (chain, spec)
+                }
+                None => (robot.chain()?, None),
+            };
+            with_chain!(chain, c => optimize_gait(&c, spec.as_ref(), &set, ui))
         }
     }
 }
 
 struct Settings {
     objective: ObjectiveArg,
+    target: Option<[f64; 3]>,
+    target_tol: f64,
     order: usize,
     bound: f64,
     clearance: f64,
@@ -120,10 +158,28 @@ struct Settings {
     format: Format,
 }
 
-fn optimize_gait<const NB: usize>(chain: &WheeledChain<NB>, set: &Settings, ui: &Ui) -> Result<ExitCode> {
-    let problem = GaitProblem::<NB>::new(set.objective.objective(), set.order, set.bound, set.clearance)?
-        .with_max_iter(set.max_iter)?
-        .with_rtol(set.rtol)?;
+/// The `[metric]` of a robot file for `NB` joints (none: the identity).
+fn file_metric<const NB: usize>(
+    spec: Option<&(ChainSpec, std::path::PathBuf)>,
+) -> Result<Option<SMatrix<f64, NB, NB>>> {
+    let Some((spec, path)) = spec else { return Ok(None) };
+    spec.metric::<NB>().map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+fn optimize_gait<const NB: usize>(
+    chain: &WheeledChain<NB>,
+    spec: Option<&(ChainSpec, std::path::PathBuf)>,
+    set: &Settings,
+    ui: &Ui,
+) -> Result<ExitCode> {
+    let problem = match set.target {
+        Some(t) => GaitProblem::<NB>::reach(t, set.order, set.bound, set.clearance)?.with_target_tolerance(set.target_tol)?,
+        None => GaitProblem::<NB>::new(set.objective.objective(), set.order, set.bound, set.clearance)?,
+    };
+    let mut problem = problem.with_max_iter(set.max_iter)?.with_rtol(set.rtol)?;
+    if let Some(metric) = file_metric::<NB>(spec)? {
+        problem = problem.with_metric(metric)?;
+    }
     let bar = ui.spinner("optimising the gait");
     let shown = bar.clone();
     let monitor: Monitor = Box::new(move |p| {
@@ -151,6 +207,11 @@ fn optimize_gait<const NB: usize>(chain: &WheeledChain<NB>, set: &Settings, ui: 
     Ok(ExitCode::SUCCESS)
 }
 
+/// The largest component of `g(T) − target`.
+fn residual<const NB: usize>(o: &Optimum<NB>, t: [f64; 3]) -> f64 {
+    o.displacement.iter().zip(t).map(|(d, t)| (d - t).abs()).fold(0.0, f64::max)
+}
+
 fn print_optimum<const NB: usize>(o: &Optimum<NB>, set: &Settings) -> Result<()> {
     match set.format {
         Format::Json => print_json(&json!({
@@ -165,6 +226,9 @@ fn print_optimum<const NB: usize>(o: &Optimum<NB>, set: &Settings) -> Result<()>
             "bound": set.bound,
             "clearance": set.clearance,
             "stop": o.stop,
+            "target": set.target,
+            "target_tol": set.target.map(|_| set.target_tol),
+            "residual": set.target.map(|t| residual(o, t)),
             "slacks": o.slacks.iter().map(|s| json!({"constraint": s.constraint, "slack": s.slack, "phase": s.phase})).collect::<Vec<_>>(),
         })),
         Format::Csv => {
@@ -214,6 +278,15 @@ fn print_optimum<const NB: usize>(o: &Optimum<NB>, set: &Settings) -> Result<()>
                 num(set.bound),
                 num(set.clearance)
             );
+            if let Some(t) = set.target {
+                outln!(
+                    "target g(T)         x {}   y {}   θ {}   (reached within {})",
+                    fmt(t[0]),
+                    fmt(t[1]),
+                    fmt(t[2]),
+                    fmt(residual(o, t))
+                );
+            }
             let d = o.displacement;
             outln!(
                 "displacement g(T)   x {}   y {}   θ {}",

@@ -8,6 +8,7 @@ use locomech::figures::beanie::{
     MomentumPlot, Trajectories, TwoBeanies,
 };
 use locomech::figures::beyond::FourLinkStokes;
+use locomech::figures::optimal::OptimalGait;
 use locomech::figures::platform::{
     AveragePlatformCurv, BodyPlatformControl, PlatformCurv, RotationPlatformCurv, UvPlatformFeedback,
 };
@@ -556,6 +557,97 @@ pub fn heading_analysis(f: &HeadingAnalysis) -> Figure {
 
 fn path(r: &HeadingRun) -> Vec<(f64, f64)> {
     r.path.iter().map(|p| (p.1, p.2)).collect()
+}
+
+/// Fig. optimalGait: the optimum and the circle on `d(−A)_x` (log scale) inside the box of
+/// the joint bounds, and the body's motion over one cycle of each with its net displacement.
+pub fn optimal_gait(f: &OptimalGait) -> Figure {
+    let b = f.params.bound;
+    let (lo, hi) = (f.field.grid.lo(), f.field.grid.hi());
+    let (o, c) = (&f.optimal, &f.circle);
+    let mut map = field_heatmap(
+        &f.field,
+        0,
+        &format!("d(−A)_x with the joint bounds |α_i| ≤ {b} (R = {})", f.params.r),
+        "d(−A)_x (R per rad²)",
+        ColorScale::Sequential,
+        Transform::Log,
+    );
+    map.curves.push(diagonal(lo, hi));
+    map.curves.push(
+        Curve::new(vec![(-b, -b), (b, -b), (b, b), (-b, b), (-b, -b)])
+            .color(Color::Gray)
+            .dotted()
+            .width(2)
+            .label(format!("joint bounds ±{b} rad")),
+    );
+    map.curves.push(
+        Curve::new(c.path.iter().map(|p| (p[0], p[1])).collect())
+            .color(Color::White)
+            .dashed()
+            .width(2)
+            .arrows(4)
+            .start()
+            .label("circle of radius B (crosses the line)"),
+    );
+    map.curves.push(
+        Curve::new(o.path.iter().map(|p| (p[0], p[1])).collect())
+            .color(Color::Black)
+            .width(3)
+            .arrows(4)
+            .start()
+            .label(format!("optimal ellipse (clearance ε = {})", f.params.clearance)),
+    );
+    let net = |g: &locomech::figures::optimal::GaitSummary, color: Color, name: &str| {
+        Curve::new(vec![(0.0, 0.0), (g.displacement[0], g.displacement[1])])
+            .color(color)
+            .width(2)
+            .arrows(1)
+            .label(format!(
+                "{name} g(T): x = {} R, y = {} R, θ = {} rad",
+                fmt2(g.displacement[0]),
+                fmt2(g.displacement[1]),
+                fmt2(g.displacement[2])
+            ))
+    };
+    let mut motion = Chart::new(
+        format!(
+            "one cycle; efficiency x/L: optimum {}, circle {}",
+            fmt2(o.efficiency),
+            fmt2(c.efficiency)
+        ),
+        "x / R",
+        "y / R",
+    )
+    .with_curve(
+        Curve::new(o.motion.iter().map(|p| (p[0], p[1])).collect())
+            .color(Color::Blue)
+            .width(2)
+            .start()
+            .label("link 1 centre, optimal ellipse"),
+    )
+    .with_curve(
+        Curve::new(c.motion.iter().map(|p| (p[0], p[1])).collect())
+            .color(Color::Red)
+            .dashed()
+            .width(2)
+            .start()
+            .label("link 1 centre, circle"),
+    )
+    .with_curve(net(o, Color::Blue, "optimum"))
+    .with_curve(net(c, Color::Red, "circle"))
+    .equal_aspect();
+    motion.markers.push((o.displacement[0], o.displacement[1], Color::Blue));
+    motion.markers.push((c.displacement[0], c.displacement[1], Color::Red));
+    let mut fig = Figure::grid(vec![Panel::Heatmap(map), Panel::Chart(motion)], 2);
+    fig.panel_size = (620, 520);
+    fig
+}
+
+/// A number with three significant digits for a label.
+fn fmt2(v: f64) -> String {
+    let s = format!("{v:.3}");
+    if s == "-0.000" { "0.000".into() } else { s }
 }
 
 /// Fig. trajectories.

@@ -11,6 +11,7 @@ use locomech::figures::beanie::{
     TwoBeanies,
 };
 use locomech::figures::beyond::{FourLinkParams, FourLinkStokes};
+use locomech::figures::optimal::OptimalGait;
 use locomech::figures::platform::{
     AveragePlatformCurv, BodyPlatformControl, PlatformCurv, RotationPlatformCurv, UvPlatformFeedback,
 };
@@ -147,6 +148,13 @@ pub static FIGURES: &[&dyn Entry] = &[
     &Drawn::<FourLinkStokes> {
         params: four_link_params,
         plot: plots::four_link_stokes,
+        animate: None,
+        section: Section::Beyond,
+        figure: PhantomData,
+    },
+    &Drawn::<OptimalGait> {
+        params: default_params::<OptimalGait>,
+        plot: plots::optimal_gait,
         animate: None,
         section: Section::Beyond,
         figure: PhantomData,
@@ -376,6 +384,7 @@ mod tests {
         ("twoBeaniesOnAPlatform", Verdict::Reproduced),
         ("trajectoryabovemodal", Verdict::Reproduced),
         ("fourLinkStokes", Verdict::Reproduced),
+        ("optimalGait", Verdict::Reproduced),
     ];
 
     #[test]

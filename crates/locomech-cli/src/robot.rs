@@ -73,8 +73,13 @@ impl Chain {
 
     /// The kinematic chain of a robot file (a chain, or the chain of a robot on a platform).
     pub fn from_file(path: &Path) -> Result<Self> {
-        match load(path)? {
-            Robot::Chain(spec) => Self::from_spec(&spec, path),
+        Self::from_robot(&load(path)?, path)
+    }
+
+    /// The kinematic chain of a parsed robot file (read from `path`).
+    pub fn from_robot(robot: &Robot, path: &Path) -> Result<Self> {
+        match robot {
+            Robot::Chain(spec) => Self::from_spec(spec, path),
             Robot::OnPlatform(spec) => Self::from_spec(&spec.kinematics(), path),
             Robot::Mechanical(_) => bail!(
                 "{}: kind: a `mechanical` system has no kinematic connection; snake commands need a kinematic-chain or on-platform file",

@@ -63,6 +63,11 @@ impl RobotArgs {
         Ok(Chain::J2(self.paper_chain()?))
     }
 
+    /// The robot file given, if any.
+    pub fn file(&self) -> Option<&std::path::Path> {
+        self.robot.as_deref()
+    }
+
     /// The paper's snake with the `--frame` and `--param` given.
     fn paper_chain(&self) -> Result<WheeledChain> {
         chain(

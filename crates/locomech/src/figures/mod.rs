@@ -6,6 +6,7 @@
 
 pub mod beanie;
 pub mod beyond;
+pub mod optimal;
 pub mod platform;
 pub mod snake;
 
@@ -66,6 +67,9 @@ pub enum FigureError {
     /// A figure beyond the paper could not be computed.
     #[error(transparent)]
     Beyond(#[from] beyond::BeyondError),
+    /// An optimal gait could not be found.
+    #[error(transparent)]
+    Optimize(#[from] crate::gait::optimize::OptimizeError),
 }
 
 /// A table of numbers (a figure's data), `None` for masked entries.
