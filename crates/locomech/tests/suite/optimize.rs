@@ -303,3 +303,82 @@ fn optimiser_reaches_the_brute_force_optimum_over_ellipses() {
         coefficients(&o.gait)
     );
 }
+
+/// An ellipse below the singular line, inside `|b_i| ≤ 1` and clear of the line: its
+/// displacement is a target known to be reachable, at its own path length or less.
+fn known_gait() -> FourierGait<2> {
+    FourierGait::harmonic([0.45, -0.45], [0.3, 0.3], [0.0, -1.2], 1.0).unwrap()
+}
+
+#[test]
+fn a_target_is_reached_at_least_cost() {
+    let c = snake();
+    let opts = OdeOptions::with_tolerances(1e-12, 1e-15);
+    let known = known_gait();
+    let (bound, clearance) = (1.0, 0.1);
+    assert!(dense_check(&c, &known, 1.0, 4096).0 > clearance);
+    let goal: [f64; 3] = reconstruct(&c, &known, &opts).unwrap().displacement.into();
+    let (known_cost, _) = path_length(&known, &SMatrix::identity(), 1024);
+    let mut costs = Vec::new();
+    for scale in [1.0, 0.5] {
+        let target = goal.map(|v| v * scale);
+        let problem = GaitProblem::<2>::reach(target, 1, bound, clearance).unwrap();
+        let o = optimize(&c, &problem, None).unwrap();
+        assert!(o.converged, "{}", o.stop);
+        // an independent reconstruction at a tighter tolerance reaches the target
+        let reached: [f64; 3] = reconstruct(&c, &o.gait, &opts).unwrap().displacement.into();
+        for k in 0..3 {
+            assert!(
+                (reached[k] - target[k]).abs() < 2e-7,
+                "scale {scale}: reached {reached:?}, target {target:?}"
+            );
+        }
+        let (sigma, extent) = dense_check(&c, &o.gait, o.side, 20_000);
+        assert!(sigma > clearance && extent <= bound, "σ {sigma}, extent {extent}");
+        // the reported cost is the gait's path length, and the objective is that cost
+        let (len, _) = path_length(&o.gait, &SMatrix::identity(), 1024);
+        assert!((len - o.cost).abs() < 1e-12 && o.objective == o.cost);
+        costs.push(o.cost);
+    }
+    // the known gait reaches the full target: the least cost is no larger
+    assert!(costs[0] <= known_cost + 1e-9, "{} vs the known gait's {known_cost}", costs[0]);
+    assert!(costs[1] < costs[0], "half the target costs {} ≥ {}", costs[1], costs[0]);
+}
+
+#[test]
+fn an_unreachable_target_is_a_typed_error() {
+    let c = snake();
+    // the largest x per cycle of an order-1 gait within |b_i| ≤ 1 is about 2.08
+    let problem = GaitProblem::<2>::reach([5.0, 0.0, 0.0], 1, 1.0, 0.1).unwrap();
+    match optimize(&c, &problem, None) {
+        Err(OptimizeError::Unreachable {
+            target,
+            closest,
+            residual,
+        }) => {
+            assert_eq!(target, [5.0, 0.0, 0.0]);
+            assert!(residual > 1.0 && closest[0] < 4.0, "{closest:?} {residual}");
+            let msg = OptimizeError::Unreachable {
+                target,
+                closest,
+                residual,
+            }
+            .to_string();
+            assert!(msg.contains("not reached") && !msg.contains('\n'), "{msg}");
+        }
+        other => panic!("{other:?}"),
+    }
+    for bad in [[0.0; 3], [f64::NAN, 0.0, 0.0]] {
+        assert!(matches!(
+            GaitProblem::<2>::reach(bad, 1, 1.0, 0.1),
+            Err(OptimizeError::InvalidParameter { name: "target", .. })
+        ));
+    }
+    assert!(matches!(
+        GaitProblem::<2>::new(Objective::Target, 1, 1.0, 0.1),
+        Err(OptimizeError::InvalidParameter { name: "objective", .. })
+    ));
+    let p = GaitProblem::<2>::reach([0.5, 0.0, 0.0], 1, 1.0, 0.1).unwrap();
+    assert!(p.clone().with_target_tolerance(0.0).is_err());
+    assert_eq!(p.with_target_tolerance(1e-6).unwrap().target_tolerance(), 1e-6);
+}
