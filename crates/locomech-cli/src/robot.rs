@@ -19,8 +19,13 @@ pub fn load(path: &Path) -> Result<Robot> {
 /// The kinematic chain of a robot file (a chain, or the chain of a robot on a platform), its
 /// number of joints dispatched by [`AnyChain`].
 pub fn chain_from_file(path: &Path) -> Result<AnyChain> {
-    let spec = match load(path)? {
-        Robot::Chain(spec) => spec,
+    chain_of(&load(path)?, path)
+}
+
+/// The kinematic chain of a parsed robot file (read from `path`).
+pub fn chain_of(robot: &Robot, path: &Path) -> Result<AnyChain> {
+    let spec = match robot {
+        Robot::Chain(spec) => spec.clone(),
         Robot::OnPlatform(spec) => spec.kinematics(),
         Robot::Mechanical(_) => bail!(
             "{}: kind: a `mechanical` system has no kinematic connection; snake commands need a kinematic-chain or on-platform file",
