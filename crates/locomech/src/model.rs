@@ -20,6 +20,7 @@ use crate::system::beanie::{BeanieParams, Beanies};
 use crate::system::mechanical::{KnifeEdge, Mechanical, MechanicalError, RevoluteJoint, RigidBody};
 use crate::system::platform::OnPlatform;
 use crate::system::wheeled_chain::{BodyFrame, ChainError, Link, MAX_LINKS, Wheel, WheeledChain};
+use nalgebra::SMatrix;
 use serde::Deserialize;
 
 /// Why a robot description is not usable.
@@ -157,6 +158,18 @@ pub struct ChainSpec {
     /// The body frame (default: the centre of link 1, x-axis along it).
     #[serde(default)]
     pub frame: Option<FrameSpec>,
+    /// A constant shape metric for gait costs (default: the identity).
+    #[serde(default)]
+    pub metric: Option<MetricSpec>,
+}
+
+/// A constant metric on shape space (`[metric]`): the path length `∮ √(b'ᵀ G b') ds` of a gait
+/// is its cost in `gait optimize` (efficiency, target).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricSpec {
+    /// `G`, one row per joint: symmetric positive definite.
+    pub matrix: Vec<Vec<f64>>,
 }
 
 /// The platform under a robot.
@@ -584,7 +597,161 @@ impl ChainSpec {
     /// [`ModelError`] naming the key of any invalid value, or a wrong number of wheels.
     pub fn chain<const NB: usize>(&self) -> Result<WheeledChain<NB>, ModelError> {
         let (links, frame) = links_and_frame(&self.links, &self.frame)?;
+        self.metric::<NB>()?;
         build_chain(links, frame)
+    }
+
+    /// The shape metric of `[metric]` for `NB` joints (none: the file gives none).
+    ///
+    /// # Errors
+    /// [`ModelError`] at `metric.matrix` for a matrix that is not `NB × NB`, has a non-finite
+    /// entry, is not symmetric or not positive definite.
+    pub fn metric<const NB: usize>(&self) -> Result<Option<SMatrix<f64, NB, NB>>, ModelError> {
+        let Some(spec) = &self.metric else {
+            return Ok(None);
+        };
+        let key = "metric.matrix";
+        let rows = &spec.matrix;
+        if rows.len() != NB || rows.iter().any(|r| r.len() != NB) {
+            let sizes: Vec<String> = rows.iter().map(|r| r.len().to_string()).collect();
+            return Err(ModelError::new(
+                key,
+                format!(
+                    "must be {NB}×{NB} (one row of {NB} entries per joint), got {} row(s) of [{}] entries",
+                    rows.len(),
+                    sizes.join(", ")
+                ),
+            ));
+        }
+        let g = SMatrix::<f64, NB, NB>::from_fn(|i, j| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0));
+        for i in 0..NB {
+            for j in 0..NB {
+                finite_at(&format!("{key}[{i}][{j}]"), g[(i, j)])?;
+            }
+        }
+        for i in 0..NB {
+            for j in i + 1..NB {
+                if (g[(i, j)] - g[(j, i)]).abs() > 1e-12 * g.amax() {
+                    return Err(ModelError::new(
+                        key,
+                        format!(
+                            "must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
+                            g[(i, j)],
+                            g[(j, i)]
+                        ),
+                    ));
+                }
+            }
+        }
+        if g.cholesky().is_none() {
+            return Err(ModelError::new(
+                key,
+                "must be positive definite (every gait needs a positive length): it has an eigenvalue ≤ 0",
+            ));
+        }
+        Ok(Some(g))
+    }
+}
+
+/// The numbers of joints a kinematic chain of a robot file may have (three to six links), each
+/// a shape dimension fixed at compile time in [`AnyChain`] and [`AnyPlatform`].
+pub const CHAIN_JOINTS: std::ops::RangeInclusive<usize> = 2..=5;
+
+fn unsupported_links(joints: usize, what: &str) -> ModelError {
+    ModelError::new(
+        "links",
+        format!(
+            "{} links given; {what} have {} to {} links",
+            joints + 1,
+            CHAIN_JOINTS.start() + 1,
+            CHAIN_JOINTS.end() + 1
+        ),
+    )
+}
+
+/// A kinematic chain of any number of joints in [`CHAIN_JOINTS`]; [`with_chain!`](crate::with_chain)
+/// runs code on it with the shape dimension as a const.
+#[derive(Debug, Clone)]
+pub enum AnyChain {
+    /// Three links.
+    J2(WheeledChain<2>),
+    /// Four links.
+    J3(WheeledChain<3>),
+    /// Five links.
+    J4(WheeledChain<4>),
+    /// Six links.
+    J5(WheeledChain<5>),
+}
+
+/// Runs `$body` with `$c` bound to the chain of an [`AnyChain`](crate::model::AnyChain)
+/// (by value or by reference, as the matched expression is), whatever its number of joints.
+#[macro_export]
+macro_rules! with_chain {
+    ($chain:expr, $c:ident => $body:expr) => {
+        match $chain {
+            $crate::model::AnyChain::J2($c) => $body,
+            $crate::model::AnyChain::J3($c) => $body,
+            $crate::model::AnyChain::J4($c) => $body,
+            $crate::model::AnyChain::J5($c) => $body,
+        }
+    };
+}
+
+impl AnyChain {
+    /// The number of joints.
+    pub fn joints(&self) -> usize {
+        crate::with_chain!(self, c => c.links().len() - 1)
+    }
+}
+
+/// A kinematic chain on a translating platform, of any number of joints in [`CHAIN_JOINTS`];
+/// [`with_platform!`](crate::with_platform) runs code on it with the sizes as consts.
+#[derive(Debug, Clone)]
+pub enum AnyPlatform {
+    /// Three links.
+    J2(OnPlatform<WheeledChain<2>, 3>),
+    /// Four links.
+    J3(OnPlatform<WheeledChain<3>, 4>),
+    /// Five links.
+    J4(OnPlatform<WheeledChain<4>, 5>),
+    /// Six links.
+    J5(OnPlatform<WheeledChain<5>, 6>),
+}
+
+/// Runs `$body` with `$p` bound to the robot on its platform of an
+/// [`AnyPlatform`](crate::model::AnyPlatform), whatever its number of joints.
+#[macro_export]
+macro_rules! with_platform {
+    ($platform:expr, $p:ident => $body:expr) => {
+        match $platform {
+            $crate::model::AnyPlatform::J2($p) => $body,
+            $crate::model::AnyPlatform::J3($p) => $body,
+            $crate::model::AnyPlatform::J4($p) => $body,
+            $crate::model::AnyPlatform::J5($p) => $body,
+        }
+    };
+}
+
+impl AnyPlatform {
+    /// The number of joints.
+    pub fn joints(&self) -> usize {
+        crate::with_platform!(self, p => p.robot().links().len() - 1)
+    }
+}
+
+impl ChainSpec {
+    /// The chain, with its number of joints dispatched to a const.
+    ///
+    /// # Errors
+    /// [`ModelError`] as [`Self::chain`] gives, or a number of links outside [`CHAIN_JOINTS`].
+    pub fn any_chain(&self) -> Result<AnyChain, ModelError> {
+        Ok(match self.joints() {
+            2 => AnyChain::J2(self.chain()?),
+            3 => AnyChain::J3(self.chain()?),
+            4 => AnyChain::J4(self.chain()?),
+            5 => AnyChain::J5(self.chain()?),
+            n => return Err(unsupported_links(n, "kinematic chains")),
+        })
     }
 }
 
@@ -601,7 +768,22 @@ impl OnPlatformSpec {
             name: self.name.clone(),
             links: self.links.clone(),
             frame: self.frame.clone(),
+            metric: None,
         }
+    }
+
+    /// The robot on its platform, with its number of joints dispatched to a const.
+    ///
+    /// # Errors
+    /// [`ModelError`] as [`Self::system`] gives, or a number of links outside [`CHAIN_JOINTS`].
+    pub fn any_system(&self) -> Result<AnyPlatform, ModelError> {
+        Ok(match self.joints() {
+            2 => AnyPlatform::J2(self.system()?),
+            3 => AnyPlatform::J3(self.system()?),
+            4 => AnyPlatform::J4(self.system()?),
+            5 => AnyPlatform::J5(self.system()?),
+            n => return Err(unsupported_links(n, "robots on a platform")),
+        })
     }
 
     /// The robot on its platform, for `NB` joints and `NK = NB + 1` links.
@@ -903,6 +1085,62 @@ mod tests {
             assert_eq!(e.key, key, "{text}: {e}");
             assert!(!e.to_string().contains('\n'), "{e}");
         }
+    }
+
+    #[test]
+    fn chains_dispatch_on_their_number_of_joints() {
+        let link = "[[links]]\nlength = 1.0\nwheel = {}\n";
+        for links in 1..=8 {
+            let text = format!("kind = \"kinematic-chain\"\n{}", link.repeat(links));
+            let Ok(Robot::Chain(spec)) = parse(&text) else {
+                panic!("{text}")
+            };
+            match spec.any_chain() {
+                Ok(chain) => {
+                    assert!(CHAIN_JOINTS.contains(&(links - 1)), "{links} links");
+                    assert_eq!(chain.joints(), links - 1);
+                    assert_eq!(with_chain!(&chain, c => c.lengths().len()), links);
+                }
+                Err(e) if (3..=6).contains(&links) => panic!("{links} links: {e}"),
+                // too few links fail on the chain itself; too many on the dispatch
+                Err(e) => assert_eq!(e.key, "links", "{links} links: {e}"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_metric_is_read_and_checked() {
+        let with = |m: &str| format!("{SNAKE}[metric]\nmatrix = {m}\n");
+        let Ok(Robot::Chain(c)) = parse(&with("[[2.0, 0.5], [0.5, 1.0]]")) else {
+            panic!()
+        };
+        assert_eq!(
+            c.metric::<2>().unwrap(),
+            Some(SMatrix::<f64, 2, 2>::new(2.0, 0.5, 0.5, 1.0))
+        );
+        let Ok(Robot::Chain(plain)) = parse(SNAKE) else {
+            panic!()
+        };
+        assert_eq!(plain.metric::<2>().unwrap(), None);
+        for (m, key, words) in [
+            ("[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]", "metric.matrix", "must be 2×2"),
+            ("[[1.0], [0.0, 1.0]]", "metric.matrix", "must be 2×2"),
+            ("[[1.0, 0.2], [0.1, 1.0]]", "metric.matrix", "symmetric"),
+            ("[[1.0, 2.0], [2.0, 1.0]]", "metric.matrix", "positive definite"),
+            ("[[1.0, 0.0], [0.0, 0.0]]", "metric.matrix", "positive definite"),
+            ("[[1.0, 0.0], [0.0, nan]]", "metric.matrix[1][1]", "finite"),
+        ] {
+            let Ok(Robot::Chain(c)) = parse(&with(m)) else {
+                panic!("{m}")
+            };
+            // the chain itself is refused too: a file is checked as a whole
+            let e = c.chain::<2>().unwrap_err();
+            assert_eq!(e.key, key, "{m}: {e}");
+            assert!(e.to_string().contains(words), "{m}: {e}");
+            assert!(!e.to_string().contains('\n'), "{e}");
+        }
+        let e = parse(&format!("{SNAKE}[metric]\nmatrx = [[1.0]]\n")).unwrap_err();
+        assert!(e.key.starts_with("metric"), "{e}");
     }
 
     #[test]

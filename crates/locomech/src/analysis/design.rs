@@ -788,6 +788,7 @@ impl<S: LocalConnection<3, 2> + RigidBodies<3, 2>> Feasible for Design<'_, S> {
                     ..s
                 })
                 .collect(),
+            displacement: None,
         })
     }
 }
