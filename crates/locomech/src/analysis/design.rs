@@ -132,6 +132,16 @@ pub enum DesignError {
         /// The (non-positive) slack.
         slack: f64,
     },
+    /// The returned loop's independent reconstruction misses the target.
+    #[error(
+        "the designed loop misses its target: an adaptive reconstruction gives {achieved:e} for the target {target:e} (relative tolerance {TARGET_TOLERANCE:e})"
+    )]
+    TargetMissed {
+        /// The target value.
+        target: f64,
+        /// What the loop achieves.
+        achieved: f64,
+    },
     /// The optimiser's shared machinery failed.
     #[error(transparent)]
     Optimize(#[from] OptimizeError),
@@ -167,6 +177,10 @@ pub struct LoopProblem {
 
 /// The most phases per cycle.
 pub const MAX_SAMPLES: usize = 4096;
+
+/// The relative accuracy to which a designed loop meets a displacement target (the area is met
+/// to round-off): `|achieved − target| ≤ TARGET_TOLERANCE · |target|`.
+pub const TARGET_TOLERANCE: f64 = 1e-9;
 
 impl LoopProblem {
     /// A problem: `effort` to minimise, `target` to meet, period `T`, Fourier order `N`
@@ -290,6 +304,23 @@ impl LoopProblem {
 
     fn omega(&self) -> f64 {
         TAU / self.period
+    }
+
+    /// The integration of every displacement the optimiser differentiates: a fixed DOP853
+    /// step of `2π/(64 N)` in phase, so that `g(T)` is a smooth function of the coefficients
+    /// (an adaptive step sequence makes it jump by its tolerance, which stalls Newton's method
+    /// and the line search). The returned loop is reconstructed again adaptively
+    /// ([`Self::check_options`]).
+    fn smooth_options(&self) -> OdeOptions {
+        OdeOptions {
+            fixed_step: Some(TAU / (64 * self.order()) as f64),
+            ..OdeOptions::with_tolerances(1e-10, 1e-13)
+        }
+    }
+
+    /// The adaptive integration that certifies a returned loop's displacement.
+    fn check_options() -> OdeOptions {
+        OdeOptions::with_tolerances(1e-12, 1e-15)
     }
 }
 
@@ -692,7 +723,7 @@ where
     let omega = problem.omega();
     let at = |l: f64| -> Vec<f64> { q.iter().enumerate().map(|(j, v)| if j < 2 { *v } else { v * l }).collect() };
     let target = problem.target.value();
-    let opts = problem.constraints.ode_options();
+    let opts = problem.smooth_options();
     match problem.target {
         Target::Area(a) => {
             let g = from_coefficients::<2>(q, omega).ok()?;
@@ -713,7 +744,7 @@ where
                 let g = from_coefficients::<2>(&p, omega).ok()?;
                 let (c, grad) = target_of(sys, &g, problem.target, &opts).ok()?;
                 let f = c - target;
-                if f.abs() <= 1e-11 * target.abs() {
+                if f.abs() <= 1e-4 * TARGET_TOLERANCE * target.abs() {
                     return Some((p, l, grad));
                 }
                 // dc/dλ = ∇_o c · o
@@ -722,6 +753,10 @@ where
                     return None;
                 }
                 let step = -f / slope;
+                // at the reconstruction's noise floor: a step below round-off in λ
+                if step.abs() <= 1e-14 * l {
+                    return (f.abs() <= TARGET_TOLERANCE * target.abs()).then_some((p, l, grad));
+                }
                 // at most halve or double λ per step
                 l = (l + step).clamp(0.5 * l, 2.0 * l);
             }
@@ -911,12 +946,19 @@ where
         Effort::Acceleration => e.acceleration_effort,
         Effort::Velocity => e.velocity_effort,
     };
-    let out = reconstruct(sys.robot(), &gait, &problem.constraints.ode_options())?;
+    let out = reconstruct(sys.robot(), &gait, &LoopProblem::check_options())?;
     let displacement: [f64; 3] = out.displacement.into();
     let achieved = match problem.target {
         Target::Area(_) => signed_area(&gait).0,
         Target::Displacement { component, .. } => displacement[component],
     };
+    let wanted = problem.target.value();
+    if !((achieved - wanted).abs() <= TARGET_TOLERANCE * wanted.abs()) {
+        return Err(DesignError::TargetMissed {
+            target: wanted,
+            achieved,
+        });
+    }
     let values: Vec<[f64; 2]> = evaluation.nodes.iter().map(|n| n.body_velocity).collect();
     let input = FourierInput::interpolate(&values, omega)?;
     Ok(LoopDesign {

@@ -740,6 +740,41 @@ struct Barrier<'a, E> {
     mu: f64,
     penalty: Option<Penalty>,
     cache: RefCell<Option<(Vec<f64>, Option<Point>)>>,
+    /// The last iterate whose gradient was taken (the base of the current line search).
+    anchor: RefCell<Option<Vec<f64>>>,
+}
+
+/// The message of a line search stopped at the resolution of the cost (see [`STEP_RESOLUTION`]).
+const STALLED: &str = "the line search reached the resolution of the cost";
+
+/// Line-search trial points closer than this to their base (relative to the parameter scale,
+/// in every component) are not evaluated: the step has reached the accuracy of the cost and
+/// its gradient, and halving further would only repeat the base point (and, with a direction
+/// of zero curvature information, never end). The stage ends there as converged.
+const STEP_RESOLUTION: f64 = 1e-12;
+
+impl<'a, E: Feasible> Barrier<'a, E> {
+    fn new(eval: &'a E, mu: f64, penalty: Option<Penalty>) -> Self {
+        Self {
+            eval,
+            mu,
+            penalty,
+            cache: RefCell::new(None),
+            anchor: RefCell::new(None),
+        }
+    }
+
+    /// Whether `p` is a trial point that the line search should not evaluate: not finite, or
+    /// within the step resolution of the line search's base.
+    fn stalled(&self, p: &[f64]) -> bool {
+        if p.iter().any(|v| !v.is_finite()) {
+            return true;
+        }
+        let tiny = STEP_RESOLUTION * self.eval.parameter_scale();
+        self.anchor.borrow().as_ref().is_some_and(|a| {
+            a.as_slice() != p && a.len() == p.len() && a.iter().zip(p).all(|(x, y)| (x - y).abs() <= tiny)
+        })
+    }
 }
 
 impl<E: Feasible> Barrier<'_, E> {
@@ -759,6 +794,9 @@ impl<E: Feasible> CostFunction for Barrier<'_, E> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        if self.stalled(p) {
+            return Err(argmin::core::Error::msg(STALLED));
+        }
         Ok(match self.point(p) {
             Some(pt) => {
                 let extra = self.penalty.zip(pt.displacement.as_ref()).map_or(0.0, |(pen, d)| {
@@ -776,6 +814,7 @@ impl<E: Feasible> Gradient for Barrier<'_, E> {
     type Param = Vec<f64>;
     type Gradient = Vec<f64>;
     fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, argmin::core::Error> {
+        *self.anchor.borrow_mut() = Some(p.clone());
         let pt = self
             .point(p)
             .ok_or_else(|| argmin::core::Error::msg("gradient requested outside the feasible set"))?;
@@ -880,7 +919,11 @@ fn minimise<E: Feasible>(
         p: best,
         point,
         iterations: state.get_iter(),
-        reason: state.get_termination_reason().cloned(),
+        // a line search at the resolution of the cost: converged as far as it can be resolved
+        reason: state.get_termination_reason().cloned().map(|r| match r {
+            TerminationReason::SolverExit(msg) if msg.contains(STALLED) => TerminationReason::SolverConverged,
+            other => other,
+        }),
     })
 }
 
@@ -910,12 +953,7 @@ pub(crate) fn run_from<E: Feasible>(
     for stage in 0..STAGES {
         let scale = pt.objective.abs().max(f64::MIN_POSITIVE);
         let mu = scale * 10f64.powi(-(stage as i32 + 1));
-        let barrier = Barrier {
-            eval,
-            mu,
-            penalty: None,
-            cache: RefCell::new(None),
-        };
+        let barrier = Barrier::new(eval, mu, None);
         let relay = Relay {
             monitor: Arc::clone(monitor),
             stage: (stage, STAGES),
@@ -1002,12 +1040,7 @@ fn run_target<C: LocalConnection<3, NB>, const NB: usize>(
             stop = budget_stop(iterations, stage + 1);
             break;
         }
-        let barrier = Barrier {
-            eval,
-            mu,
-            penalty: Some(pen),
-            cache: RefCell::new(None),
-        };
+        let barrier = Barrier::new(eval, mu, Some(pen));
         let relay = Relay {
             monitor: Arc::clone(monitor),
             stage: (stage, STAGES),
