@@ -39,6 +39,16 @@
 //! leave the feasible set; the returned loop is checked again on a scan twice as fine. The
 //! naive input it is compared with is the least-effort circle meeting the target among the
 //! feasible centres tried (the start).
+//!
+//! **Sensitivity.** Least effort pushes a loop onto the clearance of `A_ext`'s singular set,
+//! where `A_ext` nearly annihilates the joint velocity: little platform motion, but the passive
+//! joints respond to input errors there with a gain `1/σ`. Every design reports the drive gain
+//! ([`drive_gain`]), the largest amplification of a shape error over one cycle of the
+//! open-loop drive: below about 10⁶ the input driven forward reproduces the loop to the
+//! integrator's accuracy; loops that run along the clearance can reach 10¹⁸, and then only a
+//! larger clearance gives an input that can be run open loop.
+//!
+//! The beanie's design (the platform amplitude and frequency) is [`beanie`].
 
 // Indexing cannot panic here: node arrays of length M (indices reduced mod M), coefficient
 // vectors of length 2 (2N + 1) in the layout of `optimize::coefficients`.
@@ -59,6 +69,8 @@ use num_dual::Dual64;
 use std::cell::RefCell;
 use std::f64::consts::{PI, TAU};
 use std::sync::{Arc, Mutex};
+
+pub mod beanie;
 
 /// Which platform effort is minimised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -112,7 +124,7 @@ pub enum DesignError {
     },
     /// No circle meeting the target keeps the constraints.
     #[error(
-        "no starting loop: no circle of the target {target} about the centres tried stays within |b_i| ≤ {bound} and clearance {clearance} of the singular sets of A_int and A_ext"
+        "the target {target} is unreachable from any starting circle: no circle meeting it about the centres tried stays within |b_i| ≤ {bound} and clearance {clearance} of the singular sets of A_int and A_ext"
     )]
     NoFeasibleStart {
         /// The target value.
@@ -141,6 +153,22 @@ pub enum DesignError {
         target: f64,
         /// What the loop achieves.
         achieved: f64,
+    },
+    /// A beanie parameter is out of range.
+    #[error(transparent)]
+    Parameter(#[from] crate::param::InvalidParameter),
+    /// A beanie simulation failed.
+    #[error(transparent)]
+    Beanie(#[from] crate::system::beanie::SimulationError),
+    /// A platform motion did no work (so its efficiency is undefined).
+    #[error("the platform motion A = {amplitude}, ω = {omega} does no measurable work ({work:e})")]
+    NoWork {
+        /// Amplitude.
+        amplitude: f64,
+        /// Frequency.
+        omega: f64,
+        /// The work found.
+        work: f64,
     },
     /// The optimiser's shared machinery failed.
     #[error(transparent)]
@@ -177,6 +205,12 @@ pub struct LoopProblem {
 
 /// The most phases per cycle.
 pub const MAX_SAMPLES: usize = 4096;
+
+/// The most Newton steps holding a displacement target.
+const NEWTON_STEPS: usize = 40;
+
+/// Start centres per axis.
+const START_GRID: usize = 7;
 
 /// The relative accuracy to which a designed loop meets a displacement target (the area is met
 /// to round-off): `|achieved − target| ≤ TARGET_TOLERANCE · |target|`.
@@ -306,21 +340,17 @@ impl LoopProblem {
         TAU / self.period
     }
 
-    /// The integration of every displacement the optimiser differentiates: a fixed DOP853
-    /// step of `2π/(64 N)` in phase, so that `g(T)` is a smooth function of the coefficients
-    /// (an adaptive step sequence makes it jump by its tolerance, which stalls Newton's method
-    /// and the line search). The returned loop is reconstructed again adaptively
-    /// ([`Self::check_options`]).
-    fn smooth_options(&self) -> OdeOptions {
-        OdeOptions {
-            fixed_step: Some(TAU / (64 * self.order()) as f64),
-            ..OdeOptions::with_tolerances(1e-10, 1e-13)
-        }
+    /// The integration of every displacement the optimiser differentiates: adaptive, at a
+    /// tolerance well below [`TARGET_TOLERANCE`] (its step sequence makes `g(T)` jump by about
+    /// the tolerance between nearby loops; Newton's method stops at that resolution and the
+    /// line search of the barrier runner too).
+    fn target_options(&self) -> OdeOptions {
+        OdeOptions::with_tolerances(1e-12, 1e-15)
     }
 
     /// The adaptive integration that certifies a returned loop's displacement.
     fn check_options() -> OdeOptions {
-        OdeOptions::with_tolerances(1e-12, 1e-15)
+        OdeOptions::with_tolerances(1e-13, 1e-16)
     }
 }
 
@@ -532,6 +562,56 @@ where
     })
 }
 
+/// The sensitivity of the open-loop drive along a loop: the drive `ḃ = −A_ext(b)⁻¹ w(t)` with
+/// the loop's own input has the variational equation `dΦ/ds = K(s) Φ`, `Φ(0) = I`, with columns
+/// `K_i = −A_ext⁻¹ (∂_i A_ext) b'` (in phase; independent of the period), integrated by the
+/// classical Runge–Kutta method on `steps` steps per cycle. Returns `max_s ‖Φ(s)‖₂`: a shape
+/// error at the start of a cycle is amplified at most this much during it.
+///
+/// # Errors
+/// [`ConnectionError`] where the loop meets a singular shape of `A_int` or `A_ext`.
+pub fn drive_gain<S>(sys: &OnPlatform<S, 3>, gait: &FourierGait<2>, steps: usize) -> Result<f64, ConnectionError>
+where
+    S: LocalConnection<3, 2> + RigidBodies<3, 2>,
+{
+    let k_at = |s: f64| -> Result<SMatrix<f64, 2, 2>, ConnectionError> {
+        let (b, bd) = gait.at_phase(s);
+        let je = sys.jacobian([b[0], b[1]])?;
+        let inv = je.value.try_inverse().ok_or_else(|| ConnectionError::SingularShape {
+            shape: vec![b[0], b[1]],
+            reason: "A_ext is not invertible on the loop".into(),
+        })?;
+        let cols: [SVector<f64, 2>; 2] = std::array::from_fn(|i| -(inv * (je.partials[i] * bd)));
+        Ok(SMatrix::<f64, 2, 2>::from_columns(&cols))
+    };
+    let n = steps.max(16);
+    let h = TAU / n as f64;
+    let mut phi = SMatrix::<f64, 2, 2>::identity();
+    let mut gain = 1.0f64;
+    let mut k0 = k_at(0.0)?;
+    for j in 0..n {
+        let s = h * j as f64;
+        let km = k_at(s + 0.5 * h)?;
+        let k1 = k_at(s + h)?;
+        let a = k0 * phi;
+        let b = km * (phi + a * (0.5 * h));
+        let c = km * (phi + b * (0.5 * h));
+        let d = k1 * (phi + c * h);
+        phi += (a + b * 2.0 + c * 2.0 + d) * (h / 6.0);
+        // ‖Φ‖₂² is the larger eigenvalue of ΦᵀΦ
+        let m = phi.transpose() * phi;
+        let (tr, det) = (m.trace(), m.determinant());
+        gain = gain.max((0.5 * (tr + (tr * tr - 4.0 * det).max(0.0).sqrt())).sqrt());
+        k0 = k1;
+    }
+    if !gain.is_finite() {
+        return Err(ConnectionError::NotRepresentable {
+            shape: gait.shape_at_phase(0.0).iter().copied().collect(),
+        });
+    }
+    Ok(gain)
+}
+
 /// The signed area `½∮(α1 dα2 − α2 dα1) = π Σ_k k (a1k s2k − s1k a2k)` of a two-joint
 /// Fourier loop and its gradient.
 pub fn signed_area(gait: &FourierGait<2>) -> (f64, Vec<f64>) {
@@ -630,6 +710,10 @@ pub struct LoopDesign {
     pub slacks: Vec<Slack>,
     /// Signs of the `A_int` and `A_ext` measures the loop keeps.
     pub sides: [f64; 2],
+    /// The largest amplification `max_s ‖Φ(s)‖₂` of a shape error during one cycle of the
+    /// open-loop drive ([`drive_gain`]): how sensitive the passive robot's response to this
+    /// input is (it grows without bound near the singular set of `A_ext`).
+    pub drive_gain: f64,
     /// L-BFGS iterations.
     pub iterations: u64,
     /// Whether every barrier stage converged.
@@ -723,7 +807,7 @@ where
     let omega = problem.omega();
     let at = |l: f64| -> Vec<f64> { q.iter().enumerate().map(|(j, v)| if j < 2 { *v } else { v * l }).collect() };
     let target = problem.target.value();
-    let opts = problem.smooth_options();
+    let opts = problem.target_options();
     match problem.target {
         Target::Area(a) => {
             let g = from_coefficients::<2>(q, omega).ok()?;
@@ -738,29 +822,31 @@ where
             Some((p, l, grad))
         }
         Target::Displacement { .. } => {
+            let tol = TARGET_TOLERANCE * target.abs();
             let mut l = lambda0;
-            for _ in 0..40 {
+            let mut best: Option<(f64, Vec<f64>, f64, Vec<f64>)> = None;
+            for _ in 0..NEWTON_STEPS {
                 let p = at(l);
                 let g = from_coefficients::<2>(&p, omega).ok()?;
                 let (c, grad) = target_of(sys, &g, problem.target, &opts).ok()?;
                 let f = c - target;
-                if f.abs() <= 1e-4 * TARGET_TOLERANCE * target.abs() {
-                    return Some((p, l, grad));
-                }
                 // dc/dλ = ∇_o c · o
                 let slope: f64 = (2..q.len()).map(|j| grad[j] * q[j]).sum();
-                if !(slope.is_finite() && slope != 0.0) {
-                    return None;
-                }
                 let step = -f / slope;
-                // at the reconstruction's noise floor: a step below round-off in λ
-                if step.abs() <= 1e-14 * l {
-                    return (f.abs() <= TARGET_TOLERANCE * target.abs()).then_some((p, l, grad));
+                if best.as_ref().is_none_or(|b| f.abs() < b.0) {
+                    best = Some((f.abs(), p, l, grad));
+                }
+                // done well inside the tolerance, or at the reconstruction's resolution
+                if f.abs() <= 1e-2 * tol || step.abs() <= 1e-13 * l {
+                    break;
+                }
+                if !step.is_finite() {
+                    return None;
                 }
                 // at most halve or double λ per step
                 l = (l + step).clamp(0.5 * l, 2.0 * l);
             }
-            None
+            best.filter(|b| b.0 <= tol).map(|(_, p, l, grad)| (p, l, grad))
         }
     }
 }
@@ -885,7 +971,7 @@ where
 }
 
 /// The least-effort platform input for `problem`: from the least-effort feasible circle
-/// meeting the target (centres `{−B/2, 0, B/2}²`, or the problem's centre), a log-barrier
+/// meeting the target (centres on a 7 × 7 grid over `[−3B/4, 3B/4]²` outside the clearance of both sets, or the problem's centre), a log-barrier
 /// L-BFGS run; the optimum is certified on a scan twice as fine, its efforts evaluated on
 /// `2M` phases, and its target recomputed (area in closed form, displacement by
 /// reconstruction).
@@ -901,8 +987,17 @@ where
     let b = problem.bound();
     let centres: Vec<[f64; 2]> = match problem.center {
         Some(c) => vec![c],
-        None => (0..9)
-            .map(|k| [((k % 3) as f64 - 1.0) * 0.5 * b, ((k / 3) as f64 - 1.0) * 0.5 * b])
+        // 7 × 7 centres in [−3B/4, 3B/4]², those inside the clearance of either set left out
+        None => (0..START_GRID * START_GRID)
+            .map(|k| {
+                let f = |i: usize| (i as f64 / (START_GRID - 1) as f64 - 0.5) * 1.5 * b;
+                [f(k % START_GRID), f(k / START_GRID)]
+            })
+            .filter(|c| {
+                let sigma = sys.robot().singularity_measure(&SVector::<f64, 2>::from(*c));
+                let det = sys.invertibility(*c).unwrap_or(0.0);
+                sigma.abs() > problem.clearance() && det.abs() > problem.clearance()
+            })
             .collect(),
     };
     let start = centres
@@ -959,6 +1054,7 @@ where
             achieved,
         });
     }
+    let drive_gain = drive_gain(sys, &gait, 4 * problem.samples)?;
     let values: Vec<[f64; 2]> = evaluation.nodes.iter().map(|n| n.body_velocity).collect();
     let input = FourierInput::interpolate(&values, omega)?;
     Ok(LoopDesign {
@@ -971,6 +1067,7 @@ where
         displacement,
         slacks,
         sides,
+        drive_gain,
         iterations: run.iterations,
         converged: run.converged,
         stop: run.stop,
