@@ -23,6 +23,8 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod design;
+
 /// Arguments of `locomech platform`.
 #[derive(Args)]
 pub struct PlatformArgs {
@@ -163,6 +165,11 @@ enum PlatformCommand {
         #[arg(long, value_enum, default_value_t)]
         format: Format,
     },
+    /// Platform inputs designed for a passive robot: the input a wanted gait requires
+    /// (--gait), the least-effort input around a loop of given signed area (--area) or net
+    /// displacement (--displacement x=V), clear of the singular sets of A_int and A_ext; or the
+    /// beanie's most efficient platform amplitude and frequency (--beanie).
+    Design(Box<design::DesignArgs>),
     /// Harmonic balance of the heading along a gait: θ ≈ Θ cos(ωt − ψ) + C ≈ a1 α1 + a2 α2 + C.
     HarmonicBalance {
         /// Amplitudes B1,B2.
@@ -361,6 +368,7 @@ pub fn run(args: PlatformArgs, ui: &Ui) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        PlatformCommand::Design(args) => design::run(*args, ui),
         PlatformCommand::HarmonicBalance {
             amplitude,
             phase,

@@ -7,6 +7,7 @@
 mod attack;
 mod beanie_cli;
 mod common;
+mod design_cli;
 mod hostile;
 mod optimize_cli;
 mod pgf;
