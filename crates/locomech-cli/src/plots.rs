@@ -8,6 +8,7 @@ use locomech::figures::beanie::{
     MomentumPlot, Trajectories, TwoBeanies,
 };
 use locomech::figures::beyond::FourLinkStokes;
+use locomech::figures::design::PlatformDesign;
 use locomech::figures::optimal::OptimalGait;
 use locomech::figures::platform::{
     AveragePlatformCurv, BodyPlatformControl, PlatformCurv, RotationPlatformCurv, UvPlatformFeedback,
@@ -640,6 +641,108 @@ pub fn optimal_gait(f: &OptimalGait) -> Figure {
     motion.markers.push((o.displacement[0], o.displacement[1], Color::Blue));
     motion.markers.push((c.displacement[0], c.displacement[1], Color::Red));
     let mut fig = Figure::grid(vec![Panel::Heatmap(map), Panel::Chart(motion)], 2);
+    fig.panel_size = (620, 520);
+    fig
+}
+
+/// Fig. platformDesign: the designed loop, the naive circle and the paper's gait on the
+/// normalised determinant of `A_ext` with both singular sets, and the body-frame platform
+/// velocities and the inertial platform acceleration over one period.
+pub fn platform_design(f: &PlatformDesign) -> Figure {
+    let (lo, hi) = (f.field.grid.lo(), f.field.grid.hi());
+    let p = &f.params;
+    let mut map = field_heatmap(
+        &f.field,
+        0,
+        &format!("normalised det A_{{ext}}, both singular sets, |α_i| ≤ {}", p.bound),
+        "det A_{ext} / (‖row u‖ ‖row v‖)",
+        ColorScale::Diverging,
+        Transform::Linear,
+    );
+    map.limits = Some((-1.0, 1.0));
+    map.curves.push(diagonal(lo, hi).label("A_{int} singular (α_1 = α_2)"));
+    map.curves.push(antidiagonal(lo, hi));
+    // det A_ext also vanishes on α1 ± α2 = ±π
+    let pi = std::f64::consts::PI;
+    for (k, (a, b)) in [(1.0, pi), (1.0, -pi), (-1.0, pi), (-1.0, -pi)].iter().enumerate() {
+        // α2 = b − a α1 over the range
+        let pts: Vec<(f64, f64)> = [lo, hi].iter().map(|x| (*x, b - a * x)).collect();
+        let c = Curve::new(pts).color(Color::Gray).dotted().width(2);
+        map.curves.push(if k == 0 { c.label("det A_{ext} = 0 (α_1 ± α_2 = ±π)") } else { c });
+    }
+    let bound = p.bound;
+    map.curves.push(
+        Curve::new(vec![(-bound, -bound), (bound, -bound), (bound, bound), (-bound, bound), (-bound, -bound)])
+            .color(Color::Purple)
+            .dotted()
+            .width(1)
+            .label(format!("joint bounds ±{bound} rad")),
+    );
+    map.curves.push(
+        Curve::new(f.paper_path.iter().map(|b| (b[0], b[1])).collect())
+            .color(Color::Orange)
+            .dashed()
+            .width(2)
+            .arrows(4)
+            .label("paper's gait (crosses both sets)"),
+    );
+    map.curves.push(
+        Curve::new(f.naive.path.iter().map(|b| (b[0], b[1])).collect())
+            .color(Color::Green)
+            .dashed()
+            .width(3)
+            .arrows(3)
+            .start()
+            .label(format!("naive circle, area {} rad²", p.area)),
+    );
+    map.curves.push(
+        Curve::new(f.designed.path.iter().map(|b| (b[0], b[1])).collect())
+            .color(Color::Black)
+            .width(3)
+            .arrows(4)
+            .start()
+            .label(format!("least-effort loop (ε = {})", p.clearance)),
+    );
+    let series = |e: &locomech::analysis::design::Evaluation, k: usize| -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = e.nodes.iter().map(|n| (n.t, n.body_velocity[k])).collect();
+        // close the period
+        if let Some(first) = e.nodes.first() {
+            v.push((p.period, first.body_velocity[k]));
+        }
+        v
+    };
+    let (d, c) = (&f.designed.evaluation, &f.naive.evaluation);
+    let velocities = Chart::new(
+        "platform velocity input (robot body frame)",
+        "t (s)",
+        "platform velocity (R/s)",
+    )
+    .with_curve(Curve::new(series(d, 0)).color(Color::Blue).width(2).label("u̇_p, least-effort loop"))
+    .with_curve(Curve::new(series(d, 1)).color(Color::Red).width(2).label("v̇_p, least-effort loop"))
+    .with_curve(Curve::new(series(c, 0)).color(Color::Blue).dashed().width(1).label("u̇_p, naive circle"))
+    .with_curve(Curve::new(series(c, 1)).color(Color::Red).dashed().width(1).label("v̇_p, naive circle"));
+    let magnitude = |e: &locomech::analysis::design::Evaluation| -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = e.nodes.iter().map(|n| (n.t, n.acceleration[0].hypot(n.acceleration[1]))).collect();
+        if let Some(first) = e.nodes.first() {
+            v.push((p.period, first.acceleration[0].hypot(first.acceleration[1])));
+        }
+        v
+    };
+    let acceleration = Chart::new(
+        format!(
+            "inertial platform acceleration; ∫|ẍ_p|² dt: {} vs {}",
+            fmt2(f.design.effort),
+            fmt2(f.design.naive_effort)
+        ),
+        "t (s)",
+        "|ẍ_p| (R/s²)",
+    )
+    .with_curve(Curve::new(magnitude(d)).color(Color::Black).width(2).label("least-effort loop"))
+    .with_curve(Curve::new(magnitude(c)).color(Color::Green).dashed().width(2).label("naive circle"));
+    let mut fig = Figure::grid(
+        vec![Panel::Heatmap(map), Panel::Chart(velocities), Panel::Chart(acceleration)],
+        3,
+    );
     fig.panel_size = (620, 520);
     fig
 }

@@ -11,6 +11,7 @@ use locomech::figures::beanie::{
     TwoBeanies,
 };
 use locomech::figures::beyond::{FourLinkParams, FourLinkStokes};
+use locomech::figures::design::PlatformDesign;
 use locomech::figures::optimal::OptimalGait;
 use locomech::figures::platform::{
     AveragePlatformCurv, BodyPlatformControl, PlatformCurv, RotationPlatformCurv, UvPlatformFeedback,
@@ -155,6 +156,13 @@ pub static FIGURES: &[&dyn Entry] = &[
     &Drawn::<OptimalGait> {
         params: default_params::<OptimalGait>,
         plot: plots::optimal_gait,
+        animate: None,
+        section: Section::Beyond,
+        figure: PhantomData,
+    },
+    &Drawn::<PlatformDesign> {
+        params: default_params::<PlatformDesign>,
+        plot: plots::platform_design,
         animate: None,
         section: Section::Beyond,
         figure: PhantomData,
@@ -385,6 +393,7 @@ mod tests {
         ("trajectoryabovemodal", Verdict::Reproduced),
         ("fourLinkStokes", Verdict::Reproduced),
         ("optimalGait", Verdict::Reproduced),
+        ("platformDesign", Verdict::Reproduced),
     ];
 
     #[test]

@@ -6,6 +6,7 @@
 
 pub mod beanie;
 pub mod beyond;
+pub mod design;
 pub mod optimal;
 pub mod platform;
 pub mod snake;
@@ -70,6 +71,9 @@ pub enum FigureError {
     /// An optimal gait could not be found.
     #[error(transparent)]
     Optimize(#[from] crate::gait::optimize::OptimizeError),
+    /// A platform input could not be designed.
+    #[error(transparent)]
+    Design(Box<crate::analysis::design::DesignError>),
 }
 
 /// A table of numbers (a figure's data), `None` for masked entries.
