@@ -655,20 +655,22 @@ pub fn platform_design(f: &PlatformDesign) -> Figure {
         &f.field,
         0,
         &format!("normalised det A_{{ext}}, both singular sets, |α_i| ≤ {}", p.bound),
-        "det A_{ext} / (‖row u‖ ‖row v‖)",
+        "det_n A_{ext}",
         ColorScale::Diverging,
         Transform::Linear,
     );
     map.limits = Some((-1.0, 1.0));
+    map.contours = 8;
+    map.legend = locomech_plot::Corner::LowerRight;
     map.curves.push(diagonal(lo, hi).label("A_{int} singular (α_1 = α_2)"));
-    map.curves.push(antidiagonal(lo, hi));
+    map.curves
+        .push(antidiagonal(lo, hi).label("det A_{ext} = 0 (α_1 = −α_2, α_1 ± α_2 = ±π)"));
     // det A_ext also vanishes on α1 ± α2 = ±π
     let pi = std::f64::consts::PI;
-    for (k, (a, b)) in [(1.0, pi), (1.0, -pi), (-1.0, pi), (-1.0, -pi)].iter().enumerate() {
+    for (a, b) in [(1.0, pi), (1.0, -pi), (-1.0, pi), (-1.0, -pi)] {
         // α2 = b − a α1 over the range
         let pts: Vec<(f64, f64)> = [lo, hi].iter().map(|x| (*x, b - a * x)).collect();
-        let c = Curve::new(pts).color(Color::Gray).dotted().width(2);
-        map.curves.push(if k == 0 { c.label("det A_{ext} = 0 (α_1 ± α_2 = ±π)") } else { c });
+        map.curves.push(Curve::new(pts).color(Color::Gray).dotted().width(2));
     }
     let bound = p.bound;
     map.curves.push(
@@ -688,7 +690,7 @@ pub fn platform_design(f: &PlatformDesign) -> Figure {
     );
     map.curves.push(
         Curve::new(f.naive.path.iter().map(|b| (b[0], b[1])).collect())
-            .color(Color::Green)
+            .color(Color::Rgb(0, 120, 0))
             .dashed()
             .width(3)
             .arrows(3)
@@ -738,12 +740,18 @@ pub fn platform_design(f: &PlatformDesign) -> Figure {
         "|ẍ_p| (R/s²)",
     )
     .with_curve(Curve::new(magnitude(d)).color(Color::Black).width(2).label("least-effort loop"))
-    .with_curve(Curve::new(magnitude(c)).color(Color::Green).dashed().width(2).label("naive circle"));
+    .with_curve(
+        Curve::new(magnitude(c))
+            .color(Color::Rgb(0, 120, 0))
+            .dashed()
+            .width(2)
+            .label("naive circle"),
+    );
     let mut fig = Figure::grid(
         vec![Panel::Heatmap(map), Panel::Chart(velocities), Panel::Chart(acceleration)],
         3,
     );
-    fig.panel_size = (620, 520);
+    fig.panel_size = (700, 560);
     fig
 }
 

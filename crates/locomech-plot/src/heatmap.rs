@@ -17,6 +17,32 @@ pub enum ColorScale {
     Sequential,
 }
 
+/// Where a panel's legend sits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Corner {
+    /// Top left (the default of heat maps).
+    #[default]
+    UpperLeft,
+    /// Top right.
+    UpperRight,
+    /// Bottom left.
+    LowerLeft,
+    /// Bottom right.
+    LowerRight,
+}
+
+impl Corner {
+    /// The PGFPlots `legend pos`.
+    pub fn tex(self) -> &'static str {
+        match self {
+            Self::UpperLeft => "north west",
+            Self::UpperRight => "north east",
+            Self::LowerLeft => "south west",
+            Self::LowerRight => "south east",
+        }
+    }
+}
+
 /// How values are transformed before colouring (and where contour levels are spaced).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Transform {
@@ -255,6 +281,8 @@ pub struct Heatmap {
     pub contours: usize,
     /// Curves drawn on top.
     pub curves: Vec<Curve>,
+    /// Where the legend of the curves sits.
+    pub legend: Corner,
 }
 
 impl Heatmap {
@@ -273,6 +301,7 @@ impl Heatmap {
             limits: None,
             contours: 12,
             curves: Vec::new(),
+            legend: Corner::UpperLeft,
         }
     }
 
@@ -417,7 +446,12 @@ pub(crate) fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, h: &Heatma
             .label_font((FONT, 13))
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
+            .position(match h.legend {
+                Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+                Corner::UpperRight => SeriesLabelPosition::UpperRight,
+                Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+                Corner::LowerRight => SeriesLabelPosition::LowerRight,
+            })
             .draw()
             .map_err(backend)?;
     }

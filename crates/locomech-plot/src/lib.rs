@@ -32,7 +32,7 @@ mod raster;
 
 pub use chart::{Band, Chart};
 pub use colors::Color;
-pub use heatmap::{ColorScale, Heatmap, Transform, colorbar_ticks, tick_label};
+pub use heatmap::{ColorScale, Corner, Heatmap, Transform, colorbar_ticks, tick_label};
 pub use markup::{Piece, parse_markup};
 pub use raster::{DPI, SVG_PX_PER_INCH};
 

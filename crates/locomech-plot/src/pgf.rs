@@ -295,7 +295,7 @@ impl Writer<'_> {
         };
         let _ = writeln!(
             self.body,
-            "\\nextgroupplot[title={{{}}}, xlabel={{{}}}, ylabel={{{}}}, xmin={}, xmax={}, ymin={}, ymax={}, axis on top, enlargelimits=false, colorbar, colormap={{lm{panel}}}{{{}}}, point meta min={}, point meta max={}, colorbar style={{ytick={{{}}}, yticklabels={{{}}}, ylabel={{{}}}, font=\\scriptsize}}, legend pos=north west, legend style={{font=\\scriptsize}}]",
+            "\\nextgroupplot[title={{{}}}, xlabel={{{}}}, ylabel={{{}}}, xmin={}, xmax={}, ymin={}, ymax={}, axis on top, enlargelimits=false, colorbar, colormap={{lm{panel}}}{{{}}}, point meta min={}, point meta max={}, colorbar style={{ytick={{{}}}, yticklabels={{{}}}, ylabel={{{}}}, font=\\scriptsize}}, legend pos={}, legend style={{font=\\scriptsize}}]",
             tex_label(&h.title),
             tex_label(&h.x_label),
             tex_label(&h.y_label),
@@ -308,7 +308,8 @@ impl Writer<'_> {
             n(limits.1),
             tick_pos.join(","),
             tick_labels.join(","),
-            tex_label(&format!("{}{note}", h.value_label))
+            tex_label(&format!("{}{note}", h.value_label)),
+            h.legend.tex()
         );
         let _ = writeln!(
             self.body,

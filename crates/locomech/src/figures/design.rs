@@ -211,7 +211,7 @@ impl Figure for PlatformDesign {
             order,
             bound: 2.0,
             clearance: 0.1,
-            grid: ShapeGrid::new(-2.2, 2.2, n)?,
+            grid: ShapeGrid::new(-2.4, 2.4, n)?,
             check_samples: 4096,
         })
     }
