@@ -674,11 +674,17 @@ pub fn platform_design(f: &PlatformDesign) -> Figure {
     }
     let bound = p.bound;
     map.curves.push(
-        Curve::new(vec![(-bound, -bound), (bound, -bound), (bound, bound), (-bound, bound), (-bound, -bound)])
-            .color(Color::Purple)
-            .dotted()
-            .width(1)
-            .label(format!("joint bounds ±{bound} rad")),
+        Curve::new(vec![
+            (-bound, -bound),
+            (bound, -bound),
+            (bound, bound),
+            (-bound, bound),
+            (-bound, -bound),
+        ])
+        .color(Color::Purple)
+        .dotted()
+        .width(1)
+        .label(format!("joint bounds ±{bound} rad")),
     );
     map.curves.push(
         Curve::new(f.paper_path.iter().map(|b| (b[0], b[1])).collect())
@@ -719,12 +725,38 @@ pub fn platform_design(f: &PlatformDesign) -> Figure {
         "t (s)",
         "platform velocity (R/s)",
     )
-    .with_curve(Curve::new(series(d, 0)).color(Color::Blue).width(2).label("u̇_p, least-effort loop"))
-    .with_curve(Curve::new(series(d, 1)).color(Color::Red).width(2).label("v̇_p, least-effort loop"))
-    .with_curve(Curve::new(series(c, 0)).color(Color::Blue).dashed().width(1).label("u̇_p, naive circle"))
-    .with_curve(Curve::new(series(c, 1)).color(Color::Red).dashed().width(1).label("v̇_p, naive circle"));
+    .with_curve(
+        Curve::new(series(d, 0))
+            .color(Color::Blue)
+            .width(2)
+            .label("u̇_p, least-effort loop"),
+    )
+    .with_curve(
+        Curve::new(series(d, 1))
+            .color(Color::Red)
+            .width(2)
+            .label("v̇_p, least-effort loop"),
+    )
+    .with_curve(
+        Curve::new(series(c, 0))
+            .color(Color::Blue)
+            .dashed()
+            .width(1)
+            .label("u̇_p, naive circle"),
+    )
+    .with_curve(
+        Curve::new(series(c, 1))
+            .color(Color::Red)
+            .dashed()
+            .width(1)
+            .label("v̇_p, naive circle"),
+    );
     let magnitude = |e: &locomech::analysis::design::Evaluation| -> Vec<(f64, f64)> {
-        let mut v: Vec<(f64, f64)> = e.nodes.iter().map(|n| (n.t, n.acceleration[0].hypot(n.acceleration[1]))).collect();
+        let mut v: Vec<(f64, f64)> = e
+            .nodes
+            .iter()
+            .map(|n| (n.t, n.acceleration[0].hypot(n.acceleration[1])))
+            .collect();
         if let Some(first) = e.nodes.first() {
             v.push((p.period, first.acceleration[0].hypot(first.acceleration[1])));
         }
@@ -739,7 +771,12 @@ pub fn platform_design(f: &PlatformDesign) -> Figure {
         "t (s)",
         "|ẍ_p| (R/s²)",
     )
-    .with_curve(Curve::new(magnitude(d)).color(Color::Black).width(2).label("least-effort loop"))
+    .with_curve(
+        Curve::new(magnitude(d))
+            .color(Color::Black)
+            .width(2)
+            .label("least-effort loop"),
+    )
     .with_curve(
         Curve::new(magnitude(c))
             .color(Color::Rgb(0, 120, 0))
@@ -748,7 +785,11 @@ pub fn platform_design(f: &PlatformDesign) -> Figure {
             .label("naive circle"),
     );
     let mut fig = Figure::grid(
-        vec![Panel::Heatmap(map), Panel::Chart(velocities), Panel::Chart(acceleration)],
+        vec![
+            Panel::Heatmap(map),
+            Panel::Chart(velocities),
+            Panel::Chart(acceleration),
+        ],
         3,
     );
     fig.panel_size = (700, 560);

@@ -251,16 +251,7 @@ fn samples_json(e: &Evaluation) -> Value {
 }
 
 const SAMPLE_CSV: [&str; 10] = [
-    "t",
-    "alpha1",
-    "alpha2",
-    "u_p_dot",
-    "v_p_dot",
-    "theta",
-    "x_p_dot",
-    "y_p_dot",
-    "x_p_ddot",
-    "y_p_ddot",
+    "t", "alpha1", "alpha2", "u_p_dot", "v_p_dot", "theta", "x_p_dot", "y_p_dot", "x_p_ddot", "y_p_ddot",
 ];
 
 fn print_samples_csv(e: &Evaluation) -> Result<()> {
@@ -346,7 +337,12 @@ fn print_design(d: &LoopDesign, problem: &LoopProblem, args: &DesignArgs) -> Res
                 fmt(e.velocity_effort)
             );
             let g = d.displacement;
-            outln!("displacement g(T)   x {}   y {}   θ {}", fmt(g[0]), fmt(g[1]), fmt(g[2]));
+            outln!(
+                "displacement g(T)   x {}   y {}   θ {}",
+                fmt(g[0]),
+                fmt(g[1]),
+                fmt(g[2])
+            );
             outln!("drive gain          {}", fmt(d.drive_gain));
             outln!(
                 "iterations          {} ({})",
@@ -398,7 +394,11 @@ fn gait_input(sys: &OnPlatform<WheeledChain, 3>, path: &std::path::Path, args: &
     // efforts and the full platform motion where the connections are regular on every node;
     // otherwise the body-frame input alone, with removable crossings resolved
     let evaluation = evaluate(sys, &gait, args.effort.effort(), n).ok();
-    let gain = if drivable { drive_gain(sys, &gait, 4 * n).ok() } else { None };
+    let gain = if drivable {
+        drive_gain(sys, &gait, 4 * n).ok()
+    } else {
+        None
+    };
     let note = match (&evaluation, drivable) {
         (Some(_), true) => "the passive robot can be driven along this gait by the platform input (drive_gain: the open-loop sensitivity)".to_string(),
         (_, false) => format!(
@@ -454,7 +454,10 @@ fn gait_input(sys: &OnPlatform<WheeledChain, 3>, path: &std::path::Path, args: &
             (None, None) => {}
         },
         Format::Table => {
-            outln!("required platform input of the gait (period {})", num(TAU / gait.omega()));
+            outln!(
+                "required platform input of the gait (period {})",
+                num(TAU / gait.omega())
+            );
             match &evaluation {
                 Some(e) => outln!(
                     "efforts             acceleration {}   velocity {}",
@@ -465,7 +468,12 @@ fn gait_input(sys: &OnPlatform<WheeledChain, 3>, path: &std::path::Path, args: &
             }
             outln!("signed area         {}", fmt(signed_area(&gait).0));
             let g = displacement;
-            outln!("displacement g(T)   x {}   y {}   θ {}", fmt(g[0]), fmt(g[1]), fmt(g[2]));
+            outln!(
+                "displacement g(T)   x {}   y {}   θ {}",
+                fmt(g[0]),
+                fmt(g[1]),
+                fmt(g[2])
+            );
             outln!("smallest |σ_int|    {}", fmt(int_min));
             outln!("smallest |det_n A_ext| {}", fmt(ext_min));
             if let Some(g) = gain {
@@ -480,7 +488,9 @@ fn gait_input(sys: &OnPlatform<WheeledChain, 3>, path: &std::path::Path, args: &
 /// `--beanie`: the best amplitude and frequency for each law.
 fn beanie_design(args: &DesignArgs, ui: &Ui) -> Result<ExitCode> {
     if args.system.robot.is_some() {
-        bail!("--beanie designs the paper's beanie (set its parameters with --param m=…,B=…,C=…,k=…,a=…,M=…); --robot does not apply");
+        bail!(
+            "--beanie designs the paper's beanie (set its parameters with --param m=…,B=…,C=…,k=…,a=…,M=…); --robot does not apply"
+        );
     }
     let Some(t_end) = args.t_end else {
         bail!("--beanie needs --t-end T");
@@ -496,7 +506,8 @@ fn beanie_design(args: &DesignArgs, ui: &Ui) -> Result<ExitCode> {
     for law in args.law.laws() {
         let shown = bar.clone();
         let name = law.name();
-        let progress = move |k: usize| shown.set_message(format!("designing the {name} platform motion: {k} simulations"));
+        let progress =
+            move |k: usize| shown.set_message(format!("designing the {name} platform motion: {k} simulations"));
         designs.push(beanie::design(&problem, law, Some(&progress))?);
     }
     bar.finish_and_clear();

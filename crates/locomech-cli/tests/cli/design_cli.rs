@@ -114,7 +114,11 @@ fn the_paper_gait_needs_an_input_that_cannot_drive_the_passive_robot() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("paper.json");
     // the gait of Fig. platform-curv: the centred clockwise unit circle
-    std::fs::write(&path, r#"{"mean": [0, 0], "cos": [[1, 0]], "sin": [[0, -1]], "omega": 1}"#).unwrap();
+    std::fs::write(
+        &path,
+        r#"{"mean": [0, 0], "cos": [[1, 0]], "sin": [[0, -1]], "omega": 1}"#,
+    )
+    .unwrap();
     let v = json(&[
         "platform",
         "design",

@@ -247,7 +247,11 @@ impl LoopProblem {
         if let Target::Displacement { component, .. } = target
             && component > 2
         {
-            return Err(invalid("component", component, "the displacement component is x, y or θ (0, 1, 2)"));
+            return Err(invalid(
+                "component",
+                component,
+                "the displacement component is x, y or θ (0, 1, 2)",
+            ));
         }
         if !(period > 0.0 && period.is_finite() && (TAU / period).is_finite()) {
             return Err(invalid("period", period, "the period must be positive and finite"));
@@ -270,7 +274,11 @@ impl LoopProblem {
     pub fn with_center(mut self, center: [f64; 2]) -> Result<Self, DesignError> {
         let b = self.constraints.bound();
         if center.iter().any(|c| !c.is_finite() || c.abs() >= b) {
-            return Err(invalid("center", center, format!("the centre must be finite and inside |b_i| < {b}")));
+            return Err(invalid(
+                "center",
+                center,
+                format!("the centre must be finite and inside |b_i| < {b}"),
+            ));
         }
         self.center = Some(center);
         Ok(self)
@@ -486,7 +494,9 @@ where
                 2.0
             }
     };
-    let v = (0..=m).fold(SVector::<f64, 2>::zeros(), |acc, k| acc + rot(theta[k]) * wv[k % m] * simpson(k));
+    let v = (0..=m).fold(SVector::<f64, 2>::zeros(), |acc, k| {
+        acc + rot(theta[k]) * wv[k % m] * simpson(k)
+    });
     let e_vel = w * h * wv.iter().map(|x| x.norm_squared()).sum::<f64>() - w / TAU * v.norm_squared();
     // the gauge without net drift: v₀ = −(1/T) ∫ Rot(θ) w dt = −V/T
     let gauge = -(v * (w / TAU));
@@ -675,7 +685,12 @@ impl FourierInput {
         }
         let peak = cos.iter().chain(&sin).flatten().fold(0.0f64, |a, v| a.max(v.abs()));
         while cos.len() > 1
-            && cos.last().into_iter().chain(sin.last()).flatten().all(|v| v.abs() < 1e-14 * peak)
+            && cos
+                .last()
+                .into_iter()
+                .chain(sin.last())
+                .flatten()
+                .all(|v| v.abs() < 1e-14 * peak)
         {
             cos.pop();
             sin.pop();
@@ -743,7 +758,8 @@ where
     let h = TAU / m as f64;
     let q = |s: f64| {
         let b = gait.shape_at_phase(s);
-        sys.invertibility([b[0], b[1]]).map_or(f64::NEG_INFINITY, |v| sides[1] * v - eps)
+        sys.invertibility([b[0], b[1]])
+            .map_or(f64::NEG_INFINITY, |v| sides[1] * v - eps)
     };
     let (s, v) = optimize::minimum(&q, m, h);
     let b = gait.shape_at_phase(s);
@@ -805,7 +821,12 @@ where
     S: LocalConnection<3, 2> + RigidBodies<3, 2>,
 {
     let omega = problem.omega();
-    let at = |l: f64| -> Vec<f64> { q.iter().enumerate().map(|(j, v)| if j < 2 { *v } else { v * l }).collect() };
+    let at = |l: f64| -> Vec<f64> {
+        q.iter()
+            .enumerate()
+            .map(|(j, v)| if j < 2 { *v } else { v * l })
+            .collect()
+    };
     let target = problem.target.value();
     let opts = problem.target_options();
     match problem.target {
@@ -980,7 +1001,11 @@ where
 /// [`DesignError::NoFeasibleStart`] when no circle keeps the constraints;
 /// [`DesignError::ConstraintViolated`] if the returned loop fails the final check; failures
 /// of the optimiser or the reconstruction.
-pub fn design<S>(sys: &OnPlatform<S, 3>, problem: &LoopProblem, monitor: Option<Monitor>) -> Result<LoopDesign, DesignError>
+pub fn design<S>(
+    sys: &OnPlatform<S, 3>,
+    problem: &LoopProblem,
+    monitor: Option<Monitor>,
+) -> Result<LoopDesign, DesignError>
 where
     S: LocalConnection<3, 2> + RigidBodies<3, 2>,
 {
@@ -1020,9 +1045,8 @@ where
     let monitor = Arc::new(Mutex::new(monitor));
     let run = optimize::run_from(&d, p0.clone(), problem.constraints.max_iter(), &monitor)?;
     let lambda0 = *d.lambda.borrow();
-    let (p, _, _) = scaled(sys, &run.p, problem, lambda0).ok_or(OptimizeError::Solver(
-        "the optimum does not meet the target".into(),
-    ))?;
+    let (p, _, _) = scaled(sys, &run.p, problem, lambda0)
+        .ok_or(OptimizeError::Solver("the optimum does not meet the target".into()))?;
     let omega = problem.omega();
     let gait = from_coefficients::<2>(&p, omega)?;
     let naive = from_coefficients::<2>(&p0, omega)?;

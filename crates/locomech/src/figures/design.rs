@@ -163,7 +163,9 @@ pub fn platform_design(p: &PlatformDesignParams) -> Result<PlatformDesign, Figur
     let mut worst = 0.0f64;
     let end = drive_input_each(&sys, &d.input, [b0[0], b0[1]], p.period, &opts, &mut |s| {
         let want = d.gait.shape(s.t);
-        worst = worst.max((s.shape[0] - want[0]).abs()).max((s.shape[1] - want[1]).abs());
+        worst = worst
+            .max((s.shape[0] - want[0]).abs())
+            .max((s.shape[1] - want[1]).abs());
         driven.push((s.t, s.shape));
     })?;
     let reached = end.stopped.is_none();

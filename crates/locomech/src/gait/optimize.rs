@@ -1156,9 +1156,7 @@ fn starts<C: LocalConnection<3, NB>, const NB: usize>(
 /// displacement from the target.
 fn start_score<const NB: usize>(problem: &GaitProblem<NB>, pt: &Point) -> f64 {
     match problem.target {
-        Some(t) if problem.objective == Objective::Target => -(0..3)
-            .map(|k| (pt.net()[k] - t[k]).powi(2))
-            .sum::<f64>(),
+        Some(t) if problem.objective == Objective::Target => -(0..3).map(|k| (pt.net()[k] - t[k]).powi(2)).sum::<f64>(),
         _ => pt.objective,
     }
 }

@@ -117,7 +117,11 @@ fn discrete_efforts_match_an_independent_quadrature() {
             "{m}: {} vs {ea}",
             e.acceleration_effort
         );
-        assert!((e.velocity_effort - ev).abs() < 1e-7 * ev, "{m}: {} vs {ev}", e.velocity_effort);
+        assert!(
+            (e.velocity_effort - ev).abs() < 1e-7 * ev,
+            "{m}: {} vs {ev}",
+            e.velocity_effort
+        );
         // the gauge leaves no net platform drift over a cycle: v₀ = −(1/T) ∫ Rot(θ) w dt
         let size = gauge[0].hypot(gauge[1]);
         assert!(
@@ -148,7 +152,12 @@ fn effort_and_area_gradients_match_central_differences() {
     let p0 = coefficients(&g);
     for effort in [Effort::Acceleration, Effort::Velocity] {
         let e = evaluate(&sys, &g, effort, 128).unwrap();
-        let f = |p: &[f64]| effort_of(&evaluate(&sys, &from_coefficients::<2>(p, g.omega()).unwrap(), effort, 128).unwrap(), effort);
+        let f = |p: &[f64]| {
+            effort_of(
+                &evaluate(&sys, &from_coefficients::<2>(p, g.omega()).unwrap(), effort, 128).unwrap(),
+                effort,
+            )
+        };
         let scale = e.gradient.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for j in 0..p0.len() {
             let h = 1e-6;
@@ -157,7 +166,10 @@ fn effort_and_area_gradients_match_central_differences() {
             b[j] -= h;
             let fd = (f(&a) - f(&b)) / (2.0 * h);
             let exact = e.gradient[j];
-            assert!((fd - exact).abs() < 1e-6 * scale, "{effort:?} coefficient {j}: {exact} vs {fd}");
+            assert!(
+                (fd - exact).abs() < 1e-6 * scale,
+                "{effort:?} coefficient {j}: {exact} vs {fd}"
+            );
         }
     }
     // the signed area: closed form against ½∮(α1 dα2 − α2 dα1) by quadrature, and its gradient
@@ -197,7 +209,10 @@ fn certify(sys: &OnPlatform<WheeledChain, 3>, problem: &LoopProblem, d: &LoopDes
         Target::Area(a) => a,
         Target::Displacement { value, .. } => value,
     };
-    assert!((achieved - want).abs() <= TARGET_TOLERANCE * want.abs(), "{achieved} vs {want}");
+    assert!(
+        (achieved - want).abs() <= TARGET_TOLERANCE * want.abs(),
+        "{achieved} vs {want}"
+    );
     assert!((d.achieved - want).abs() <= TARGET_TOLERANCE * want.abs());
     // the naive circle meets it too, and costs more
     if let Target::Area(a) = target {
@@ -236,7 +251,9 @@ fn drive_error(sys: &OnPlatform<WheeledChain, 3>, d: &LoopDesign, period: f64) -
     let mut worst: f64 = 0.0;
     let end = drive_input_each(sys, &d.input, [b0[0], b0[1]], period, &opts, &mut |s| {
         let want = g.shape(s.t);
-        worst = worst.max((s.shape[0] - want[0]).abs()).max((s.shape[1] - want[1]).abs());
+        worst = worst
+            .max((s.shape[0] - want[0]).abs())
+            .max((s.shape[1] - want[1]).abs());
         assert_eq!(s.input, d.input.input(s.t));
     })
     .unwrap();
@@ -255,9 +272,17 @@ fn drive_reproduces(sys: &OnPlatform<WheeledChain, 3>, d: &LoopDesign, period: f
     assert!(d.drive_gain >= 1.0 && d.drive_gain.is_finite(), "{}", d.drive_gain);
     let err = drive_error(sys, d, period);
     if d.drive_gain < 1e6 {
-        assert!(err.is_some_and(|e| e < 1e-6), "gain {}: drive error {err:?}", d.drive_gain);
+        assert!(
+            err.is_some_and(|e| e < 1e-6),
+            "gain {}: drive error {err:?}",
+            d.drive_gain
+        );
     } else if d.drive_gain > 1e12 {
-        assert!(err.is_none_or(|e| e > 1e-6), "gain {}: drive error {err:?}", d.drive_gain);
+        assert!(
+            err.is_none_or(|e| e > 1e-6),
+            "gain {}: drive error {err:?}",
+            d.drive_gain
+        );
     }
 }
 
@@ -318,11 +343,31 @@ fn bad_design_input_is_a_typed_error() {
     bad(LoopProblem::new(a, Target::Area(f64::NAN), 5.0, 1, 1.5, 0.05), "target");
     bad(LoopProblem::new(a, Target::Area(0.0), 5.0, 1, 1.5, 0.05), "target");
     bad(
-        LoopProblem::new(a, Target::Displacement { component: 3, value: 0.1 }, 5.0, 1, 1.5, 0.05),
+        LoopProblem::new(
+            a,
+            Target::Displacement {
+                component: 3,
+                value: 0.1,
+            },
+            5.0,
+            1,
+            1.5,
+            0.05,
+        ),
         "component",
     );
     bad(
-        LoopProblem::new(a, Target::Displacement { component: 0, value: f64::INFINITY }, 5.0, 1, 1.5, 0.05),
+        LoopProblem::new(
+            a,
+            Target::Displacement {
+                component: 0,
+                value: f64::INFINITY,
+            },
+            5.0,
+            1,
+            1.5,
+            0.05,
+        ),
         "target",
     );
     for period in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-320] {
@@ -442,7 +487,10 @@ fn bad_beanie_design_input_is_a_typed_error() {
         ([0.2, 1.0], [0.5, 1e9], 50.0),
     ] {
         assert!(
-            matches!(BeanieProblem::new(b, 1.0, t, amp, freq), Err(DesignError::InvalidParameter { .. })),
+            matches!(
+                BeanieProblem::new(b, 1.0, t, amp, freq),
+                Err(DesignError::InvalidParameter { .. })
+            ),
             "{amp:?} {freq:?} {t}"
         );
     }

@@ -177,7 +177,11 @@ impl BeanieProblem {
     /// [`DesignError::InvalidParameter`] outside that range.
     pub fn with_grid(mut self, n: usize) -> Result<Self, DesignError> {
         if !(2..=MAX_GRID).contains(&n) {
-            return Err(invalid("grid", n, format!("the grid has 2 to {MAX_GRID} points per axis")));
+            return Err(invalid(
+                "grid",
+                n,
+                format!("the grid has 2 to {MAX_GRID} points per axis"),
+            ));
         }
         self.grid = n;
         Ok(self)
@@ -347,7 +351,11 @@ fn run(sys: &Beanies<1>, law: &PlatformLaw<1>, req: &Request<6>) -> Result<Simul
 /// simulation fails; [`DesignError::NoWork`] when the platform does no work.
 pub fn evaluate(problem: &BeanieProblem, law: Law, amplitude: f64, omega: f64) -> Result<BeaniePoint, DesignError> {
     if !(amplitude > 0.0 && amplitude.is_finite()) {
-        return Err(invalid("amplitude", amplitude, "the amplitude must be positive and finite"));
+        return Err(invalid(
+            "amplitude",
+            amplitude,
+            "the amplitude must be positive and finite",
+        ));
     }
     if !(omega > 0.0 && omega.is_finite() && 3.0 * TAU / omega <= problem.t_end) {
         return Err(invalid(
@@ -511,11 +519,7 @@ pub fn design(
     let u0 = [(k_best / n) as f64 * cell, (k_best % n) as f64 * cell];
     // a simplex of one grid cell, pointing into the box
     let toward = |v: f64| if v + cell <= 1.0 { v + cell } else { v - cell };
-    let simplex = vec![
-        u0.to_vec(),
-        vec![toward(u0[0]), u0[1]],
-        vec![u0[0], toward(u0[1])],
-    ];
+    let simplex = vec![u0.to_vec(), vec![toward(u0[0]), u0[1]], vec![u0[0], toward(u0[1])]];
     let found = std::sync::Mutex::new(Some(grid_best));
     let refine = Refine {
         problem,
