@@ -623,21 +623,22 @@ impl ChainSpec {
                 ),
             ));
         }
-        let g = SMatrix::<f64, NB, NB>::from_fn(|i, j| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0));
+        let at = |i: usize, j: usize| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0);
+        let g = SMatrix::<f64, NB, NB>::from_fn(at);
         for i in 0..NB {
             for j in 0..NB {
-                finite_at(&format!("{key}[{i}][{j}]"), g[(i, j)])?;
+                finite_at(&format!("{key}[{i}][{j}]"), at(i, j))?;
             }
         }
         for i in 0..NB {
             for j in i + 1..NB {
-                if (g[(i, j)] - g[(j, i)]).abs() > 1e-12 * g.amax() {
+                if (at(i, j) - at(j, i)).abs() > 1e-12 * g.amax() {
                     return Err(ModelError::new(
                         key,
                         format!(
                             "must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
-                            g[(i, j)],
-                            g[(j, i)]
+                            at(i, j),
+                            at(j, i)
                         ),
                     ));
                 }

@@ -1072,7 +1072,7 @@ where
         Target::Displacement { component, .. } => displacement[component],
     };
     let wanted = problem.target.value();
-    if !((achieved - wanted).abs() <= TARGET_TOLERANCE * wanted.abs()) {
+    if (achieved - wanted).abs().is_nan() || (achieved - wanted).abs() > TARGET_TOLERANCE * wanted.abs() {
         return Err(DesignError::TargetMissed {
             target: wanted,
             achieved,

@@ -120,7 +120,7 @@ fn summarise(
         area: signed_area(gait).0,
         min_internal,
         min_external,
-        one_side: !(signs_int[0] && signs_int[1]) && !(signs_ext[0] && signs_ext[1]),
+        one_side: !(signs_int[0] && signs_int[1] || signs_ext[0] && signs_ext[1]),
         extent,
     }
 }
