@@ -623,24 +623,24 @@ impl ChainSpec {
                 ),
             ));
         }
-        let g = SMatrix::<f64, NB, NB>::from_fn(|i, j| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0));
-        for i in 0..NB {
-            for j in 0..NB {
-                finite_at(&format!("{key}[{i}][{j}]"), g[(i, j)])?;
+        for (i, row) in rows.iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                finite_at(&format!("{key}[{i}][{j}]"), v)?;
             }
         }
-        for i in 0..NB {
-            for j in i + 1..NB {
-                if (g[(i, j)] - g[(j, i)]).abs() > 1e-12 * g.amax() {
-                    return Err(ModelError::new(
-                        key,
-                        format!(
-                            "must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
-                            g[(i, j)],
-                            g[(j, i)]
-                        ),
-                    ));
-                }
+        let g = SMatrix::<f64, NB, NB>::from_fn(|i, j| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0));
+        let scale = g.amax();
+        let lower = g.transpose();
+        for ((i, j), (&a, &b)) in (0..NB)
+            .flat_map(|j| (0..NB).map(move |i| (i, j)))
+            .zip(g.iter().zip(lower.iter()))
+            .filter(|((i, j), _)| i < j)
+        {
+            if (a - b).abs() > 1e-12 * scale {
+                return Err(ModelError::new(
+                    key,
+                    format!("must be symmetric: [{i}][{j}] = {a} but [{j}][{i}] = {b}"),
+                ));
             }
         }
         if g.cholesky().is_none() {
