@@ -1089,9 +1089,15 @@ mod tests {
 
     #[test]
     fn chains_dispatch_on_their_number_of_joints() {
-        let link = "[[links]]\nlength = 1.0\nwheel = {}\n";
+        let wheeled = "[[links]]\nlength = 1.0\nwheel = {}\n";
+        let bare = "[[links]]\nlength = 0.5\n";
         for links in 1..=8 {
-            let text = format!("kind = \"kinematic-chain\"\n{}", link.repeat(links));
+            // three wheels (the first link and the last two) fix the body velocity; fewer
+            // links have a wheel each
+            let body: String = (0..links)
+                .map(|k| if k == 0 || k + 2 >= links { wheeled } else { bare })
+                .collect();
+            let text = format!("kind = \"kinematic-chain\"\n{body}");
             let Ok(Robot::Chain(spec)) = parse(&text) else {
                 panic!("{text}")
             };

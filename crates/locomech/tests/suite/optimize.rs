@@ -40,13 +40,24 @@ fn displacement_gradient_matches_finite_differences() {
     let gait = test_gait();
     let opts = OdeOptions::with_tolerances(1e-13, 1e-16);
     let d = displacement_gradient(&c, &gait, 512, &opts).unwrap();
-    // Simpson's rule has converged: four times the nodes change nothing at this accuracy
-    let fine = displacement_gradient(&c, &gait, 2048, &opts).unwrap();
-    for k in 0..3 {
-        for (a, b) in d.gradient[k].iter().zip(&fine.gradient[k]) {
-            assert!((a - b).abs() < 1e-10, "{a} vs {b}");
-        }
-    }
+    // Simpson's rule converges at fourth order: halving the step divides the error by ≈ 16,
+    // and at 512 intervals it is far below the finite-difference tolerance below
+    let reference = displacement_gradient(&c, &gait, 8192, &opts).unwrap();
+    let error = |m: usize| {
+        let x = displacement_gradient(&c, &gait, m, &opts).unwrap();
+        (0..3)
+            .flat_map(|k| {
+                x.gradient[k]
+                    .iter()
+                    .zip(&reference.gradient[k])
+                    .map(|(a, b)| (a - b).abs())
+                    .collect::<Vec<_>>()
+            })
+            .fold(0.0, f64::max)
+    };
+    let (e256, e512) = (error(256), error(512));
+    assert!((12.0..20.0).contains(&(e256 / e512)), "order: {e256:e} → {e512:e}");
+    assert!(e512 < 1e-9, "{e512:e}");
     let exact: [f64; 3] = reconstruct(&c, &gait, &opts).unwrap().displacement.into();
     for k in 0..3 {
         assert!(
