@@ -42,7 +42,7 @@ use argmin::solver::linesearch::condition::ArmijoCondition;
 use argmin::solver::quasinewton::LBFGS;
 use nalgebra::{SMatrix, SVector};
 use num_dual::Dual64;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::f64::consts::TAU;
 use std::sync::{Arc, Mutex};
 
@@ -715,7 +715,14 @@ struct Barrier<'a, C, const NB: usize> {
     mu: f64,
     penalty: Option<Penalty>,
     cache: RefCell<Option<(Vec<f64>, Option<Point>)>>,
+    /// Cost evaluations since the last gradient: the steps of the current line search.
+    steps: Cell<u32>,
 }
+
+/// The most steps of one backtracking line search: its step has then shrunk by `2⁻⁶⁰`, far
+/// below any change the reconstruction resolves. The line search of `argmin` has no limit of
+/// its own, and a search direction that is not finite would otherwise halve its step for ever.
+const MAX_STEPS: u32 = 60;
 
 impl<C: LocalConnection<3, NB>, const NB: usize> Barrier<'_, C, NB> {
     fn point(&self, p: &[f64]) -> Option<Point> {
@@ -734,6 +741,16 @@ impl<C: LocalConnection<3, NB>, const NB: usize> CostFunction for Barrier<'_, C,
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        let steps = self.steps.get() + 1;
+        self.steps.set(steps);
+        if steps > MAX_STEPS {
+            return Err(argmin::core::Error::msg(format!(
+                "no decrease along the search direction in {MAX_STEPS} halvings of the step"
+            )));
+        }
+        if p.iter().any(|v| !v.is_finite()) {
+            return Err(argmin::core::Error::msg("the search direction is not finite"));
+        }
         Ok(match self.point(p) {
             Some(pt) => {
                 let extra = self.penalty.map_or(0.0, |pen| {
@@ -751,6 +768,7 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Gradient for Barrier<'_, C, NB>
     type Param = Vec<f64>;
     type Gradient = Vec<f64>;
     fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, argmin::core::Error> {
+        self.steps.set(0);
         let pt = self
             .point(p)
             .ok_or_else(|| argmin::core::Error::msg("gradient requested outside the feasible set"))?;
@@ -889,6 +907,7 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
             mu,
             penalty: None,
             cache: RefCell::new(None),
+            steps: Cell::new(0),
         };
         let relay = Relay {
             monitor: Arc::clone(monitor),
@@ -902,12 +921,23 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
             stop = budget_stop(iterations, stage);
             break;
         }
+        let before = pt.objective;
         let m = minimise(barrier, &p, (1e-2 * mu / scale_p, 1e-15 * scale), left, relay)?;
         iterations += m.iterations;
         p = m.p;
         pt = m.point;
         match m.reason {
             Some(TerminationReason::SolverConverged) | None => {}
+            // the line search stalled (no representable decrease along the L-BFGS direction):
+            // the next stage restarts L-BFGS from here; in the last stage, an objective that
+            // the whole stage moved by less than 1e-8 of its size has converged to the noise
+            // floor of the reconstruction
+            Some(TerminationReason::SolverExit(why)) if why.starts_with("Line search") => {
+                if stage + 1 == STAGES && (pt.objective - before).abs() > 1e-8 * scale {
+                    converged = false;
+                    stop = format!("barrier stage {STAGES} of {STAGES} stalled with the objective still moving: {why}");
+                }
+            }
             Some(TerminationReason::MaxItersReached) => {
                 converged = false;
                 stop = budget_stop(iterations, stage + 1);
@@ -981,6 +1011,7 @@ fn run_target<C: LocalConnection<3, NB>, const NB: usize>(
             mu,
             penalty: Some(pen),
             cache: RefCell::new(None),
+            steps: Cell::new(0),
         };
         let relay = Relay {
             monitor: Arc::clone(monitor),

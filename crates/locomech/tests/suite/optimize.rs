@@ -285,34 +285,38 @@ fn brute_force(c: &WheeledChain, bound: f64, clearance: f64, side: f64, n: usize
 
 /// The brute force searches the ellipses on which the optimiser's optimum lies (upper bound of
 /// joint 1, lower bound of joint 2 and the clearance active, as its slacks show) by grids and
-/// bisection alone: no gradient, no optimiser, an independent clearance check.
+/// bisection alone: no gradient, no optimiser, an independent clearance check. At the bound
+/// 0.6 the last barrier stage's line search stalls at the noise floor (its L-BFGS direction
+/// turns non-finite): the optimiser still ends, converged, at the optimum.
 #[test]
 fn optimiser_reaches_the_brute_force_optimum_over_ellipses() {
     let c = snake();
-    let (bound, clearance) = (1.0, 0.1);
-    let problem = GaitProblem::<2>::new(Objective::X, 1, bound, clearance).unwrap();
-    let o = optimize(&c, &problem, None).unwrap();
-    assert!(o.converged, "{}", o.stop);
-    let slack = |name: &str| o.slacks.iter().find(|s| s.constraint == name).unwrap().slack;
-    for active in [
-        "upper bound on joint 1",
-        "lower bound on joint 2",
-        "clearance from the singular set",
-    ] {
-        assert!(slack(active) < 1e-5, "{active}: {}", slack(active));
+    for bound in [1.0, 0.6] {
+        let clearance = 0.1;
+        let problem = GaitProblem::<2>::new(Objective::X, 1, bound, clearance).unwrap();
+        let o = optimize(&c, &problem, None).unwrap();
+        assert!(o.converged, "bound {bound}: {}", o.stop);
+        let slack = |name: &str| o.slacks.iter().find(|s| s.constraint == name).unwrap().slack;
+        for active in [
+            "upper bound on joint 1",
+            "lower bound on joint 2",
+            "clearance from the singular set",
+        ] {
+            assert!(slack(active) < 1e-5, "bound {bound}: {active}: {}", slack(active));
+        }
+        let n = if std::env::var_os("LOCOMECH_FULL_TESTS").is_some() {
+            32
+        } else {
+            10
+        };
+        let (x, v) = brute_force(&c, bound, clearance, o.side, n);
+        assert!(
+            (x - o.displacement[0]).abs() < 1e-4,
+            "bound {bound}: brute force {x} at (B1, φ, ψ) = {v:?}, optimiser {} at {:?}",
+            o.displacement[0],
+            coefficients(&o.gait)
+        );
     }
-    let n = if std::env::var_os("LOCOMECH_FULL_TESTS").is_some() {
-        32
-    } else {
-        10
-    };
-    let (x, v) = brute_force(&c, bound, clearance, o.side, n);
-    assert!(
-        (x - o.displacement[0]).abs() < 1e-4,
-        "brute force {x} at (B1, φ, ψ) = {v:?}, optimiser {} at {:?}",
-        o.displacement[0],
-        coefficients(&o.gait)
-    );
 }
 
 /// An ellipse below the singular line, inside `|b_i| ≤ 1` and clear of the line: its
