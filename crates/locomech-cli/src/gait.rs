@@ -25,7 +25,7 @@ pub struct GaitArgs {
 
 /// What `gait optimize` maximises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum ObjectiveArg {
+pub(crate) enum ObjectiveArg {
     /// Net displacement x(T) per period (initial body frame).
     X,
     /// Net displacement y(T) per period.
@@ -48,7 +48,7 @@ impl ObjectiveArg {
             Self::Target => Objective::Target,
         }
     }
-    fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Self::X => "x",
             Self::Y => "y",
@@ -150,16 +150,42 @@ pub fn run(args: GaitArgs, ui: &Ui) -> Result<ExitCode> {
     }
 }
 
-struct Settings {
-    objective: ObjectiveArg,
-    target: Option<[f64; 3]>,
-    target_tol: f64,
-    order: usize,
-    bound: f64,
-    clearance: f64,
-    max_iter: u64,
-    rtol: f64,
-    format: Format,
+/// What to optimise, and how.
+pub(crate) struct Settings {
+    pub(crate) objective: ObjectiveArg,
+    pub(crate) target: Option<[f64; 3]>,
+    pub(crate) target_tol: f64,
+    pub(crate) order: usize,
+    pub(crate) bound: f64,
+    pub(crate) clearance: f64,
+    pub(crate) max_iter: u64,
+    pub(crate) rtol: f64,
+    pub(crate) format: Format,
+}
+
+/// The names of the objectives.
+pub(crate) const OBJECTIVES: [&str; 5] = ["x", "y", "theta", "efficiency", "target"];
+
+/// The optimisation problem of these settings on an `NB`-joint chain, its cost measured in
+/// `metric` (default: the identity).
+///
+/// # Errors
+/// Settings the library rejects (an order, bound, clearance or tolerance out of range).
+pub(crate) fn problem<const NB: usize>(
+    set: &Settings,
+    metric: Option<SMatrix<f64, NB, NB>>,
+) -> Result<GaitProblem<NB>> {
+    let problem = match set.target {
+        Some(t) => {
+            GaitProblem::<NB>::reach(t, set.order, set.bound, set.clearance)?.with_target_tolerance(set.target_tol)?
+        }
+        None => GaitProblem::<NB>::new(set.objective.objective(), set.order, set.bound, set.clearance)?,
+    };
+    let mut problem = problem.with_max_iter(set.max_iter)?.with_rtol(set.rtol)?;
+    if let Some(metric) = metric {
+        problem = problem.with_metric(metric)?;
+    }
+    Ok(problem)
 }
 
 /// The `[metric]` of a robot file for `NB` joints (none: the identity).
@@ -176,16 +202,7 @@ fn optimize_gait<const NB: usize>(
     set: &Settings,
     ui: &Ui,
 ) -> Result<ExitCode> {
-    let problem = match set.target {
-        Some(t) => {
-            GaitProblem::<NB>::reach(t, set.order, set.bound, set.clearance)?.with_target_tolerance(set.target_tol)?
-        }
-        None => GaitProblem::<NB>::new(set.objective.objective(), set.order, set.bound, set.clearance)?,
-    };
-    let mut problem = problem.with_max_iter(set.max_iter)?.with_rtol(set.rtol)?;
-    if let Some(metric) = file_metric::<NB>(spec)? {
-        problem = problem.with_metric(metric)?;
-    }
+    let problem = problem::<NB>(set, file_metric::<NB>(spec)?)?;
     let bar = ui.spinner("optimising the gait");
     let shown = bar.clone();
     let monitor: Monitor = Box::new(move |p| {

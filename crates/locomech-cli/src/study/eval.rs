@@ -12,9 +12,13 @@ use anyhow::{Context, Result, bail};
 use clap::ValueEnum;
 use locomech::analysis::drive::{DriveOptions, PlatformInputs, StopReason, drive_each};
 use locomech::analysis::frequency::{Sweep, mean_forward_momentum};
-use locomech::gait::EllipseGait;
+use locomech::gait::{EllipseGait, FourierGait};
+use locomech::model::{AnyChain, AnyPlatform, Robot};
 use locomech::ode::OdeOptions;
+use locomech::system::beanie::BeanieParams;
 use locomech::system::beanie::{Beanies, Request, simulate_one};
+use locomech::system::wheeled_chain::WheeledChain;
+use locomech::with_chain;
 use nalgebra::SVector;
 use std::collections::BTreeMap;
 
@@ -208,16 +212,45 @@ impl Cell {
     }
 }
 
-/// The parameter values of one point, in the order of its evaluator's [`Evaluator::params`].
+/// The robot file of a study (`robot = "…"`), read and parsed.
+#[derive(Debug, Clone)]
+pub struct StudyRobot {
+    /// The file as the study names it (for messages).
+    pub name: String,
+    /// Its bytes (part of the study's hash, copied into results folders).
+    pub bytes: Vec<u8>,
+    /// Its description.
+    pub robot: Robot,
+}
+
+impl StudyRobot {
+    /// The error of a description the command cannot use, naming the file.
+    fn error(&self, e: impl std::fmt::Display) -> anyhow::Error {
+        anyhow::anyhow!("robot file {}: {e}", self.name)
+    }
+}
+
+/// The parameter values of one point, in the order of its evaluator's [`Evaluator::params`],
+/// and the study's robot file, if any.
 pub struct Params<'a> {
     spec: &'static [Param],
     values: &'a [Option<Value>],
+    robot: Option<&'a StudyRobot>,
 }
 
 impl<'a> Params<'a> {
     /// The values of a point (`values[k]` belongs to `spec[k]`).
     pub fn new(spec: &'static [Param], values: &'a [Option<Value>]) -> Self {
-        Self { spec, values }
+        Self {
+            spec,
+            values,
+            robot: None,
+        }
+    }
+
+    /// The same values for the robot of a robot file.
+    pub fn with_robot(self, robot: Option<&'a StudyRobot>) -> Self {
+        Self { robot, ..self }
     }
 
     fn get(&self, name: &str) -> Option<&Value> {
@@ -267,6 +300,14 @@ pub trait Evaluator: Sync {
     fn params(&self) -> &'static [Param];
     /// Its outputs, in the order [`Evaluator::evaluate`] returns them.
     fn outputs(&self) -> &'static [Output];
+    /// The kinds of robot file it runs (`robot = …` in the study file; none: it takes none).
+    fn robot_kinds(&self) -> &'static [&'static str] {
+        &[]
+    }
+    /// The parameters a robot file describes instead (giving them with one is an error).
+    fn robot_params(&self) -> &'static [&'static str] {
+        &[]
+    }
     /// Checks a point's parameters without computing (cheap: run over every point first).
     ///
     /// # Errors
@@ -280,7 +321,13 @@ pub trait Evaluator: Sync {
 }
 
 /// The commands studies run.
-pub const COMMANDS: [&str; 4] = ["beanie sweep", "beanie simulate", "snake gait", "platform drive"];
+pub const COMMANDS: [&str; 5] = [
+    "beanie sweep",
+    "beanie simulate",
+    "snake gait",
+    "platform drive",
+    "gait optimize",
+];
 
 /// The evaluator of a study command (words separated by any white space).
 ///
@@ -293,10 +340,7 @@ pub fn evaluator(command: &str) -> Result<&'static dyn Evaluator> {
         "beanie simulate" => Ok(&BeanieSimulate),
         "snake gait" => Ok(&SnakeGait),
         "platform drive" => Ok(&PlatformDrive),
-        "gait optimize" => bail!(
-            "command 'gait optimize' cannot be run as a study by this version of locomech (studies run: {})",
-            COMMANDS.join(", ")
-        ),
+        "gait optimize" => Ok(&GaitOptimize),
         _ => bail!(
             "unknown command '{}' (studies run: {})",
             crate::output::excerpt(command),
@@ -309,6 +353,28 @@ pub fn evaluator(command: &str) -> Result<&'static dyn Evaluator> {
 fn evals(n: usize) -> Cell {
     Cell::count(n)
 }
+
+/// The beanie and platform mass of a point: the study's robot file (a `mechanical` file with
+/// the paper's body plan) or the parameters `m, B, C, k, a, M`.
+fn beanie_system(p: &Params<'_>) -> Result<(BeanieParams, f64)> {
+    match p.robot {
+        Some(r) => match &r.robot {
+            Robot::Mechanical(spec) => spec
+                .beanies::<1>()
+                .and_then(|b| b.beanies().first().map(|x| (*x, b.platform_mass())))
+                .ok_or_else(|| {
+                    r.error(
+                        "beanie studies run the paper's body plan (one beanie on a platform); this file describes another mechanical system, which `locomech beanie … --robot` runs one at a time",
+                    )
+                }),
+            other => Err(r.error(format!("a `{}` is not a beanie", other.kind()))),
+        },
+        None => beanie::system(&p.nums(&beanie::PARAM_NAMES)),
+    }
+}
+
+/// What the beanie commands take from a robot file.
+const BEANIE_ROBOTS: [&str; 1] = ["mechanical"];
 
 // ---------------------------------------------------------------------------------------------
 // beanie sweep: the mean forward momentum at one (ω, A, parameters) point
@@ -346,7 +412,7 @@ const BEANIE_SWEEP_OUTPUTS: [Output; 4] = [
 
 impl BeanieSweep {
     fn request(p: &Params<'_>) -> Result<(Sweep, f64)> {
-        let (beanie, mm) = beanie::system(&p.nums(&beanie::PARAM_NAMES))?;
+        let (beanie, mm) = beanie_system(p)?;
         let omega = p.need("frequency")?;
         let t_end = p.need("t_end")?;
         beanie::check_t_end(t_end).map_err(|e| anyhow::anyhow!("invalid t_end {t_end:?}: {e}"))?;
@@ -374,6 +440,12 @@ impl BeanieSweep {
 impl Evaluator for BeanieSweep {
     fn command(&self) -> &'static str {
         "beanie sweep"
+    }
+    fn robot_kinds(&self) -> &'static [&'static str] {
+        &BEANIE_ROBOTS
+    }
+    fn robot_params(&self) -> &'static [&'static str] {
+        &beanie::PARAM_NAMES
     }
     fn params(&self) -> &'static [Param] {
         &BEANIE_SWEEP_PARAMS
@@ -460,7 +532,7 @@ const MAX_SIMULATE_SAMPLES: f64 = 1e6;
 
 impl BeanieSimulate {
     fn request(p: &Params<'_>) -> Result<(Beanies<1>, locomech::system::beanie::PlatformLaw<1>, Request<6>)> {
-        let (beanie, mm) = beanie::system(&p.nums(&beanie::PARAM_NAMES))?;
+        let (beanie, mm) = beanie_system(p)?;
         let platform = p.text("platform").unwrap_or("passive");
         let platform = Platform::from_str(platform, false).map_err(|e| anyhow::anyhow!("invalid platform: {e}"))?;
         let law = beanie::platform_law(platform, p.num("amplitude"), p.num("frequency"), "")?;
@@ -487,6 +559,12 @@ impl BeanieSimulate {
 impl Evaluator for BeanieSimulate {
     fn command(&self) -> &'static str {
         "beanie simulate"
+    }
+    fn robot_kinds(&self) -> &'static [&'static str] {
+        &BEANIE_ROBOTS
+    }
+    fn robot_params(&self) -> &'static [&'static str] {
+        &beanie::PARAM_NAMES
     }
     fn params(&self) -> &'static [Param] {
         &BEANIE_SIMULATE_PARAMS
@@ -532,12 +610,17 @@ impl Evaluator for BeanieSimulate {
 // snake gait: displacement and Stokes estimates of one gait
 // ---------------------------------------------------------------------------------------------
 
-/// `snake gait`: one ellipse gait of the three-link wheeled snake.
+/// `snake gait`: one ellipse gait of the three-link wheeled snake, or the harmonic gait of a
+/// robot file's chain (amplitudes `B1 … B_n`, lags `phase` (joint 2), `phase3` … behind joint
+/// 1, centre `c1 … c_n`), as `snake gait --robot` runs it.
 struct SnakeGait;
 
 const FRAMES: [&str; 2] = ["link1", "middle"];
 
-const SNAKE_GAIT_PARAMS: [Param; 12] = [
+/// The most joints of a chain in a study (the library's chains).
+const MAX_JOINTS: usize = 5;
+
+const SNAKE_GAIT_PARAMS: [Param; 21] = [
     required("B1"),
     required("B2"),
     required("phase"),
@@ -554,7 +637,22 @@ const SNAKE_GAIT_PARAMS: [Param; 12] = [
         kind: Kind::Choice(&FRAMES),
         default: Default::Text("link1"),
     },
+    absent("B3"),
+    absent("B4"),
+    absent("B5"),
+    absent("c3"),
+    absent("c4"),
+    absent("c5"),
+    absent("phase3"),
+    absent("phase4"),
+    absent("phase5"),
 ];
+
+/// The parameters of the paper's snake that a robot file describes instead.
+const SNAKE_ROBOT_PARAMS: [&str; 5] = ["R", "R1", "R2", "R3", "frame"];
+
+/// What the snake commands take from a robot file.
+const CHAIN_ROBOTS: [&str; 2] = ["kinematic-chain", "on-platform"];
 
 const SNAKE_GAIT_OUTPUTS: [Output; 15] = [
     f64_out("displacement_x"),
@@ -577,21 +675,105 @@ const SNAKE_GAIT_OUTPUTS: [Output; 15] = [
     int_out("rhs_evals"),
 ];
 
+/// The chain of a point: the robot file's, or the paper's snake from `R…` and `frame`.
+fn chain_of(p: &Params<'_>) -> Result<AnyChain> {
+    match p.robot {
+        Some(r) => match &r.robot {
+            Robot::Chain(spec) => spec.any_chain().map_err(|e| r.error(e)),
+            Robot::OnPlatform(spec) => spec.kinematics().any_chain().map_err(|e| r.error(e)),
+            Robot::Mechanical(_) => Err(r.error("a `mechanical` system has no kinematic connection")),
+        },
+        None => {
+            let frame = Frame::from_str(p.text("frame").unwrap_or("link1"), false)
+                .map_err(|e| anyhow::anyhow!("invalid frame: {e}"))?;
+            Ok(AnyChain::J2(snake::chain(&p.nums(&snake::LENGTH_NAMES), frame)?))
+        }
+    }
+}
+
+/// The values `prefix1 … prefixNB`; those past the robot's joints must be absent.
+fn per_joint<const NB: usize>(p: &Params<'_>, prefix: &str, default: Option<f64>) -> Result<[f64; NB]> {
+    for i in NB + 1..=MAX_JOINTS {
+        if p.num(&format!("{prefix}{i}")).is_some() {
+            bail!("the parameter '{prefix}{i}' is set, but the robot has {NB} joints");
+        }
+    }
+    let mut v = [0.0; NB];
+    for (i, x) in v.iter_mut().enumerate() {
+        let name = format!("{prefix}{}", i + 1);
+        *x = match (p.num(&name), default) {
+            (Some(x), _) => x,
+            (None, Some(d)) => d,
+            (None, None) => bail!("the robot has {NB} joints, so the study needs the parameter '{name}'"),
+        };
+    }
+    Ok(v)
+}
+
+/// The phases `(0, phase, phase3, …)` of joints 1 … NB.
+fn phases<const NB: usize>(p: &Params<'_>) -> Result<[f64; NB]> {
+    for i in NB + 1..=MAX_JOINTS {
+        if p.num(&format!("phase{i}")).is_some() {
+            bail!("the parameter 'phase{i}' is set, but the robot has {NB} joints");
+        }
+    }
+    let mut v = [0.0; NB];
+    for (i, x) in v.iter_mut().enumerate().skip(1) {
+        let name = if i == 1 {
+            "phase".to_string()
+        } else {
+            format!("phase{}", i + 1)
+        };
+        *x = p
+            .num(&name)
+            .with_context(|| format!("the robot has {NB} joints, so the study needs the parameter '{name}'"))?;
+    }
+    Ok(v)
+}
+
+/// The harmonic gait of a point on an `NB`-joint chain.
+fn harmonic<const NB: usize>(_chain: &WheeledChain<NB>, p: &Params<'_>) -> Result<FourierGait<NB>> {
+    Ok(FourierGait::harmonic(
+        per_joint::<NB>(p, "c", Some(0.0))?,
+        per_joint::<NB>(p, "B", None)?,
+        phases::<NB>(p)?,
+        p.need("frequency")?,
+    )?)
+}
+
 impl SnakeGait {
-    fn request(p: &Params<'_>) -> Result<(locomech::system::wheeled_chain::WheeledChain, EllipseGait, f64)> {
-        let frame = Frame::from_str(p.text("frame").unwrap_or("link1"), false)
-            .map_err(|e| anyhow::anyhow!("invalid frame: {e}"))?;
-        let chain = snake::chain(&p.nums(&snake::LENGTH_NAMES), frame)?;
+    fn rtol(p: &Params<'_>) -> Result<f64> {
         let rtol = p.need("rtol")?;
         snake::check_rtol(rtol).map_err(|e| anyhow::anyhow!("{}", e.to_string().replace("--rtol", "rtol")))?;
-        let gait = EllipseGait::new(
+        Ok(rtol)
+    }
+
+    /// The paper's ellipse gait `α1 = c1 + B1 cos ωt`, `α2 = c2 + B2 cos(ωt − φ)`.
+    fn ellipse(p: &Params<'_>) -> Result<EllipseGait> {
+        Ok(EllipseGait::new(
             [p.need("c1")?, p.need("c2")?],
             [p.need("B1")?, p.need("B2")?],
             p.need("phase")?,
             p.need("frequency")?,
-        )?;
-        Ok((chain, gait, rtol))
+        )?)
     }
+}
+
+/// A gait's row as cells.
+fn gait_cells<G>(r: &snake::GaitRow<G>) -> Vec<Cell> {
+    let mut cells: Vec<Cell> = r
+        .displacement
+        .iter()
+        .chain(&r.loop_integral)
+        .map(|v| Cell::Num(*v))
+        .collect();
+    for s in [r.stokes, r.stokes_bracket] {
+        cells.extend((0..3).map(|k| s.map_or(Cell::Null, |v| Cell::Num(v[k]))));
+    }
+    cells.push(Cell::Text(r.stokes_note.clone()));
+    cells.push(Cell::count(r.crossings.len()));
+    cells.push(evals(r.rhs_evals));
+    cells
 }
 
 impl Evaluator for SnakeGait {
@@ -604,25 +786,27 @@ impl Evaluator for SnakeGait {
     fn outputs(&self) -> &'static [Output] {
         &SNAKE_GAIT_OUTPUTS
     }
+    fn robot_kinds(&self) -> &'static [&'static str] {
+        &CHAIN_ROBOTS
+    }
+    fn robot_params(&self) -> &'static [&'static str] {
+        &SNAKE_ROBOT_PARAMS
+    }
     fn check(&self, p: &Params<'_>) -> Result<()> {
-        Self::request(p).map(|_| ())
+        Self::rtol(p)?;
+        let chain = chain_of(p)?;
+        if p.robot.is_none() {
+            return Self::ellipse(p).map(|_| ());
+        }
+        with_chain!(&chain, c => harmonic(c, p).map(|_| ()))
     }
     fn evaluate(&self, p: &Params<'_>) -> Result<Vec<Cell>> {
-        let (chain, gait, rtol) = Self::request(p)?;
-        let r = snake::evaluate_gait(&chain, &gait, rtol)?;
-        let mut cells: Vec<Cell> = r
-            .displacement
-            .iter()
-            .chain(&r.loop_integral)
-            .map(|v| Cell::Num(*v))
-            .collect();
-        for s in [r.stokes, r.stokes_bracket] {
-            cells.extend((0..3).map(|k| s.map_or(Cell::Null, |v| Cell::Num(v[k]))));
+        let rtol = Self::rtol(p)?;
+        let chain = chain_of(p)?;
+        if let (None, AnyChain::J2(c)) = (p.robot, &chain) {
+            return Ok(gait_cells(&snake::evaluate_gait(c, &Self::ellipse(p)?, rtol)?));
         }
-        cells.push(Cell::Text(r.stokes_note));
-        cells.push(Cell::count(r.crossings.len()));
-        cells.push(evals(r.rhs_evals));
-        Ok(cells)
+        with_chain!(&chain, c => Ok(gait_cells(&snake::evaluate_gait(c, &harmonic(c, p)?, rtol)?)))
     }
 }
 
@@ -669,6 +853,9 @@ const PLATFORM_DRIVE_OUTPUTS: [Output; 9] = [
     int_out("rhs_evals"),
 ];
 
+/// What `platform drive` takes from a robot file.
+const PLATFORM_ROBOTS: [&str; 1] = ["on-platform"];
+
 /// A checked drive: the robot on its platform, the inputs, the initial shape, `T` and `dt`.
 struct DriveRequest {
     sys: locomech::system::platform::OnPlatform<locomech::system::wheeled_chain::WheeledChain, 3>,
@@ -680,7 +867,21 @@ struct DriveRequest {
 
 impl PlatformDrive {
     fn request(p: &Params<'_>) -> Result<DriveRequest> {
-        let sys = platform::system(&p.nums(&platform::PARAM_NAMES))?;
+        let sys = match p.robot {
+            None => platform::system(&p.nums(&platform::PARAM_NAMES))?,
+            Some(r) => match &r.robot {
+                Robot::OnPlatform(spec) => match spec.any_system().map_err(|e| r.error(e))? {
+                    AnyPlatform::J2(sys) => sys,
+                    _ => {
+                        return Err(r.error(format!(
+                            "platform drive needs a two-joint robot (its two platform velocities must determine both joint velocities); this one has {} joints",
+                            spec.joints()
+                        )));
+                    }
+                },
+                other => return Err(r.error(format!("a `{}` has no platform", other.kind()))),
+            },
+        };
         let inputs = PlatformInputs {
             amplitude: p.need("amplitude")?,
             omega: p.need("frequency")?,
@@ -702,6 +903,12 @@ impl PlatformDrive {
 impl Evaluator for PlatformDrive {
     fn command(&self) -> &'static str {
         "platform drive"
+    }
+    fn robot_kinds(&self) -> &'static [&'static str] {
+        &PLATFORM_ROBOTS
+    }
+    fn robot_params(&self) -> &'static [&'static str] {
+        &platform::PARAM_NAMES
     }
     fn params(&self) -> &'static [Param] {
         &PLATFORM_DRIVE_PARAMS
@@ -739,6 +946,175 @@ impl Evaluator for PlatformDrive {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// gait optimize: the optimal Fourier gait of one problem
+// ---------------------------------------------------------------------------------------------
+
+/// `gait optimize`: the optimal Fourier gait of the paper's snake or a robot file's chain (its
+/// cost in the file's `[metric]`), with the gait itself as JSON text.
+struct GaitOptimize;
+
+const GAIT_OPTIMIZE_PARAMS: [Param; 15] = [
+    Param {
+        name: "objective",
+        kind: Kind::Choice(&crate::gait::OBJECTIVES),
+        default: Default::Required,
+    },
+    Param {
+        name: "order",
+        kind: Kind::Whole,
+        default: Default::Required,
+    },
+    required("bound"),
+    num("clearance", 0.1),
+    Param {
+        name: "max_iter",
+        kind: Kind::Whole,
+        default: Default::Num(3000.0),
+    },
+    num("rtol", 1e-10),
+    absent("target_x"),
+    absent("target_y"),
+    absent("target_theta"),
+    num("target_tol", 1e-7),
+    absent("R"),
+    absent("R1"),
+    absent("R2"),
+    absent("R3"),
+    Param {
+        name: "frame",
+        kind: Kind::Choice(&FRAMES),
+        default: Default::Text("link1"),
+    },
+];
+
+const GAIT_OPTIMIZE_OUTPUTS: [Output; 10] = [
+    f64_out("displacement_x"),
+    f64_out("displacement_y"),
+    f64_out("displacement_theta"),
+    f64_out("cost"),
+    f64_out("efficiency"),
+    int_out("iterations"),
+    Output {
+        name: "converged",
+        ty: Type::Bool,
+    },
+    Output {
+        name: "stop",
+        ty: Type::Text,
+    },
+    f64_out("residual"),
+    Output {
+        name: "gait",
+        ty: Type::Text,
+    },
+];
+
+impl GaitOptimize {
+    fn settings(p: &Params<'_>) -> Result<crate::gait::Settings> {
+        let name = p.text("objective").context("the parameter 'objective' is missing")?;
+        let objective =
+            crate::gait::ObjectiveArg::from_str(name, false).map_err(|e| anyhow::anyhow!("invalid objective: {e}"))?;
+        let target = ["target_x", "target_y", "target_theta"].map(|n| p.num(n));
+        let target = match (objective, target) {
+            (crate::gait::ObjectiveArg::Target, [Some(x), Some(y), Some(t)]) => Some([x, y, t]),
+            (crate::gait::ObjectiveArg::Target, _) => {
+                bail!("objective \"target\" needs the parameters target_x, target_y and target_theta")
+            }
+            (_, [None, None, None]) => None,
+            (o, _) => bail!(
+                "target_x, target_y and target_theta are the goal of objective \"target\", not of \"{}\"",
+                o.name()
+            ),
+        };
+        let whole = |n: &str| -> Result<usize> {
+            let v = p.need(n)?;
+            if !(1.0..=1e9).contains(&v) {
+                bail!("invalid {n} {v:?}: must be a whole number from 1 to 10⁹");
+            }
+            Ok(v as usize)
+        };
+        Ok(crate::gait::Settings {
+            objective,
+            target,
+            target_tol: p.need("target_tol")?,
+            order: whole("order")?,
+            bound: p.need("bound")?,
+            clearance: p.need("clearance")?,
+            max_iter: whole("max_iter")? as u64,
+            rtol: p.need("rtol")?,
+            format: crate::common::Format::Json,
+        })
+    }
+
+    /// The problem on a chain (its cost in the robot file's `[metric]`, if any).
+    fn problem<const NB: usize>(
+        _chain: &WheeledChain<NB>,
+        p: &Params<'_>,
+    ) -> Result<locomech::gait::optimize::GaitProblem<NB>> {
+        let metric = match p.robot {
+            Some(r) => match &r.robot {
+                Robot::Chain(spec) => spec.metric::<NB>().map_err(|e| r.error(e))?,
+                _ => None,
+            },
+            None => None,
+        };
+        crate::gait::problem::<NB>(&Self::settings(p)?, metric)
+    }
+
+    fn cells<const NB: usize>(chain: &WheeledChain<NB>, p: &Params<'_>) -> Result<Vec<Cell>> {
+        let set = Self::settings(p)?;
+        let o = locomech::gait::optimize::optimize(chain, &Self::problem(chain, p)?, None)?;
+        let residual = set.target.map_or(Cell::Null, |t| {
+            Cell::Num(
+                o.displacement
+                    .iter()
+                    .zip(t)
+                    .map(|(d, t)| (d - t).abs())
+                    .fold(0.0, f64::max),
+            )
+        });
+        Ok(vec![
+            Cell::Num(o.displacement[0]),
+            Cell::Num(o.displacement[1]),
+            Cell::Num(o.displacement[2]),
+            Cell::Num(o.cost),
+            Cell::Num(o.efficiency),
+            Cell::Int(i64::try_from(o.iterations).unwrap_or(i64::MAX)),
+            Cell::Bool(o.converged),
+            Cell::Text(o.stop.clone()),
+            residual,
+            Cell::Text(serde_json::to_string(&o.gait)?),
+        ])
+    }
+}
+
+impl Evaluator for GaitOptimize {
+    fn command(&self) -> &'static str {
+        "gait optimize"
+    }
+    fn params(&self) -> &'static [Param] {
+        &GAIT_OPTIMIZE_PARAMS
+    }
+    fn outputs(&self) -> &'static [Output] {
+        &GAIT_OPTIMIZE_OUTPUTS
+    }
+    fn robot_kinds(&self) -> &'static [&'static str] {
+        &CHAIN_ROBOTS
+    }
+    fn robot_params(&self) -> &'static [&'static str] {
+        &SNAKE_ROBOT_PARAMS
+    }
+    fn check(&self, p: &Params<'_>) -> Result<()> {
+        let chain = chain_of(p)?;
+        with_chain!(&chain, c => Self::problem(c, p).map(|_| ()))
+    }
+    fn evaluate(&self, p: &Params<'_>) -> Result<Vec<Cell>> {
+        let chain = chain_of(p)?;
+        with_chain!(&chain, c => Self::cells(c, p))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -756,13 +1132,6 @@ mod tests {
             assert_eq!(sorted.len(), names.len(), "{name}: a name is used twice");
             assert!(!names.contains(&"index") && !names.contains(&"error"));
         }
-        assert!(
-            evaluator("gait optimize")
-                .err()
-                .unwrap()
-                .to_string()
-                .contains("cannot be run as a study")
-        );
         assert!(evaluator("snake  gait").is_ok());
         assert!(
             evaluator("beanie")

@@ -3,7 +3,7 @@
 //! when the file is read; every problem is one line naming the file and what is wrong.
 
 use super::axes::{Axis, Design, Spread, Values};
-use super::eval::{self, Default, Evaluator, Kind, Params, Value};
+use super::eval::{self, Default, Evaluator, Kind, Params, StudyRobot, Value};
 use anyhow::{Result, anyhow, bail};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -73,11 +73,22 @@ pub struct Study {
     pub points: usize,
     /// The outputs kept (indices into the evaluator's outputs), in order.
     pub outputs: Vec<usize>,
+    /// The robot file the study names (`robot = …`), if any.
+    pub robot: Option<StudyRobot>,
     /// Whether results are also written as Parquet.
     pub parquet: bool,
 }
 
-/// The study hash: FNV-1a (64 bit) of the file's bytes, as 16 hex digits.
+/// The hash of a study: [`hash`] of the study file's bytes, followed (for a study that names a
+/// robot file) by a zero byte and the robot file's bytes.
+pub fn study_hash(bytes: &[u8], robot: Option<&[u8]>) -> String {
+    match robot {
+        None => hash(bytes),
+        Some(r) => hash(&[bytes, &[0], r].concat()),
+    }
+}
+
+/// FNV-1a (64 bit) of some bytes, as 16 hex digits.
 pub fn hash(bytes: &[u8]) -> String {
     let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
@@ -92,6 +103,15 @@ impl Study {
     /// A file that cannot be read, is not TOML, or describes no valid study: one line naming
     /// the file (and the line for TOML errors).
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_with(path, None)
+    }
+
+    /// As [`Study::load`], with the robot file the study names read from `robot` instead (the
+    /// copy in a results folder).
+    ///
+    /// # Errors
+    /// As [`Study::load`].
+    pub fn load_with(path: &Path, robot: Option<&Path>) -> Result<Self> {
         let shown = path.display();
         let meta = std::fs::metadata(path).map_err(|e| anyhow!("cannot read study file {shown}: {e}"))?;
         if meta.is_dir() {
@@ -104,14 +124,15 @@ impl Study {
             bail!("study file {shown} is larger than {MAX_FILE} bytes");
         }
         let bytes = std::fs::read(path).map_err(|e| anyhow!("cannot read study file {shown}: {e}"))?;
-        Self::parse(path, bytes)
+        Self::parse_with(path, bytes, robot)
     }
 
-    /// Checks a study file's contents (`path` names it in messages).
+    /// Checks a study file's contents (`path` names it in messages); a robot file it names is
+    /// read relative to `path`'s folder, or from `robot` (the copy in a results folder).
     ///
     /// # Errors
     /// As [`Study::load`].
-    pub fn parse(path: &Path, bytes: Vec<u8>) -> Result<Self> {
+    pub fn parse_with(path: &Path, bytes: Vec<u8>, robot: Option<&Path>) -> Result<Self> {
         let shown = path.display().to_string();
         let text = std::str::from_utf8(&bytes).map_err(|_| anyhow!("{shown}: not UTF-8 text"))?;
         let raw: RawStudy = toml::from_str(text).map_err(|e| {
@@ -121,12 +142,10 @@ impl Study {
         let fail = |msg: String| anyhow!("{shown}: {msg}");
         let evaluator = eval::evaluator(&raw.command).map_err(|e| fail(e.to_string()))?;
         let command = evaluator.command();
-        if let Some(robot) = &raw.robot {
-            return Err(fail(format!(
-                "robot = \"{}\": robot files are not supported by studies yet; give the robot's parameters in [params]",
-                crate::output::excerpt(robot)
-            )));
-        }
+        let robot = match &raw.robot {
+            None => None,
+            Some(name) => Some(read_robot(path, name, robot, evaluator).map_err(|e| fail(format!("{e:#}")))?),
+        };
         let spec = evaluator.params();
         let known = || spec.iter().map(|p| p.name).collect::<Vec<_>>().join(", ");
         let find = |name: &str, what: &str| {
@@ -138,6 +157,21 @@ impl Study {
                 ))
             })
         };
+        // parameters a robot file describes
+        if robot.is_some() {
+            let named = raw
+                .params
+                .keys()
+                .map(String::as_str)
+                .chain(raw.axes.iter().map(|a| a.name.as_str()));
+            for name in named {
+                if evaluator.robot_params().contains(&name) {
+                    return Err(fail(format!(
+                        "'{name}' is described by the robot file; leave it out of [params] and [[axes]]"
+                    )));
+                }
+            }
+        }
         // fixed parameters
         let mut base: Vec<Option<Value>> = spec.iter().map(|p| p.default.value()).collect();
         let mut given = vec![false; spec.len()];
@@ -237,7 +271,8 @@ impl Study {
         }
         Ok(Self {
             path: path.to_path_buf(),
-            hash: hash(&bytes),
+            hash: study_hash(&bytes, robot.as_ref().map(|r| r.bytes.as_slice())),
+            robot,
             bytes,
             description: raw.description,
             evaluator,
@@ -274,15 +309,18 @@ impl Study {
     pub fn check_point(&self, i: usize) -> Result<()> {
         let ax = self.axis_values(i);
         let values = self.values(&ax);
-        self.evaluator
-            .check(&Params::new(self.evaluator.params(), &values))
-            .map_err(|e| {
-                anyhow!(
-                    "{}: point {i} ({}): {e:#}",
-                    self.path.display(),
-                    self.describe_point(&ax)
-                )
-            })
+        self.evaluator.check(&self.params(&values)).map_err(|e| {
+            anyhow!(
+                "{}: point {i} ({}): {e:#}",
+                self.path.display(),
+                self.describe_point(&ax)
+            )
+        })
+    }
+
+    /// A point's parameters (every value, in the evaluator's order) with the study's robot.
+    pub fn params<'a>(&'a self, values: &'a [Option<Value>]) -> Params<'a> {
+        Params::new(self.evaluator.params(), values).with_robot(self.robot.as_ref())
     }
 
     /// `omega = 0.3, A = 1`.
@@ -303,6 +341,40 @@ impl Study {
             .and_then(|&k| spec.get(k))
             .map_or(eval::Type::F64, |p| p.kind.column())
     }
+}
+
+/// The largest robot file a study reads.
+const MAX_ROBOT_FILE: u64 = 1 << 20;
+
+/// Reads and checks the robot file `name` of the study at `study` (relative to the study's
+/// folder), or the copy at `copy`.
+fn read_robot(study: &Path, name: &str, copy: Option<&Path>, evaluator: &dyn Evaluator) -> Result<StudyRobot> {
+    let command = evaluator.command();
+    if evaluator.robot_kinds().is_empty() {
+        bail!(
+            "robot = \"{}\": {command} takes no robot file",
+            crate::output::excerpt(name)
+        );
+    }
+    let file = match copy {
+        Some(c) => c.to_path_buf(),
+        None => study.parent().unwrap_or(Path::new("")).join(name),
+    };
+    let text = crate::common::read_text(&file, "robot file", MAX_ROBOT_FILE)?;
+    let robot = locomech::model::parse(&text).map_err(|e| anyhow!("robot file {}: {e}", file.display()))?;
+    if !evaluator.robot_kinds().contains(&robot.kind()) {
+        bail!(
+            "robot file {}: {command} runs robot files of kind {}, and this one is a `{}`",
+            file.display(),
+            evaluator.robot_kinds().join(" or "),
+            robot.kind()
+        );
+    }
+    Ok(StudyRobot {
+        name: name.to_string(),
+        bytes: text.into_bytes(),
+        robot,
+    })
 }
 
 /// A TOML value as a parameter value.
@@ -471,7 +543,7 @@ mod tests {
     use super::*;
 
     fn parse(text: &str) -> Result<Study> {
-        Study::parse(Path::new("s.toml"), text.as_bytes().to_vec())
+        Study::parse_with(Path::new("s.toml"), text.as_bytes().to_vec(), None)
     }
 
     const SWEEP: &str = r#"
@@ -570,7 +642,7 @@ values = [0.5, 1]
             assert!(e.starts_with("s.toml"), "{e}");
             assert!(!e.contains('\n'), "more than one line: {e}");
         }
-        assert!(Study::parse(Path::new("s.toml"), vec![0xff, 0xfe]).is_err());
+        assert!(Study::parse_with(Path::new("s.toml"), vec![0xff, 0xfe], None).is_err());
     }
 
     #[test]

@@ -126,7 +126,7 @@ pub fn run(args: StudyArgs, ui: &Ui) -> Result<ExitCode> {
             shard,
             resume,
         } => {
-            let study = Study::load(&file)?;
+            let study = run::study_for(&file, &out)?;
             let s = run::run(&study, &out, shard, resume, ui)?;
             if s.computed > 0 {
                 ui.info(format!(

@@ -163,10 +163,11 @@ mod tests {
     #[test]
     fn parquet_reads_back_as_the_csv() {
         let dir = tempfile::tempdir().unwrap();
-        let study = Study::parse(
+        let study = Study::parse_with(
             Path::new("s.toml"),
             b"command = \"beanie sweep\"\nformats = [\"parquet\"]\n[params]\nt_end = 60\n[[axes]]\nname = \"frequency\"\nvalues = [1.1, 0.1]\n"
                 .to_vec(),
+            None,
         )
         .unwrap();
         let cols = super::super::results::columns(&study);

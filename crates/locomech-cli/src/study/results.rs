@@ -3,7 +3,7 @@
 //! only on the point; the manifest (`study.json`: hash, version, columns); Parquet beside the
 //! CSV when the study asks for it and the binary has the `parquet` feature.
 
-use super::eval::{Cell, Params, Type, Value};
+use super::eval::{Cell, Type, Value};
 use super::file::Study;
 use crate::output::{Pending, num};
 use anyhow::{Context, Result, bail};
@@ -18,6 +18,9 @@ pub const RESULTS_PARQUET: &str = "results.parquet";
 pub const MANIFEST: &str = "study.json";
 /// The copy of the study file in a folder.
 pub const STUDY_COPY: &str = "study.toml";
+
+/// The copy of the study's robot file in a results folder (for studies that name one).
+pub const ROBOT_COPY: &str = "robot.toml";
 
 /// The locomech version written into results.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -83,7 +86,7 @@ pub fn compute_row(study: &Study, i: usize) -> Result<(String, bool)> {
     let ax = study.axis_values(i);
     let values = study.values(&ax);
     let e = study.evaluator;
-    let outcome = e.evaluate(&Params::new(e.params(), &values)).and_then(|cells| {
+    let outcome = e.evaluate(&study.params(&values)).and_then(|cells| {
         if let Some(k) = cells.iter().position(|c| matches!(c, Cell::Num(v) if !v.is_finite())) {
             let name = e.outputs().get(k).map_or("?", |o| o.name);
             bail!("the output {name} overflows double precision");

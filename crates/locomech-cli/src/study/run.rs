@@ -9,7 +9,7 @@
 //! in progress or interrupted, and `--resume` continues it.
 
 use super::file::Study;
-use super::results::{self, RESULTS_CSV, STUDY_COPY};
+use super::results::{self, RESULTS_CSV, ROBOT_COPY, STUDY_COPY};
 use crate::common::Ui;
 use crate::journal::{Journal, journal_path};
 use anyhow::{Context, Result, anyhow, bail};
@@ -131,6 +131,10 @@ pub fn adopt_folder(study: &Study, dir: &Path) -> Result<()> {
         return Ok(());
     }
     crate::output::create_dir(dir)?;
+    // the robot first: a folder whose study copy exists has its robot copy too
+    if let Some(r) = &study.robot {
+        crate::output::write_atomic(&dir.join(ROBOT_COPY), &r.bytes)?;
+    }
     crate::output::write_atomic(&dir.join(STUDY_COPY), &study.bytes)
 }
 
@@ -145,7 +149,20 @@ pub fn check_folder(study: &Study, dir: &Path) -> Result<bool> {
     }
     let copy = dir.join(STUDY_COPY);
     match std::fs::read(&copy) {
-        Ok(bytes) if bytes == study.bytes => Ok(true),
+        Ok(bytes) if bytes == study.bytes => {
+            let Some(r) = &study.robot else { return Ok(true) };
+            let robot = dir.join(ROBOT_COPY);
+            match std::fs::read(&robot) {
+                Ok(b) if b == r.bytes => Ok(true),
+                Ok(_) => bail!(
+                    "{} holds results of the same study file with another robot file ({} differs from {}): use another --out folder",
+                    dir.display(),
+                    robot.display(),
+                    r.name
+                ),
+                Err(e) => Err(e).with_context(|| format!("cannot read {}", robot.display())),
+            }
+        }
         Ok(bytes) => bail!(
             "{} holds results of another study (hash {}; {} has hash {}): use another --out folder",
             dir.display(),
@@ -173,7 +190,22 @@ pub fn folder_study(dir: &Path) -> Result<Study> {
             dir.display()
         );
     }
-    Study::load(&copy)
+    let robot = dir.join(ROBOT_COPY);
+    Study::load_with(&copy, robot.exists().then_some(robot.as_path()))
+}
+
+/// The study of `file` for a run into `out`: the folder's own copy (`out/study.toml`, as the
+/// Slurm scripts run it) reads the folder's robot copy; any other file its own robot file.
+///
+/// # Errors
+/// As [`Study::load`].
+pub fn study_for(file: &Path, out: &Path) -> Result<Study> {
+    let own = out.join(STUDY_COPY);
+    let same = match (std::fs::canonicalize(file), std::fs::canonicalize(&own)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same { folder_study(out) } else { Study::load(file) }
 }
 
 /// Checks the parameters of every point of `shard` in parallel (a spinner says so on large

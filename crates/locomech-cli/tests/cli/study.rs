@@ -45,6 +45,152 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// A robot file of the repository's examples, as an absolute path.
+fn robot(name: &str) -> String {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/robots")
+        .join(name);
+    std::fs::canonicalize(p).unwrap().to_str().unwrap().to_string()
+}
+
+/// The rows of a results CSV (the header first).
+fn rows(p: &Path) -> Vec<Vec<String>> {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_path(p)
+        .unwrap()
+        .records()
+        .map(|r| r.unwrap().iter().map(str::to_string).collect())
+        .collect()
+}
+
+/// The cell of column `name` in `row`.
+fn cell<'a>(header: &[String], row: &'a [String], name: &str) -> &'a str {
+    let k = header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    &row[k]
+}
+
+/// Runs a command that must succeed; returns its stdout as JSON.
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = run(args, "2");
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// A robot-file study reads its robot relative to the study file, carries the robot's bytes in
+/// its hash and its results folder, gives the rows `snake gait --robot` prints, and shards and
+/// resumes from the folder's own copies (as the Slurm scripts run them).
+#[test]
+fn robot_file_studies_run_the_files_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir_all(d.join("robots")).unwrap();
+    std::fs::create_dir_all(d.join("studies")).unwrap();
+    let robot_file = d.join("robots/four-link-snake.toml");
+    std::fs::copy(robot("four-link-snake.toml"), &robot_file).unwrap();
+    let study = d.join("studies/four.toml");
+    std::fs::copy(example("four-link-gaits.toml"), &study).unwrap();
+    check_shard_equivalence(&study, &d.join("four"), &[3]);
+    let whole = d.join("four/whole");
+    assert_eq!(read(&whole.join("robot.toml")), read(&robot_file));
+    let table = rows(&whole.join("results.csv"));
+    let (header, body) = table.split_first().unwrap();
+    assert_eq!(body.len(), 12);
+    for row in body.iter().step_by(5) {
+        assert_eq!(cell(header, row, "error"), "", "{row:?}");
+        let b = cell(header, row, "B1");
+        let amplitude = [b, cell(header, row, "B2"), cell(header, row, "B3")].join(",");
+        let phase = [cell(header, row, "phase"), cell(header, row, "phase3")].join(",");
+        let v = json(&[
+            "snake",
+            "gait",
+            "--robot",
+            s(&robot_file),
+            "--amplitude",
+            &amplitude,
+            "--phase",
+            &phase,
+            "--center",
+            "0.5,-0.1,-0.7",
+            "--format",
+            "json",
+        ]);
+        for (k, name) in ["displacement_x", "displacement_y", "displacement_theta"]
+            .iter()
+            .enumerate()
+        {
+            let study_value: f64 = cell(header, row, name).parse().unwrap();
+            assert_eq!(study_value, v["displacement"][k].as_f64().unwrap(), "{name} of {row:?}");
+        }
+    }
+    // a shard run from the folder's own copy (as the Slurm array runs it) reads the robot copy
+    let out = d.join("copy");
+    ok(&["study", "run", s(&study), "--shard", "1/2", "--out", s(&out)], "2");
+    let own = out.join("study.toml");
+    ok(&["study", "run", s(&own), "--shard", "2/2", "--out", s(&out)], "2");
+    ok(&["study", "merge", s(&out)], "2");
+    assert_eq!(read(&out.join("results.csv")), read(&whole.join("results.csv")));
+    // an edited robot file is another study
+    let edited = d.join("edited");
+    ok(&["study", "run", s(&study), "--shard", "1/2", "--out", s(&edited)], "2");
+    let text = std::fs::read_to_string(&robot_file).unwrap();
+    std::fs::write(&robot_file, text.replacen("length = 0.5", "length = 0.6", 1)).unwrap();
+    let line = fails(&["study", "run", s(&study), "--shard", "2/2", "--out", s(&edited)]);
+    assert!(line.contains("with another robot file"), "{line}");
+}
+
+/// A `gait optimize` study gives, point by point, the optimum `gait optimize` prints, and its
+/// `gait` column is a gait `snake gait --gait` reads back to the same displacement.
+#[test]
+fn gait_optimize_studies_give_the_commands_optimum() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("opt");
+    ok(
+        &["study", "run", s(&example("optimal-gaits.toml")), "--out", s(&out)],
+        "2",
+    );
+    let table = rows(&out.join("results.csv"));
+    let (header, body) = table.split_first().unwrap();
+    assert_eq!(body.len(), 3);
+    for row in body {
+        assert_eq!(cell(header, row, "error"), "", "{row:?}");
+        assert_eq!(cell(header, row, "converged"), "true", "{row:?}");
+        let bound = cell(header, row, "bound");
+        let v = json(&[
+            "gait",
+            "optimize",
+            "--objective",
+            "x",
+            "--order",
+            "1",
+            "--bound",
+            bound,
+            "--format",
+            "json",
+        ]);
+        let x: f64 = cell(header, row, "displacement_x").parse().unwrap();
+        assert_eq!(x, v["displacement"][0].as_f64().unwrap(), "bound {bound}");
+        let gait = dir.path().join(format!("gait-{bound}.json"));
+        std::fs::write(&gait, cell(header, row, "gait")).unwrap();
+        let back = json(&["snake", "gait", "--gait", s(&gait), "--format", "json"]);
+        let again = back["displacement"][0].as_f64().unwrap();
+        assert!((again - x).abs() < 1e-8 * x.abs().max(1.0), "{again} vs {x}");
+    }
+    // larger bounds give larger optima
+    let xs: Vec<f64> = body
+        .iter()
+        .map(|r| cell(header, r, "displacement_x").parse().unwrap())
+        .collect();
+    assert!(xs.windows(2).all(|w| w[0] < w[1]), "{xs:?}");
+}
+
 /// A small beanie study (a product of two axes, with points whose parameters are checked
 /// fine but one with an error per row is not needed): 24 points at T = 60.
 const SMALL: &str = r#"
@@ -219,11 +365,38 @@ fn bad_study_files_and_shards_are_one_line_errors() {
         (SMALL.replace("name = \"k\"", "name = \"kk\""), "unknown parameter 'kk'"),
         (
             SMALL.replace("beanie sweep", "gait optimize"),
-            "cannot be run as a study",
+            "unknown parameter 't_end' in [params] (gait optimize has: objective, order, bound",
         ),
         (
             format!("robot = \"robots/snake.toml\"\n{SMALL}"),
-            "robot files are not supported by studies yet",
+            "cannot read robot file",
+        ),
+        (
+            format!("robot = \"{}\"\n{SMALL}", robot("three-link-snake.toml")),
+            "beanie sweep runs robot files of kind mechanical, and this one is a `kinematic-chain`",
+        ),
+        (
+            format!("robot = \"{}\"\n{SMALL}", robot("beanie.toml")).replace("name = \"k\"", "name = \"m\""),
+            "'m' is described by the robot file",
+        ),
+        (
+            format!(
+                "command = \"snake gait\"\nrobot = \"{}\"\n[params]\nphase = 1\nB3 = 0.1\n[[axes]]\nname = \"B1\"\nvalues = [0.1]\n[[axes]]\nname = \"B2\"\nvalues = [0.1]\n",
+                robot("three-link-snake.toml")
+            ),
+            "the parameter 'B3' is set, but the robot has 2 joints",
+        ),
+        (
+            format!(
+                "command = \"snake gait\"\nrobot = \"{}\"\n[params]\nphase = 1\n[[axes]]\nname = \"B1\"\nvalues = [0.1]\n[[axes]]\nname = \"B2\"\nvalues = [0.1]\n",
+                robot("four-link-snake.toml")
+            ),
+            "the robot has 3 joints, so the study needs the parameter 'B3'",
+        ),
+        (
+            "command = \"gait optimize\"\n[params]\nobjective = \"target\"\norder = 1\n[[axes]]\nname = \"bound\"\nvalues = [1]\n"
+                .to_string(),
+            "needs the parameters target_x, target_y and target_theta",
         ),
         (
             SMALL.replace("t_end = 60", "t_end = 1"),
