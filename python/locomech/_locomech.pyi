@@ -87,6 +87,21 @@ class Snake:
         samples: int = 100,
     ) -> Dict[str, Any]:
         """A Fourier gait (the CLI's --gait FILE.json); the dict of gait()."""
+    def optimize(
+        self,
+        objective: str,
+        order: int,
+        bound: float,
+        *,
+        clearance: float = 0.1,
+        target: Optional[ArrayLike] = None,
+        target_tol: float = 1e-7,
+        max_iter: int = 3000,
+        rtol: float = 1e-10,
+        metric: Optional[ArrayLike] = None,
+    ) -> Dict[str, Any]:
+        """The optimal Fourier gait (the CLI's gait optimize): objective "x", "y", "theta",
+        "efficiency" or "target"; the dict of gait optimize --format json."""
     def gaits(
         self,
         B1: ArrayLike,

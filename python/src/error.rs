@@ -6,6 +6,7 @@ use locomech::analysis::harmonic::HarmonicError;
 use locomech::analysis::stability::StabilityError;
 use locomech::connection::grid::GridError;
 use locomech::connection::{ConnectionError, SliceError};
+use locomech::gait::optimize::OptimizeError;
 use locomech::gait::{GaitError, InvalidGait};
 use locomech::model::ModelError;
 use locomech::ode::OdeError;
@@ -164,6 +165,20 @@ impl From<ConnectionError> for Error {
 impl From<GaitError> for Error {
     fn from(e: GaitError) -> Self {
         Self::of(gait_kind(&e), &e)
+    }
+}
+
+impl From<OptimizeError> for Error {
+    fn from(e: OptimizeError) -> Self {
+        let kind = match &e {
+            OptimizeError::InvalidParameter { .. }
+            | OptimizeError::NoFeasibleStart { .. }
+            | OptimizeError::Unreachable { .. }
+            | OptimizeError::Gait(_) => Kind::Invalid,
+            OptimizeError::Reconstruction(g) => gait_kind(g),
+            OptimizeError::ConstraintViolated { .. } | OptimizeError::Solver(_) => Kind::Other,
+        };
+        Self::of(kind, &e)
     }
 }
 

@@ -5,11 +5,13 @@ use crate::convert::{self, array1, array2, array3, exactly, finite, list, option
 use crate::error::{Error, Result};
 use locomech::connection::grid::{ShapeGrid, evaluate_rows};
 use locomech::connection::{LocalConnection, Slice, joint_pairs};
+use locomech::gait::optimize::{GaitProblem, Objective, Optimum, optimize};
 use locomech::gait::{EllipseGait, FourierGait, Gait, reconstruct, stokes, trajectory};
 use locomech::model::{self, AnyChain, Robot};
 use locomech::ode::OdeOptions;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
 use locomech::with_chain;
+use nalgebra::SMatrix;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -232,6 +234,8 @@ type Batch<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<Py<PyAny>>>);
 #[pyclass(module = "locomech", frozen)]
 pub struct Snake {
     chain: AnyChain,
+    /// The robot file's description (for its `[metric]`), if the chain came from one.
+    spec: Option<model::ChainSpec>,
 }
 
 #[pymethods]
@@ -242,6 +246,7 @@ impl Snake {
     fn new(R: Option<f64>, frame: &str, R1: Option<f64>, R2: Option<f64>, R3: Option<f64>) -> PyResult<Self> {
         Ok(Self {
             chain: AnyChain::J2(paper_chain(R, [R1, R2, R3], frame)?),
+            spec: None,
         })
     }
 
@@ -250,9 +255,9 @@ impl Snake {
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Self> {
         let name = path.display().to_string();
-        let spec = match load(&path)? {
-            Robot::Chain(spec) => spec,
-            Robot::OnPlatform(spec) => spec.kinematics(),
+        let (spec, own) = match load(&path)? {
+            Robot::Chain(spec) => (spec.clone(), Some(spec)),
+            Robot::OnPlatform(spec) => (spec.kinematics(), None),
             Robot::Mechanical(_) => {
                 return Err(Error::file(format!(
                     "{name}: kind: a `mechanical` system has no kinematic connection; Snake needs a kinematic-chain or on-platform file (use Beanie.from_file)"
@@ -262,6 +267,7 @@ impl Snake {
         };
         Ok(Self {
             chain: spec.any_chain().map_err(|e| Error::from(e).context(&name))?,
+            spec: own,
         })
     }
 
@@ -418,6 +424,67 @@ impl Snake {
         with_chain!(&self.chain, c => {
             let gait = fourier(&mean, &cos, &sin, frequency)?;
             gait_dict(py, py.detach(|| evaluate(c, &gait, rtol, samples))?)
+        })
+    }
+
+    /// The optimal Fourier gait of order ``order`` (1 to 5) in every joint, within the joint
+    /// bound ``|b_i| ≤ bound`` (radians) and keeping the singularity measure above
+    /// ``clearance`` (the command line's ``gait optimize``). ``objective``: ``"x"``, ``"y"``,
+    /// ``"theta"`` (the net displacement g(T) per period, maximised), ``"efficiency"`` (x(T)
+    /// per unit path length in the shape metric: ``metric``, a (joints, joints) symmetric
+    /// positive definite array, else the robot file's ``[metric]``, else the identity) or
+    /// ``"target"`` (the least path length reaching ``target`` = (x, y, θ) within
+    /// ``target_tol``). Runs with the GIL released.
+    ///
+    /// Returns the dict of ``gait optimize --format json``: ``gait`` (``{"mean", "cos",
+    /// "sin", "omega"}``, what :meth:`fourier_gait` takes), ``displacement`` (3,), ``cost``
+    /// (path length), ``efficiency``, ``iterations``, ``converged``, ``stop``, ``residual``
+    /// (None without a target) and ``slacks``. Raises InvalidParameterError for settings out of
+    /// range, an empty feasible set or an unreachable target.
+    #[pyo3(signature = (objective, order, bound, *, clearance = 0.1, target = None, target_tol = 1e-7, max_iter = 3000, rtol = 1e-10, metric = None))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the problem's settings, as the command line's flags"
+    )]
+    fn optimize<'py>(
+        &self,
+        py: Python<'py>,
+        objective: &str,
+        order: usize,
+        bound: f64,
+        clearance: f64,
+        target: Option<&Bound<'py, PyAny>>,
+        target_tol: f64,
+        max_iter: u64,
+        rtol: f64,
+        metric: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let target = match target {
+            Some(t) => Some(exactly::<3>(
+                &list(t, "target")?,
+                "target",
+                "it is the displacement (x, y, θ)",
+            )?),
+            None => None,
+        };
+        let metric = match metric {
+            Some(m) => Some(matrix(m)?),
+            None => None,
+        };
+        let settings = Settings {
+            objective: objective_of(objective, target.is_some())?,
+            target,
+            target_tol,
+            order,
+            bound,
+            clearance,
+            max_iter,
+            rtol,
+        };
+        with_chain!(&self.chain, c => {
+            let problem = optimization_problem(c, self.spec.as_ref(), &settings, metric.as_deref())?;
+            let o = py.detach(|| optimize(c, &problem, None)).map_err(Error::from)?;
+            optimum_dict(py, &o, target)
         })
     }
 
@@ -631,5 +698,122 @@ fn gait_dict<const NB: usize>(py: Python<'_>, out: GaitOut<NB>) -> PyResult<Boun
         "pose",
         array2(py, n, 3, out.trajectory.iter().flat_map(|s| s.2).collect())?,
     )?;
+    Ok(d)
+}
+
+/// The settings of :meth:`Snake.optimize`.
+struct Settings {
+    objective: Objective,
+    target: Option<[f64; 3]>,
+    target_tol: f64,
+    order: usize,
+    bound: f64,
+    clearance: f64,
+    max_iter: u64,
+    rtol: f64,
+}
+
+/// The objective named `name` (`target` needs a target, and only it takes one).
+fn objective_of(name: &str, has_target: bool) -> Result<Objective> {
+    let o = match name {
+        "x" => Objective::X,
+        "y" => Objective::Y,
+        "theta" => Objective::Theta,
+        "efficiency" => Objective::Efficiency,
+        "target" => Objective::Target,
+        other => {
+            return Err(Error::invalid(format!(
+                "invalid objective {other:?}: must be one of \"x\", \"y\", \"theta\", \"efficiency\", \"target\""
+            )));
+        }
+    };
+    match (o, has_target) {
+        (Objective::Target, false) => Err(Error::invalid("objective \"target\" needs target=(x, y, θ)")),
+        (Objective::Target, true) | (_, false) => Ok(o),
+        (_, true) => Err(Error::invalid(format!(
+            "target= is the goal of objective \"target\", not of {name:?}"
+        ))),
+    }
+}
+
+/// A square array-like as rows.
+fn matrix(m: &Bound<'_, PyAny>) -> Result<Vec<Vec<f64>>> {
+    let rows: Vec<Vec<f64>> = m
+        .extract()
+        .map_err(|_| Error::invalid("metric must be a square 2-D array of numbers"))?;
+    for (i, r) in rows.iter().enumerate() {
+        for (j, v) in r.iter().enumerate() {
+            finite(&format!("metric[{i}][{j}]"), *v)?;
+        }
+    }
+    Ok(rows)
+}
+
+/// The problem of `settings` on a chain: its cost in `metric`, else in the robot file's
+/// `[metric]`, else in the identity.
+fn optimization_problem<const NB: usize>(
+    _chain: &WheeledChain<NB>,
+    spec: Option<&model::ChainSpec>,
+    s: &Settings,
+    metric: Option<&[Vec<f64>]>,
+) -> Result<GaitProblem<NB>> {
+    let problem = match s.target {
+        Some(t) => GaitProblem::<NB>::reach(t, s.order, s.bound, s.clearance)?.with_target_tolerance(s.target_tol)?,
+        None => GaitProblem::<NB>::new(s.objective, s.order, s.bound, s.clearance)?,
+    };
+    let mut problem = problem.with_max_iter(s.max_iter)?.with_rtol(s.rtol)?;
+    let metric = match metric {
+        Some(rows) => {
+            if rows.len() != NB || rows.iter().any(|r| r.len() != NB) {
+                return Err(Error::invalid(format!(
+                    "metric must be a {NB}×{NB} array (one row per joint), got {} row(s)",
+                    rows.len()
+                )));
+            }
+            Some(SMatrix::<f64, NB, NB>::from_fn(|i, j| rows[i][j]))
+        }
+        None => match spec {
+            Some(spec) => spec.metric::<NB>()?,
+            None => None,
+        },
+    };
+    if let Some(m) = metric {
+        problem = problem.with_metric(m)?;
+    }
+    Ok(problem)
+}
+
+/// The dictionary of an optimum, with the keys of `gait optimize --format json`.
+fn optimum_dict<'py, const NB: usize>(
+    py: Python<'py>,
+    o: &Optimum<NB>,
+    target: Option<[f64; 3]>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = convert::dict(py);
+    let gait = serde_json::to_value(&o.gait).map_err(|e| Error::new(crate::error::Kind::Other, e.to_string()))?;
+    d.set_item("gait", convert::json_to_py(py, &gait)?)?;
+    d.set_item("displacement", array1(py, o.displacement.to_vec()))?;
+    d.set_item("cost", o.cost)?;
+    d.set_item("efficiency", o.efficiency)?;
+    d.set_item("iterations", o.iterations)?;
+    d.set_item("converged", o.converged)?;
+    d.set_item("stop", o.stop.clone())?;
+    let residual = target.map(|t| {
+        o.displacement
+            .iter()
+            .zip(t)
+            .map(|(v, t)| (v - t).abs())
+            .fold(0.0, f64::max)
+    });
+    d.set_item("residual", residual)?;
+    let slacks = PyList::empty(py);
+    for s in &o.slacks {
+        let x = convert::dict(py);
+        x.set_item("constraint", s.constraint.clone())?;
+        x.set_item("slack", s.slack)?;
+        x.set_item("phase", s.phase)?;
+        slacks.append(x)?;
+    }
+    d.set_item("slacks", slacks)?;
     Ok(d)
 }

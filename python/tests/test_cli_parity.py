@@ -252,3 +252,33 @@ def test_fourier_gait(cli, tmp_path, robot):
         same(g[key], ref[key])
     assert g["stokes_note"] == ref["stokes_note"]
     assert g["rhs_evals"] == ref["rhs_evals"]
+
+
+def test_optimize(cli, tmp_path):
+    s = locomech.Snake()
+    o = s.optimize("x", 1, 1.0)
+    ref = cli("gait", "optimize", "--objective", "x", "--order", "1", "--bound", "1.0")
+    same(o["displacement"], ref["displacement"])
+    assert o["gait"] == ref["gait"]
+    for key in ["cost", "efficiency", "iterations", "converged", "stop", "residual"]:
+        assert o[key] == ref[key], key
+    assert [x["constraint"] for x in o["slacks"]] == [x["constraint"] for x in ref["slacks"]]
+    # the optimum is a gait fourier_gait evaluates to the same displacement
+    g = o["gait"]
+    back = s.fourier_gait(g["mean"], g["cos"], g["sin"], frequency=g["omega"])
+    np.testing.assert_allclose(back["displacement"], o["displacement"], rtol=0, atol=1e-8)
+
+
+def test_optimize_target_and_metric(cli):
+    s = locomech.Snake()
+    goal = (0.5, 0.0, 0.0)
+    o = s.optimize("target", 1, 1.0, target=goal)
+    ref = cli("gait", "optimize", "--objective", "target", "--target", "0.5,0,0", "--order", "1", "--bound", "1.0")
+    same(o["displacement"], ref["displacement"])
+    assert o["residual"] == ref["residual"] and o["residual"] <= 1e-7
+    # a metric given here costs as the same metric in a robot file
+    m = [[2.0, 0.3], [0.3, 1.0]]
+    e = s.optimize("efficiency", 1, 1.0, metric=m)
+    assert e["converged"] and e["efficiency"] > 0
+    plain = s.optimize("efficiency", 1, 1.0)
+    assert e["efficiency"] != plain["efficiency"]

@@ -166,3 +166,21 @@ def test_platform_needs_two_joints():
     if p.joints != 2:
         with pytest.raises(InvalidParameterError, match="two-joint"):
             p.drive([0.1, 0.2], 1.0, 1.0, 0.0, 1.0)
+
+
+def test_optimize_bad_settings():
+    s = locomech.Snake()
+    for kwargs, match in [
+        (dict(objective="z", order=1, bound=1.0), "objective"),
+        (dict(objective="target", order=1, bound=1.0), "target"),
+        (dict(objective="x", order=1, bound=1.0, target=(1, 0, 0)), "target"),
+        (dict(objective="x", order=1, bound=-1.0), "bound"),
+        (dict(objective="x", order=0, bound=1.0), "order"),
+        (dict(objective="x", order=1, bound=math.nan), "bound"),
+        (dict(objective="efficiency", order=1, bound=1.0, metric=[[1.0]]), "metric"),
+        (dict(objective="efficiency", order=1, bound=1.0, metric=[[1.0, 2.0], [2.0, 1.0]]), "positive definite"),
+        (dict(objective="target", order=1, bound=1.0, target=(50, 0, 0)), "not reached"),
+        (dict(objective="x", order=1, bound=0.3), "no starting gait"),
+    ]:
+        with pytest.raises(InvalidParameterError, match=match):
+            s.optimize(**kwargs)
