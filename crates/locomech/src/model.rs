@@ -623,25 +623,24 @@ impl ChainSpec {
                 ),
             ));
         }
-        let at = |i: usize, j: usize| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0);
-        let g = SMatrix::<f64, NB, NB>::from_fn(at);
-        for i in 0..NB {
-            for j in 0..NB {
-                finite_at(&format!("{key}[{i}][{j}]"), at(i, j))?;
+        for (i, row) in rows.iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                finite_at(&format!("{key}[{i}][{j}]"), v)?;
             }
         }
-        for i in 0..NB {
-            for j in i + 1..NB {
-                if (at(i, j) - at(j, i)).abs() > 1e-12 * g.amax() {
-                    return Err(ModelError::new(
-                        key,
-                        format!(
-                            "must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
-                            at(i, j),
-                            at(j, i)
-                        ),
-                    ));
-                }
+        let g = SMatrix::<f64, NB, NB>::from_fn(|i, j| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0));
+        let scale = g.amax();
+        let lower = g.transpose();
+        for ((i, j), (&a, &b)) in (0..NB)
+            .flat_map(|j| (0..NB).map(move |i| (i, j)))
+            .zip(g.iter().zip(lower.iter()))
+            .filter(|((i, j), _)| i < j)
+        {
+            if (a - b).abs() > 1e-12 * scale {
+                return Err(ModelError::new(
+                    key,
+                    format!("must be symmetric: [{i}][{j}] = {a} but [{j}][{i}] = {b}"),
+                ));
             }
         }
         if g.cholesky().is_none() {
@@ -1090,9 +1089,15 @@ mod tests {
 
     #[test]
     fn chains_dispatch_on_their_number_of_joints() {
-        let link = "[[links]]\nlength = 1.0\nwheel = {}\n";
+        let wheeled = "[[links]]\nlength = 1.0\nwheel = {}\n";
+        let bare = "[[links]]\nlength = 0.5\n";
         for links in 1..=8 {
-            let text = format!("kind = \"kinematic-chain\"\n{}", link.repeat(links));
+            // three wheels (the first link and the last two) fix the body velocity; fewer
+            // links have a wheel each
+            let body: String = (0..links)
+                .map(|k| if k == 0 || k + 2 >= links { wheeled } else { bare })
+                .collect();
+            let text = format!("kind = \"kinematic-chain\"\n{body}");
             let Ok(Robot::Chain(spec)) = parse(&text) else {
                 panic!("{text}")
             };

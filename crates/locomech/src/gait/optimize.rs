@@ -42,7 +42,7 @@ use argmin::solver::linesearch::condition::ArmijoCondition;
 use argmin::solver::quasinewton::LBFGS;
 use nalgebra::{SMatrix, SVector};
 use num_dual::Dual64;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::f64::consts::TAU;
 use std::sync::{Arc, Mutex};
 
@@ -742,7 +742,14 @@ struct Barrier<'a, E> {
     cache: RefCell<Option<(Vec<f64>, Option<Point>)>>,
     /// The last iterate whose gradient was taken (the base of the current line search).
     anchor: RefCell<Option<Vec<f64>>>,
+    /// Cost evaluations since the last gradient: the steps of the current line search.
+    steps: Cell<u32>,
 }
+
+/// The most steps of one backtracking line search: its step has then shrunk by `2⁻⁶⁰`, far
+/// below any change the reconstruction resolves. The line search of `argmin` has no limit of
+/// its own, and a search direction that is not finite would otherwise halve its step for ever.
+const MAX_STEPS: u32 = 60;
 
 /// The message of a line search stopped at the resolution of the cost (see [`STEP_RESOLUTION`]).
 const STALLED: &str = "the line search reached the resolution of the cost";
@@ -761,6 +768,7 @@ impl<'a, E: Feasible> Barrier<'a, E> {
             penalty,
             cache: RefCell::new(None),
             anchor: RefCell::new(None),
+            steps: Cell::new(0),
         }
     }
 
@@ -794,6 +802,13 @@ impl<E: Feasible> CostFunction for Barrier<'_, E> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        let steps = self.steps.get() + 1;
+        self.steps.set(steps);
+        if steps > MAX_STEPS {
+            return Err(argmin::core::Error::msg(format!(
+                "no decrease along the search direction in {MAX_STEPS} halvings of the step"
+            )));
+        }
         if self.stalled(p) {
             return Err(argmin::core::Error::msg(STALLED));
         }
@@ -815,6 +830,7 @@ impl<E: Feasible> Gradient for Barrier<'_, E> {
     type Gradient = Vec<f64>;
     fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, argmin::core::Error> {
         *self.anchor.borrow_mut() = Some(p.clone());
+        self.steps.set(0);
         let pt = self
             .point(p)
             .ok_or_else(|| argmin::core::Error::msg("gradient requested outside the feasible set"))?;
@@ -966,12 +982,23 @@ pub(crate) fn run_from<E: Feasible>(
             stop = budget_stop(iterations, stage);
             break;
         }
+        let before = pt.objective;
         let m = minimise(barrier, &p, (1e-2 * mu / scale_p, 1e-15 * scale), left, relay)?;
         iterations += m.iterations;
         p = m.p;
         pt = m.point;
         match m.reason {
             Some(TerminationReason::SolverConverged) | None => {}
+            // the line search stalled (no representable decrease along the L-BFGS direction):
+            // the next stage restarts L-BFGS from here; in the last stage, an objective that
+            // the whole stage moved by less than 1e-8 of its size has converged to the noise
+            // floor of the reconstruction
+            Some(TerminationReason::SolverExit(why)) if why.starts_with("Line search") => {
+                if stage + 1 == STAGES && (pt.objective - before).abs() > 1e-8 * scale {
+                    converged = false;
+                    stop = format!("barrier stage {STAGES} of {STAGES} stalled with the objective still moving: {why}");
+                }
+            }
             Some(TerminationReason::MaxItersReached) => {
                 converged = false;
                 stop = budget_stop(iterations, stage + 1);
