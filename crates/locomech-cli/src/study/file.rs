@@ -597,8 +597,8 @@ values = [0.5, 1]
             ),
             (&SWEEP.replace("t_end = 60", ""), "needs the parameter 't_end'"),
             (
-                &SWEEP.replace("beanie sweep", "gait optimize"),
-                "cannot be run as a study",
+                &SWEEP.replace("beanie sweep", "platform design"),
+                "unknown command 'platform design'",
             ),
             (
                 &SWEEP.replace("beanie sweep", "beanie dance"),
@@ -606,7 +606,7 @@ values = [0.5, 1]
             ),
             (
                 &format!("robot = \"r.toml\"\n{SWEEP}"),
-                "robot files are not supported by studies yet",
+                "cannot read robot file r.toml",
             ),
             (&format!("combine = \"zip\"\n{SWEEP}"), "zipped axes need equal lengths"),
             (&format!("combine = \"cross\"\n{SWEEP}"), "unknown combine 'cross'"),
