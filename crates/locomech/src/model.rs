@@ -1089,9 +1089,16 @@ mod tests {
 
     #[test]
     fn chains_dispatch_on_their_number_of_joints() {
-        let link = "[[links]]\nlength = 1.0\nwheel = {}\n";
+        // three wheels (as many as the chain has links, up to three), the other links bare
+        let wheeled = "[[links]]\nlength = 1.0\nwheel = {}\n";
+        let bare = "[[links]]\nlength = 1.0\n";
         for links in 1..=8 {
-            let text = format!("kind = \"kinematic-chain\"\n{}", link.repeat(links));
+            let wheels = links.min(3);
+            let text = format!(
+                "kind = \"kinematic-chain\"\n{}{}",
+                wheeled.repeat(wheels),
+                bare.repeat(links - wheels)
+            );
             let Ok(Robot::Chain(spec)) = parse(&text) else {
                 panic!("{text}")
             };

@@ -11,6 +11,7 @@
 #![allow(clippy::indexing_slicing)]
 
 pub mod grid;
+pub mod metric;
 pub mod optimal;
 pub mod pfaffian;
 pub mod rotated;

@@ -136,12 +136,18 @@ fn row_norm_product<T: Scalar>(m: &SMatrix<T, 3, 3>) -> T {
     })
 }
 
-/// `|det| / ∏‖rows‖ ≥ SINGULAR_TOLERANCE`, without square roots.
-fn regular(det: f64, m: &SMatrix<f64, 3, 3>) -> bool {
+/// Whether `m` passes the engine's singularity test, `|det m| / ∏‖rows‖ ≥`
+/// [`SINGULAR_TOLERANCE`] (systems that solve their own constraints use the same test).
+pub fn regular(m: &SMatrix<f64, 3, 3>) -> bool {
+    regular_det(det3(m), m)
+}
+
+/// `|det| / ∏‖rows‖ ≥ SINGULAR_TOLERANCE`, without square roots (a zero row is singular).
+fn regular_det(det: f64, m: &SMatrix<f64, 3, 3>) -> bool {
     let rows = (0..3).fold(1.0, |acc, r| {
         acc * (m[(r, 0)].powi(2) + m[(r, 1)].powi(2) + m[(r, 2)].powi(2))
     });
-    det * det >= SINGULAR_TOLERANCE * SINGULAR_TOLERANCE * rows
+    rows > 0.0 && det * det >= SINGULAR_TOLERANCE * SINGULAR_TOLERANCE * rows
 }
 
 fn values<T: Scalar, const NB: usize>(b: &SVector<T, NB>) -> Vec<f64> {
@@ -209,7 +215,7 @@ fn solvable<S: PfaffianSystem<NB> + ?Sized, const NB: usize, T: Scalar>(
     let (wx, wb) = s.pfaffian(b);
     let adj = adjugate3(&wx);
     let det = wx[(0, 0)] * adj[(0, 0)] + wx[(0, 1)] * adj[(1, 0)] + wx[(0, 2)] * adj[(2, 0)];
-    if !regular(det.value(), &wx.map(|v| v.value())) {
+    if !regular_det(det.value(), &wx.map(|v| v.value())) {
         return Err(singular(s, b));
     }
     Ok((adj, det, wb))
@@ -235,14 +241,26 @@ impl<S: PfaffianSystem<NB>, const NB: usize> LocalConnection<3, NB> for S {
 
     fn fraction<T: Scalar>(&self, b: &SVector<T, NB>) -> Result<(SMatrix<T, 3, NB>, T), ConnectionError> {
         let (wx, wb) = self.pfaffian(b);
-        let inv_scale = T::one() / row_norm_product(&wx);
+        // a zero row (a constraint that vanishes) leaves the fraction unscaled
+        let norms = row_norm_product(&wx);
+        let inv_scale = if norms.value() > 0.0 {
+            T::one() / norms
+        } else {
+            T::one()
+        };
         let n = with_units(adjugate3(&wx) * wb * inv_scale, self.length_scale());
         Ok((representable_at(b, n)?, det3(&wx) * inv_scale))
     }
 
+    /// `det ω_ξ / ∏‖rows‖` (zero where a row vanishes).
     fn singularity_measure<T: Scalar>(&self, b: &SVector<T, NB>) -> T {
         let (wx, _) = self.pfaffian(b);
-        det3(&wx) / row_norm_product(&wx)
+        let norms = row_norm_product(&wx);
+        if norms.value() > 0.0 {
+            det3(&wx) / norms
+        } else {
+            T::zero()
+        }
     }
 
     /// Exact derivatives without pushing dual numbers through the solve:
@@ -293,7 +311,7 @@ impl<const NB: usize> DualPfaffian<NB> {
         } = sys.pfaffian_derivatives(&SVector::from(b));
         let adj = adjugate3(&wx0);
         let det = wx0[(0, 0)] * adj[(0, 0)] + wx0[(0, 1)] * adj[(1, 0)] + wx0[(0, 2)] * adj[(2, 0)];
-        if !regular(det, &wx0) {
+        if !regular_det(det, &wx0) {
             return Err(singular(sys, &SVector::<f64, NB>::from(b)));
         }
         let inv = adj * (1.0 / det);

@@ -2,8 +2,11 @@
 //! [`connection`](crate::connection) and [`dynamics`](crate::dynamics).
 
 pub mod beanie;
+pub mod chain;
+pub mod kinematic;
 pub mod mechanical;
 pub mod platform;
+pub mod viscous_chain;
 pub mod wheeled_chain;
 
 use nalgebra::{SMatrix, SVector};

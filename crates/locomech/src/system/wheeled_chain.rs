@@ -23,15 +23,14 @@
 
 use crate::Scalar;
 use crate::connection::PfaffianSystem;
-use crate::connection::optimal::{FrameFit, FrameFitError, PolynomialFrame, Region, minimum_perturbation};
+use crate::connection::optimal::{FrameFit, FrameFitError, Region, minimum_perturbation};
 use crate::connection::pfaffian::change_frame;
-use crate::lie::Pose;
-use crate::param::{InvalidParameter, finite, positive};
+use crate::param::{finite, positive};
+use crate::system::chain::{ChainGeometry, perp, times};
 use crate::system::{Body, RigidBodies};
 use nalgebra::{SMatrix, SVector};
 
-/// The most links a chain may have.
-pub const MAX_LINKS: usize = 6;
+pub use crate::system::chain::{BodyFrame, ChainError, MAX_LINKS};
 
 /// A knife-edge wheel on a link.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,97 +59,6 @@ pub struct Link {
     pub wheel: Option<Wheel>,
 }
 
-/// Where the body frame sits.
-#[derive(Debug, Clone, PartialEq)]
-pub enum BodyFrame {
-    /// Centre of link 1, x-axis along link 1 pointing to link 2 (the paper's frame).
-    Link1,
-    /// Centre of link 2, x-axis along link 2 (the middle link of a three-link chain).
-    Middle,
-    /// On link `index` (0-based) at `offset` from its centre along it, x-axis along the link.
-    Link {
-        /// The link (0-based).
-        index: usize,
-        /// Distance from the link's centre along the link (length units).
-        offset: f64,
-    },
-    /// The centre of mass of the links (masses at their centres), x-axis at the mass-weighted
-    /// mean of the link headings.
-    CentreOfMass {
-        /// One mass per link.
-        masses: Vec<f64>,
-    },
-    /// A shape-dependent frame `h(b)` relative to the link-1 frame, e.g. the
-    /// minimum-perturbation frame of [`WheeledChain::minimum_perturbation`].
-    Polynomial(PolynomialFrame),
-}
-
-/// Why a chain cannot be built.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ChainError {
-    /// A length, position, angle or mass is out of range.
-    #[error(transparent)]
-    Parameter(#[from] InvalidParameter),
-    /// The number of links is not supported, or does not match the shape dimension.
-    #[error("a chain needs 2 to {MAX_LINKS} links{}, got {links}", expected.map_or(String::new(), |e| format!(" ({e} for this shape space)")))]
-    Links {
-        /// The links given.
-        links: usize,
-        /// The links the shape dimension implies.
-        expected: Option<usize>,
-    },
-    /// More than three wheels: the wheels constrain the joints too.
-    #[error(
-        "{wheels} wheels on a {links}-link chain over-constrain the joints: the shape velocities must then satisfy {} constraint{}",
-        wheels - 3,
-        if *wheels == 4 { "" } else { "s" }
-    )]
-    OverConstrained {
-        /// Wheels.
-        wheels: usize,
-        /// Links.
-        links: usize,
-    },
-    /// Fewer than three wheels: the body velocity is not determined by the joints.
-    #[error(
-        "{wheels} wheel{} on a {links}-link chain leave the body velocity undetermined: a kinematic chain needs exactly three wheels",
-        if *wheels == 1 { "" } else { "s" }
-    )]
-    UnderConstrained {
-        /// Wheels.
-        wheels: usize,
-        /// Links.
-        links: usize,
-    },
-    /// The three wheels' constraints are dependent at every shape.
-    #[error("the wheels' constraints are dependent at every shape (e.g. two wheels at the same point of one link)")]
-    Dependent,
-    /// The body frame names a link that does not exist.
-    #[error("the body frame is on link {index} (1-based), but the chain has {links} links", index = index + 1)]
-    FrameLink {
-        /// The link (0-based).
-        index: usize,
-        /// Links.
-        links: usize,
-    },
-    /// A shape-dependent frame for another number of joints.
-    #[error("the body frame is defined for {joints} joints, but the chain has {expected}")]
-    FrameJoints {
-        /// The frame's joints.
-        joints: usize,
-        /// The chain's.
-        expected: usize,
-    },
-    /// The centre-of-mass frame needs one mass per link.
-    #[error("the centre-of-mass frame needs one mass per link: {masses} given for {links} links")]
-    Masses {
-        /// Masses given.
-        masses: usize,
-        /// Links.
-        links: usize,
-    },
-}
-
 /// A kinematic wheeled chain with `NB + 1` links (`NB` joints).
 ///
 /// ```
@@ -167,17 +75,11 @@ pub enum ChainError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct WheeledChain<const NB: usize = 2> {
     links: Vec<Link>,
-    frame: BodyFrame,
-    /// The length scale `L` (the longest link) in whose units the constraints are written.
-    scale: f64,
+    /// Lengths and body frame; its length scale `L` (the longest link) is the unit of the
+    /// constraints.
+    geometry: ChainGeometry<NB>,
     /// `(cos β, sin β)` of each wheel's rolling direction, precomputed.
     wheel_directions: Vec<[f64; 2]>,
-    /// Half link lengths in units of `scale`, precomputed.
-    halves: Vec<f64>,
-    /// The centre-of-mass frame's normalised masses (empty for other frames).
-    weights: Vec<f64>,
-    /// Whether the body frame is the link-1 frame (no change of frame).
-    identity_frame: bool,
 }
 
 impl WheeledChain<2> {
@@ -205,41 +107,6 @@ impl WheeledChain<2> {
         positive("R", r)?;
         Self::new([r; 3], frame)
     }
-}
-
-/// One link's direction `u_i`, centre `p_i` and `∂p_i/∂b` in the link-1 frame (lengths in the
-/// units of a walk along the chain).
-#[derive(Clone, Copy)]
-struct LinkState<T: Scalar, const NB: usize> {
-    u: SVector<T, 2>,
-    p: SVector<T, 2>,
-    dp: SMatrix<T, 2, NB>,
-}
-
-/// What a frame needs from a walk: the state of its link, or the mass-weighted sums of all.
-enum FrameSum<'a, T: Scalar, const NB: usize> {
-    Identity,
-    OnLink {
-        index: usize,
-        offset: f64,
-        at: Option<LinkState<T, NB>>,
-    },
-    CentreOfMass {
-        weights: &'a [f64],
-        p: SVector<T, 2>,
-        dp: SMatrix<T, 2, NB>,
-    },
-    Polynomial(&'a PolynomialFrame),
-}
-
-fn perp<T: Scalar>(v: &SVector<T, 2>) -> SVector<T, 2> {
-    SVector::<T, 2>::new(-v[1], v[0])
-}
-
-/// `v · f` for a plain number `f` (cheaper than a constant of the scalar type for dual numbers).
-#[inline(always)]
-fn times<T: Scalar>(v: &SVector<T, 2>, f: f64) -> SVector<T, 2> {
-    SVector::<T, 2>::new(v[0] * f, v[1] * f)
 }
 
 impl<const NB: usize> WheeledChain<NB> {
@@ -271,37 +138,7 @@ impl<const NB: usize> WheeledChain<NB> {
         if wheels < 3 {
             return Err(ChainError::UnderConstrained { wheels, links: n });
         }
-        match &frame {
-            BodyFrame::Middle if n < 2 => return Err(ChainError::FrameLink { index: 1, links: n }),
-            BodyFrame::Link { index, offset } => {
-                if *index >= n {
-                    return Err(ChainError::FrameLink {
-                        index: *index,
-                        links: n,
-                    });
-                }
-                finite("frame offset", *offset)?;
-            }
-            BodyFrame::CentreOfMass { masses } => {
-                if masses.len() != n {
-                    return Err(ChainError::Masses {
-                        masses: masses.len(),
-                        links: n,
-                    });
-                }
-                for (i, m) in masses.iter().enumerate() {
-                    positive(&format!("m{}", i + 1), *m)?;
-                }
-            }
-            BodyFrame::Polynomial(f) if f.joints() != NB => {
-                return Err(ChainError::FrameJoints {
-                    joints: f.joints(),
-                    expected: NB,
-                });
-            }
-            _ => {}
-        }
-        let scale = links.iter().fold(0.0f64, |m, l| m.max(l.length));
+        let geometry = ChainGeometry::new(links.iter().map(|l| l.length).collect(), frame)?;
         let wheel_directions = links
             .iter()
             .filter_map(|l| l.wheel)
@@ -310,23 +147,10 @@ impl<const NB: usize> WheeledChain<NB> {
                 [c, s]
             })
             .collect();
-        let halves = links.iter().map(|l| 0.5 * l.length / scale).collect();
-        let weights = match &frame {
-            BodyFrame::CentreOfMass { masses } => {
-                let total: f64 = masses.iter().sum();
-                masses.iter().map(|m| m / total).collect()
-            }
-            _ => Vec::new(),
-        };
-        let identity_frame = matches!(frame, BodyFrame::Link1) || frame == BodyFrame::Link { index: 0, offset: 0.0 };
         let chain = Self {
             links,
-            frame,
-            scale,
+            geometry,
             wheel_directions,
-            halves,
-            weights,
-            identity_frame,
         };
         // Dependent constraints everywhere (a singular chain) cannot be driven at all.
         let probe = |k: usize| SVector::<f64, NB>::from_fn(|j, _| 0.37 + 0.61 * ((k * NB + j) as f64).sin());
@@ -352,7 +176,12 @@ impl<const NB: usize> WheeledChain<NB> {
 
     /// The body frame.
     pub fn frame(&self) -> &BodyFrame {
-        &self.frame
+        self.geometry.frame()
+    }
+
+    /// The lengths and body frame.
+    pub fn geometry(&self) -> &ChainGeometry<NB> {
+        &self.geometry
     }
 
     /// The chain in its minimum-perturbation frame over `region` (polynomial `degree`), with the
@@ -364,7 +193,7 @@ impl<const NB: usize> WheeledChain<NB> {
     pub fn minimum_perturbation(&self, region: &Region<NB>, degree: usize) -> Result<(Self, FrameFit), FrameFitError> {
         let base = Self::from_links(self.links.clone(), BodyFrame::Link1)
             .map_err(|e| FrameFitError::Region { reason: e.to_string() })?;
-        let fit = minimum_perturbation(&base, region, degree, self.scale)?;
+        let fit = minimum_perturbation(&base, region, degree, self.geometry.scale())?;
         let chain = Self::from_links(self.links.clone(), BodyFrame::Polynomial(fit.frame.clone()))
             .map_err(|e| FrameFitError::Region { reason: e.to_string() })?;
         Ok((chain, fit))
@@ -378,205 +207,13 @@ impl<const NB: usize> WheeledChain<NB> {
         Self::from_links(self.links.clone(), frame)
     }
 
-    /// Walks the chain from link 1, handing each link's state (in the link-1 frame, lengths
-    /// multiplied by `unit`) to `visit`; no storage, one sine/cosine pair per joint.
-    #[inline(always)]
-    fn walk<T: Scalar>(&self, b: &SVector<T, NB>, unit: f64, mut visit: impl FnMut(usize, &LinkState<T, NB>)) {
-        let mut st = LinkState {
-            u: SVector::<T, 2>::new(T::one(), T::zero()),
-            p: SVector::<T, 2>::zeros(),
-            dp: SMatrix::<T, 2, NB>::zeros(),
-        };
-        visit(0, &st);
-        // n = NB + 1 links (validated): a constant bound the compiler can unroll
-        for i in 1..=NB {
-            // u_i = u_{i−1} rotated by α_i (complex multiplication)
-            let (s, c) = b[i - 1].sincos();
-            let prev = st.u;
-            let u = SVector::<T, 2>::new(prev[0] * c - prev[1] * s, prev[0] * s + prev[1] * c);
-            // unit is 1/L (constraints) or 1 (the caller's units)
-            let (h0, h1) = if unit == 1.0 {
-                (0.5 * self.links[i - 1].length, 0.5 * self.links[i].length)
-            } else {
-                (self.halves[i - 1], self.halves[i])
-            };
-            st.p += times(&prev, h0) + times(&u, h1);
-            // ∂u_m/∂α_j = perp(u_m) for j < m
-            let (q0, q1) = (times(&perp(&prev), h0), times(&perp(&u), h1));
-            for j in 0..NB.min(i) {
-                let mut col = st.dp.column_mut(j);
-                if j + 1 < i {
-                    col += q0;
-                }
-                col += q1;
-            }
-            st.u = u;
-            visit(i, &st);
-        }
-    }
-
-    /// The frame's accumulator for a walk.
-    fn frame_sum<T: Scalar>(&self) -> FrameSum<'_, T, NB> {
-        match &self.frame {
-            BodyFrame::Link1 => FrameSum::Identity,
-            BodyFrame::Link { index: 0, offset } if *offset == 0.0 => FrameSum::Identity,
-            BodyFrame::Middle => FrameSum::OnLink {
-                index: 1,
-                offset: 0.0,
-                at: None,
-            },
-            BodyFrame::Link { index, offset } => FrameSum::OnLink {
-                index: *index,
-                offset: *offset,
-                at: None,
-            },
-            BodyFrame::CentreOfMass { .. } => FrameSum::CentreOfMass {
-                weights: &self.weights,
-                p: SVector::zeros(),
-                dp: SMatrix::zeros(),
-            },
-            BodyFrame::Polynomial(f) => FrameSum::Polynomial(f),
-        }
-    }
-
-    /// The pose `h(b)` of the frame in the link-1 frame and `J_h = h⁻¹ ∂h/∂b` after a walk
-    /// (`None` for the link-1 frame itself); `unit` as in the walk.
-    fn frame_map<T: Scalar>(
-        b: &SVector<T, NB>,
-        sum: FrameSum<'_, T, NB>,
-        unit: f64,
-    ) -> Option<(Pose<T>, SMatrix<T, 3, NB>)> {
-        match sum {
-            FrameSum::Identity => None,
-            FrameSum::OnLink { index: k, offset, at } => {
-                let st = at?;
-                let off = T::cst(offset * unit);
-                let pos = st.p + st.u * off;
-                let pu = perp(&st.u) * off;
-                let heading = (0..k).fold(T::zero(), |acc, j| acc + b[j]);
-                let mut jh = SMatrix::<T, 3, NB>::zeros();
-                for j in 0..NB {
-                    let mut v = st.dp.column(j).into_owned();
-                    if j < k {
-                        v += pu;
-                    }
-                    // Rot(−ψ_k) v = (u_k · v, perp(u_k) · v)
-                    jh[(0, j)] = st.u.dot(&v);
-                    jh[(1, j)] = perp(&st.u).dot(&v);
-                    jh[(2, j)] = if j < k { T::one() } else { T::zero() };
-                }
-                Some((Pose::new(pos[0], pos[1], heading), jh))
-            }
-            FrameSum::CentreOfMass { weights, p, dp } => {
-                // mean heading Σ w_i ψ_i, ψ_i = α_1 + … + α_{i−1}: ∂/∂α_j = Σ_{i > j} w_i
-                let mut heading = T::zero();
-                let mut dheading = [0.0; NB];
-                for (j, dh) in dheading.iter_mut().enumerate() {
-                    *dh = weights.iter().skip(j + 1).sum();
-                    heading += b[j] * T::cst(*dh);
-                }
-                let (s, c) = heading.sincos();
-                let mut jh = SMatrix::<T, 3, NB>::zeros();
-                for j in 0..NB {
-                    let v = dp.column(j);
-                    jh[(0, j)] = c * v[0] + s * v[1];
-                    jh[(1, j)] = -s * v[0] + c * v[1];
-                    jh[(2, j)] = T::cst(dheading[j]);
-                }
-                Some((Pose::new(p[0], p[1], heading), jh))
-            }
-            FrameSum::Polynomial(f) => Some(f.pose_and_jacobian(b, unit)),
-        }
-    }
-
-    /// Feeds one link's state to a frame accumulator.
-    #[inline(always)]
-    fn accumulate<T: Scalar>(sum: &mut FrameSum<'_, T, NB>, i: usize, st: &LinkState<T, NB>) {
-        match sum {
-            FrameSum::Identity | FrameSum::Polynomial(_) => {}
-            FrameSum::OnLink { index, at, .. } => {
-                if *index == i {
-                    *at = Some(*st);
-                }
-            }
-            FrameSum::CentreOfMass { weights, p, dp } => {
-                let w = T::cst(weights[i]);
-                *p += st.p * w;
-                *dp += st.dp * w;
-            }
-        }
-    }
-
-    /// Link `i`'s centre and heading in the link-1 frame, from its state.
-    fn link_body<T: Scalar>(b: &SVector<T, NB>, st: &LinkState<T, NB>, i: usize) -> Body<T, NB> {
-        Body {
-            position: st.p,
-            heading: (0..i).fold(T::zero(), |acc, j| acc + b[j]),
-            direction: st.u,
-            d_position: st.dp,
-            d_heading: SVector::<f64, NB>::from_fn(|j, _| if j < i { 1.0 } else { 0.0 }),
-        }
-    }
-
-    /// A body given in the link-1 frame, re-expressed in the frame `h` (with `J_h`):
-    /// `q = Rot(−θ_h)(p − p_h)`, `ψ' = ψ − θ_h`,
-    /// `∂q/∂b_j = Rot(−θ_h)(∂p/∂b_j − ∂p_h/∂b_j) − (∂θ_h/∂b_j) perp(q)`.
-    fn in_frame<T: Scalar>(l: Body<T, NB>, h: &Pose<T>, jh: &SMatrix<T, 3, NB>) -> Body<T, NB> {
-        let (s, c) = h.theta.sincos();
-        let rot_t = SMatrix::<T, 2, 2>::new(c, s, -s, c);
-        let ph = SVector::<T, 2>::new(h.x, h.y);
-        // ∂p_h/∂b = Rot(θ_h) J_h[0..2]
-        let dph = rot_t.transpose() * jh.fixed_rows::<2>(0);
-        let dth: SVector<f64, NB> = SVector::from_fn(|j, _| jh[(2, j)].value());
-        let q = rot_t * (l.position - ph);
-        let mut dq = rot_t * (l.d_position - dph);
-        for j in 0..NB {
-            let corr = perp(&q) * T::cst(dth[j]);
-            let mut col = dq.column_mut(j);
-            col -= corr;
-        }
-        Body {
-            position: q,
-            heading: l.heading - h.theta,
-            direction: rot_t * l.direction,
-            d_position: dq,
-            d_heading: l.d_heading - dth,
-        }
-    }
-
-    /// The links' centres and headings in the body frame (lengths in the caller's units), with
-    /// their shape derivatives, handed to `each` in link order.
-    fn each_body<T: Scalar>(&self, b: &SVector<T, NB>, mut each: impl FnMut(usize, Body<T, NB>)) {
-        let mut sum = self.frame_sum::<T>();
-        if matches!(sum, FrameSum::Identity) {
-            self.walk(b, 1.0, |i, st| each(i, Self::link_body(b, st, i)));
-            return;
-        }
-        let mut link1 = [None; MAX_LINKS];
-        self.walk(b, 1.0, |i, st| {
-            Self::accumulate(&mut sum, i, st);
-            link1[i] = Some(Self::link_body(b, st, i));
-        });
-        let map = Self::frame_map(b, sum, 1.0);
-        for (i, l) in link1.into_iter().enumerate() {
-            if let Some(l) = l {
-                each(
-                    i,
-                    match &map {
-                        None => l,
-                        Some((h, jh)) => Self::in_frame(l, h, jh),
-                    },
-                );
-            }
-        }
-    }
-
     /// The Pfaffian rows in the link-1 frame, in units of the longest link, without shape
     /// derivatives of the link positions: a wheel's row needs only `∂P/∂α_j = perp(P − J_j)`
     /// for the joints `J_j` before its link, so `n · ∂P/∂α_j = e · (P − J_j)`.
     #[inline(always)]
     fn pfaffian_in_link1<T: Scalar>(&self, b: &SVector<T, NB>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, NB>) {
-        let unit = 1.0 / self.scale;
+        let unit = 1.0 / self.geometry.scale();
+        let halves = self.geometry.halves();
         let mut wx = SMatrix::<T, 3, 3>::zeros();
         let mut wb = SMatrix::<T, 3, NB>::zeros();
         let mut u = SVector::<T, 2>::new(T::one(), T::zero());
@@ -590,9 +227,9 @@ impl<const NB: usize> WheeledChain<NB> {
                 let (sn, cs) = b[i - 1].sincos();
                 let prev = u;
                 u = SVector::<T, 2>::new(prev[0] * cs - prev[1] * sn, prev[0] * sn + prev[1] * cs);
-                let joint = p + times(&prev, self.halves[i - 1]);
+                let joint = p + times(&prev, halves[i - 1]);
                 joints[i - 1] = joint;
-                p = joint + times(&u, self.halves[i]);
+                p = joint + times(&u, halves[i]);
             }
             let Some(wheel) = link.wheel else { continue };
             let [cb, sb] = self.wheel_directions[row];
@@ -620,7 +257,7 @@ impl<const NB: usize> WheeledChain<NB> {
     /// The links' centres and headings in the body frame, with their shape derivatives.
     pub fn bodies_in_frame<T: Scalar>(&self, b: &SVector<T, NB>) -> Vec<Body<T, NB>> {
         let mut out = Vec::with_capacity(self.links.len());
-        self.each_body(b, |_, body| out.push(body));
+        self.geometry.each_body(b, |_, body| out.push(body));
         out
     }
 }
@@ -631,7 +268,7 @@ macro_rules! chain_bodies {
             /// The links, with their masses at the link centres.
             fn bodies<T: Scalar>(&self, b: &SVector<T, $nb>) -> [Body<T, $nb>; $nk] {
                 let mut out = [Body::zeros(); $nk];
-                self.each_body(b, |i, body| out[i] = body);
+                self.geometry.each_body(b, |i, body| out[i] = body);
                 out
             }
         }
@@ -649,16 +286,14 @@ impl<const NB: usize> PfaffianSystem<NB> for WheeledChain<NB> {
     /// [`change_frame`](crate::connection::pfaffian::change_frame).
     #[inline]
     fn pfaffian<T: Scalar>(&self, b: &SVector<T, NB>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, NB>) {
-        if self.identity_frame {
+        if self.geometry.is_link1_frame() {
             return self.pfaffian_in_link1(b);
         }
-        let unit = 1.0 / self.scale;
+        let unit = 1.0 / self.geometry.scale();
         let mut wx = SMatrix::<T, 3, 3>::zeros();
         let mut wb = SMatrix::<T, 3, NB>::zeros();
         let mut row = 0;
-        let mut sum = self.frame_sum::<T>();
-        self.walk(b, unit, |i, st| {
-            Self::accumulate(&mut sum, i, st);
+        let frame = self.geometry.walk_to_frame(b, unit, |i, st| {
             let Some(wheel) = self.links[i].wheel else { return };
             let [cb, sb] = self.wheel_directions[row];
             let u = st.u;
@@ -687,7 +322,7 @@ impl<const NB: usize> PfaffianSystem<NB> for WheeledChain<NB> {
             }
             row += 1;
         });
-        match Self::frame_map(b, sum, unit) {
+        match frame {
             None => (wx, wb),
             Some((h, jh)) => change_frame(&wx, &wb, &h, &jh),
         }
@@ -700,10 +335,10 @@ impl<const NB: usize> PfaffianSystem<NB> for WheeledChain<NB> {
     /// `∂(e·P)/∂α_k = n·P − n·T(k)`, `∂(e·T(j))/∂α_k = n·T(j) − n·T(max(j, k))`.
     #[inline(always)]
     fn pfaffian_derivatives(&self, b: &SVector<f64, NB>) -> crate::connection::pfaffian::PfaffianDerivatives<NB> {
-        if !self.identity_frame {
+        if !self.geometry.is_link1_frame() {
             return crate::connection::pfaffian::pfaffian_derivatives_by_duals(self, b);
         }
-        let unit = 1.0 / self.scale;
+        let unit = 1.0 / self.geometry.scale();
         let mut out = crate::connection::pfaffian::PfaffianDerivatives {
             wx: SMatrix::zeros(),
             wb: SMatrix::zeros(),
@@ -760,7 +395,7 @@ impl<const NB: usize> PfaffianSystem<NB> for WheeledChain<NB> {
     }
 
     fn length_scale(&self) -> f64 {
-        self.scale
+        self.geometry.scale()
     }
 
     fn singularity_reason(&self) -> &'static str {

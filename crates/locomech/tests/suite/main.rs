@@ -19,3 +19,4 @@ mod probes;
 mod properties;
 mod reduced_dynamics;
 mod snake_connection;
+mod swimmer;

@@ -39,9 +39,10 @@ fn displacement_gradient_matches_finite_differences() {
     let c = snake();
     let gait = test_gait();
     let opts = OdeOptions::with_tolerances(1e-13, 1e-16);
-    let d = displacement_gradient(&c, &gait, 512, &opts).unwrap();
-    // Simpson's rule has converged: four times the nodes change nothing at this accuracy
-    let fine = displacement_gradient(&c, &gait, 2048, &opts).unwrap();
+    // Simpson's rule has converged: four times the nodes change nothing at this accuracy (512
+    // nodes are not enough for this second-order gait: they differ from 2048 by 1.4e-10)
+    let d = displacement_gradient(&c, &gait, 1024, &opts).unwrap();
+    let fine = displacement_gradient(&c, &gait, 4096, &opts).unwrap();
     for k in 0..3 {
         for (a, b) in d.gradient[k].iter().zip(&fine.gradient[k]) {
             assert!((a - b).abs() < 1e-10, "{a} vs {b}");

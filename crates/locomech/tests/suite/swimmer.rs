@@ -1,0 +1,410 @@
+//! Drag-dominated swimmers (resistive force theory): the connection, its exterior derivative,
+//! brackets, power metric, gaits and flow drift against the SymPy oracle
+//! `../oracle/swimmer_oracle.py` (which integrates the drag of every link element of an
+//! explicit world-frame chain); symmetries of the connection and of gaits; the small-amplitude
+//! law; bad input.
+
+use locomech::connection::{ConnectionError, LocalConnection, joint_pairs};
+use locomech::gait::{FourierGait, Gait, Reversed, reconstruct, stokes};
+use locomech::lie::Pose;
+use locomech::ode::OdeOptions;
+use locomech::system::viscous_chain::{Drag, ViscousChain, ViscousChainError, ViscousLink};
+use locomech::system::wheeled_chain::BodyFrame;
+use nalgebra::SVector;
+use serde_json::Value;
+use std::f64::consts::{FRAC_PI_2, PI};
+
+const TOL: f64 = 1e-12;
+const GAIT_TOL: f64 = 1e-10;
+
+fn reference() -> Value {
+    serde_json::from_str(include_str!("../oracle/swimmer_reference.json")).unwrap()
+}
+
+fn nums(v: &Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+fn array<const N: usize>(v: &Value) -> [f64; N] {
+    nums(v).try_into().unwrap()
+}
+
+fn flat(v: &Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().flat_map(nums).collect()
+}
+
+fn rel_err(got: &[f64], want: &[f64]) -> f64 {
+    assert_eq!(got.len(), want.len());
+    let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let dev = got.iter().zip(want).fold(0.0f64, |m, (g, w)| m.max((g - w).abs()));
+    if scale == 0.0 { dev } else { dev / scale }
+}
+
+fn case<'a>(data: &'a Value, name: &str) -> &'a Value {
+    data["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == name)
+        .unwrap_or_else(|| panic!("the oracle has no case {name}"))
+}
+
+fn swimmer_of<const NB: usize>(case: &Value) -> ViscousChain<NB> {
+    let links = case["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| ViscousLink {
+            length: l["length"].as_f64().unwrap(),
+            drag: Drag::new(l["tangential"].as_f64().unwrap(), l["normal"].as_f64().unwrap()).unwrap(),
+        })
+        .collect();
+    let index = usize::try_from(case["frame"]["link"].as_u64().unwrap()).unwrap();
+    let offset = case["frame"]["offset"].as_f64().unwrap();
+    let frame = if index == 0 && offset == 0.0 {
+        BodyFrame::Link1
+    } else {
+        BodyFrame::Link { index, offset }
+    };
+    ViscousChain::<NB>::from_links(links, frame).unwrap()
+}
+
+fn purcell() -> ViscousChain<2> {
+    ViscousChain::purcell(2.0, BodyFrame::Middle).unwrap()
+}
+
+fn opts() -> OdeOptions {
+    OdeOptions::with_tolerances(1e-12, 1e-15)
+}
+
+/// `[A, dA, bracket, power metric]` errors of a case, asserted below [`TOL`].
+fn connection_errors<const NB: usize>(case: &Value) -> [f64; 4] {
+    let sw = swimmer_of::<NB>(case);
+    let pairs: Vec<(usize, usize)> = joint_pairs::<NB>().collect();
+    let mut worst = [0.0f64; 4];
+    for p in case["points"].as_array().unwrap() {
+        let b = array::<NB>(&p["shape"]);
+        let jac = sw.jacobian(b).unwrap();
+        let a: Vec<f64> = (0..3)
+            .flat_map(|i| (0..NB).map(move |k| (i, k)))
+            .map(|ik| jac.value[ik])
+            .collect();
+        let direct = sw.connection_at(b).unwrap();
+        let a2: Vec<f64> = (0..3)
+            .flat_map(|i| (0..NB).map(move |k| (i, k)))
+            .map(|ik| direct[ik])
+            .collect();
+        let want = flat(&p["A"]);
+        let e_a = rel_err(&a, &want).max(rel_err(&a2, &want));
+        let mut da = Vec::new();
+        let mut da_default = Vec::new();
+        let mut br = Vec::new();
+        for &(i, j) in &pairs {
+            da.extend(jac.pair(i, j).iter());
+            da_default.extend(sw.exterior_derivative_pair(b, i, j).unwrap().iter());
+            br.extend(jac.bracket(i, j).iter());
+        }
+        let e_da = rel_err(&da, &flat(&p["dA"])).max(rel_err(&da_default, &flat(&p["dA"])));
+        let e_br = rel_err(&br, &flat(&p["bracket"]));
+        let m = sw.power_metric(&SVector::<f64, NB>::from(b)).unwrap();
+        let m: Vec<f64> = (0..NB)
+            .flat_map(|i| (0..NB).map(move |k| (i, k)))
+            .map(|ik| m[ik])
+            .collect();
+        let e_m = rel_err(&m, &flat(&p["power_metric"]));
+        for (w, e) in worst.iter_mut().zip([e_a, e_da, e_br, e_m]) {
+            *w = w.max(e);
+        }
+        assert!(
+            [e_a, e_da, e_br, e_m].iter().all(|e| *e <= TOL),
+            "{} at {b:?}: A {e_a:e}, dA {e_da:e}, bracket {e_br:e}, power metric {e_m:e}",
+            case["name"]
+        );
+    }
+    worst
+}
+
+#[test]
+fn swimmer_connections_match_the_sympy_oracle() {
+    let data = reference();
+    for name in ["purcell-middle", "purcell-link1"] {
+        let w = connection_errors::<2>(case(&data, name));
+        eprintln!(
+            "{name}: A {:.1e}, dA {:.1e}, bracket {:.1e}, M {:.1e}",
+            w[0], w[1], w[2], w[3]
+        );
+    }
+    let w = connection_errors::<3>(case(&data, "four-link-nonuniform"));
+    eprintln!(
+        "four-link: A {:.1e}, dA {:.1e}, bracket {:.1e}, M {:.1e}",
+        w[0], w[1], w[2], w[3]
+    );
+}
+
+#[test]
+fn purcell_gaits_match_the_oracle() {
+    let data = reference();
+    let c = case(&data, "purcell-middle");
+    let sw = swimmer_of::<2>(c);
+    for g in c["gaits"].as_array().unwrap() {
+        let gait = FourierGait::harmonic(
+            array::<2>(&g["center"]),
+            array::<2>(&g["amplitude"]),
+            array::<2>(&g["phases"]),
+            1.0,
+        )
+        .unwrap();
+        let out = reconstruct(&sw, &gait, &opts()).unwrap();
+        let got: [f64; 3] = out.displacement.into();
+        let want = nums(&g["displacement"]);
+        let e = rel_err(&got, &want);
+        assert!(e <= GAIT_TOL, "{got:?} vs {want:?}: {e:e}");
+    }
+}
+
+#[test]
+fn flow_drift_matches_the_oracle() {
+    let data = reference();
+    let check = |sw_xi: &dyn Fn(&Value) -> SVector<f64, 3>, entries: &Value| {
+        for e in entries.as_array().unwrap() {
+            let got = sw_xi(e);
+            let want = nums(&e["xi"]);
+            let err = rel_err(got.as_slice(), &want);
+            assert!(err <= TOL, "{e}: {got:?} vs {want:?}: {err:e}");
+        }
+    };
+    let flow = |e: &Value| {
+        let p = nums(&e["pose"]);
+        let g = e["gradient"].as_array().unwrap();
+        let row = |r: usize| -> [f64; 2] { array::<2>(&g[r]) };
+        (
+            Pose::new(p[0], p[1], p[2]),
+            array::<2>(&e["velocity"]),
+            [row(0), row(1)],
+        )
+    };
+    let c = case(&data, "purcell-middle");
+    let sw = swimmer_of::<2>(c);
+    check(
+        &|e| {
+            let (pose, u, g) = flow(e);
+            sw.flow_twist(array::<2>(&e["shape"]), &pose, u, g).unwrap()
+        },
+        &c["linear_flow"],
+    );
+    let c4 = case(&data, "four-link-nonuniform");
+    let sw4 = swimmer_of::<3>(c4);
+    check(
+        &|e| {
+            let (pose, u, g) = flow(e);
+            sw4.flow_twist(array::<3>(&e["shape"]), &pose, u, g).unwrap()
+        },
+        &c4["linear_flow"],
+    );
+    // the heading rate of rigid shapes in shear, at several headings
+    for s in c["shear"].as_array().unwrap() {
+        let b = array::<2>(&s["shape"]);
+        let gamma = s["gamma"].as_f64().unwrap();
+        for r in s["rates"].as_array().unwrap() {
+            let th = r["theta"].as_f64().unwrap();
+            let xi = sw
+                .flow_twist(b, &Pose::new(0.3, 0.0, th), [0.0; 2], [[0.0, gamma], [0.0, 0.0]])
+                .unwrap();
+            let want = r["theta_dot"].as_f64().unwrap();
+            assert!((xi[2] - want).abs() <= 1e-14, "{b:?} θ = {th}: {} vs {want}", xi[2]);
+        }
+    }
+}
+
+/// `g⁻¹` as `[x, y, θ]`.
+fn inverse(g: [f64; 3]) -> [f64; 3] {
+    Pose::new(g[0], g[1], g[2]).inverse().into()
+}
+
+#[test]
+fn reversing_a_gait_inverts_its_displacement_and_mirroring_mirrors_it() {
+    let sw = purcell();
+    for (c, amp, ph) in [
+        ([0.0, 0.0], [1.0, 1.0], [0.0, FRAC_PI_2]),
+        ([0.4, -0.3], [0.6, 0.9], [0.0, 2.1]),
+        ([-0.2, 0.5], [0.3, 0.2], [0.0, -1.0]),
+    ] {
+        let gait = FourierGait::harmonic(c, amp, ph, 1.0).unwrap();
+        let g: [f64; 3] = reconstruct(&sw, &gait, &opts()).unwrap().displacement.into();
+        let back: [f64; 3] = reconstruct(&sw, &Reversed(gait.clone()), &opts())
+            .unwrap()
+            .displacement
+            .into();
+        let want = inverse(g);
+        assert!(rel_err(&back, &want) < 1e-10, "reversed {back:?} vs g⁻¹ {want:?}");
+        // the mirror image b → −b (reflection across the middle link's axis): (x, −y, −θ)
+        let mirror = FourierGait::harmonic([-c[0], -c[1]], [-amp[0], -amp[1]], ph, 1.0).unwrap();
+        let m: [f64; 3] = reconstruct(&sw, &mirror, &opts()).unwrap().displacement.into();
+        assert!(rel_err(&m, &[g[0], -g[1], -g[2]]) < 1e-10, "mirror {m:?} vs {g:?}");
+    }
+}
+
+#[test]
+fn scaling_drag_keeps_the_connection_and_scaling_lengths_scales_translation() {
+    let sw = purcell();
+    let shapes = [[0.3, -0.7], [1.2, 0.4], [-2.0, 2.5], [0.0, 0.0]];
+    for factor in [1e-6, 0.37, 5.0, 1e8] {
+        let scaled = sw.with_drag_scaled(factor).unwrap();
+        for b in shapes {
+            let a = sw.connection_at(b).unwrap();
+            let a2 = scaled.connection_at(b).unwrap();
+            assert!((a - a2).amax() <= 4.0 * f64::EPSILON * a.amax(), "{factor} at {b:?}");
+            // the power scales with the drag
+            let m = sw.power_metric(&SVector::from(b)).unwrap();
+            let m2 = scaled.power_metric(&SVector::from(b)).unwrap();
+            assert!((m2 - m * factor).amax() <= 1e-14 * m2.amax(), "{factor} at {b:?}");
+        }
+    }
+    for lambda in [1e-3, 0.5, 7.0, 1e4] {
+        let links = vec![
+            ViscousLink {
+                length: lambda,
+                drag: Drag::with_ratio(2.0).unwrap()
+            };
+            3
+        ];
+        let big = ViscousChain::<2>::from_links(links, BodyFrame::Middle).unwrap();
+        for b in shapes {
+            let a = sw.connection_at(b).unwrap();
+            let a2 = big.connection_at(b).unwrap();
+            for k in 0..2 {
+                for r in 0..2 {
+                    assert!((a2[(r, k)] - lambda * a[(r, k)]).abs() <= 1e-14 * lambda * a.amax());
+                }
+                assert!((a2[(2, k)] - a[(2, k)]).abs() <= 1e-14 * a.amax());
+            }
+            let m = sw.power_metric(&SVector::from(b)).unwrap();
+            let m2 = big.power_metric(&SVector::from(b)).unwrap();
+            assert!((m2 - m * lambda.powi(3)).amax() <= 1e-13 * m2.amax());
+        }
+        // a gait's translation scales with the lengths, its rotation does not
+        let gait = FourierGait::harmonic([0.2, 0.1], [0.8, 0.7], [0.0, 1.7], 1.0).unwrap();
+        let g: [f64; 3] = reconstruct(&sw, &gait, &opts()).unwrap().displacement.into();
+        let g2: [f64; 3] = reconstruct(&big, &gait, &opts()).unwrap().displacement.into();
+        assert!(rel_err(&g2, &[lambda * g[0], lambda * g[1], g[2]]) < 1e-10);
+    }
+}
+
+#[test]
+fn frames_change_the_connection_but_not_the_power_or_the_curvature_of_the_rotation() {
+    let middle = purcell();
+    let link1 = middle.with_frame(BodyFrame::Link1).unwrap();
+    let com = middle
+        .with_frame(BodyFrame::CentreOfMass {
+            masses: vec![1.0, 1.0, 1.0],
+        })
+        .unwrap();
+    for b in [[0.3, -0.7], [1.2, 0.4]] {
+        let bv = SVector::from(b);
+        let m = middle.power_metric(&bv).unwrap();
+        for other in [&link1, &com] {
+            assert!((other.power_metric(&bv).unwrap() - m).amax() < 1e-14);
+            // dA_θ is the same in every frame whose heading differs by a function of the shape
+            let d = middle.exterior_derivative(b).unwrap();
+            let d2 = other.exterior_derivative(b).unwrap();
+            assert!((d[2] - d2[2]).abs() < 1e-13, "{d} {d2}");
+        }
+        // the power of a shape velocity is positive
+        assert!(middle.power(b, [0.3, -0.2]).unwrap() > 0.0);
+    }
+}
+
+#[test]
+fn small_gaits_move_by_the_stokes_coefficient_times_the_area() {
+    let sw = purcell();
+    for b0 in [[0.0, 0.0], [0.5, -0.4]] {
+        let jac = sw.jacobian(b0).unwrap();
+        // counter-clockwise circle of radius ε: g(T) ≈ π ε² (−dA + [A1, A2])
+        let coefficient = (-jac.pair(0, 1) + jac.bracket(0, 1)) * PI;
+        let mut errors = Vec::new();
+        for eps in [1e-1, 1e-2, 1e-3] {
+            let gait = FourierGait::harmonic(b0, [eps, eps], [0.0, FRAC_PI_2], 1.0).unwrap();
+            let g: [f64; 3] = reconstruct(&sw, &gait, &opts()).unwrap().displacement.into();
+            let per_area: Vec<f64> = g.iter().map(|v| v / (eps * eps)).collect();
+            let e = rel_err(&per_area, coefficient.as_slice());
+            errors.push(e);
+            // and the engine's own Stokes estimate agrees with the loop to second order
+            let st = stokes(&sw, &gait, &[], 1e-12);
+            let plain = st.bracket_corrected.unwrap();
+            assert!(rel_err(&plain, &g) < 10.0 * eps, "{b0:?} ε = {eps}: {plain:?} vs {g:?}");
+        }
+        // the per-area displacement converges to the coefficient at first order or better
+        assert!(errors[2] < 1e-2 && errors[2] < 0.2 * errors[1], "{b0:?}: {errors:?}");
+        eprintln!("{b0:?}: π(−dA + [A1,A2]) = {coefficient:?}, errors {errors:?}");
+    }
+}
+
+#[test]
+fn displacement_grows_with_the_square_of_the_amplitude() {
+    let sw = purcell();
+    let at = |a: f64| -> f64 {
+        let gait = FourierGait::harmonic([0.0, 0.0], [a, a], [0.0, FRAC_PI_2], 1.0).unwrap();
+        reconstruct(&sw, &gait, &opts()).unwrap().displacement.x
+    };
+    let (x1, x2) = (at(1e-2), at(2e-2));
+    assert!((x2 / x1 - 4.0).abs() < 1e-2, "{x1} {x2}");
+}
+
+#[test]
+fn bad_swimmers_are_typed_errors() {
+    assert!(ViscousChain::purcell(0.0, BodyFrame::Middle).is_err());
+    assert!(ViscousChain::purcell(-2.0, BodyFrame::Middle).is_err());
+    assert!(ViscousChain::purcell(f64::NAN, BodyFrame::Middle).is_err());
+    assert!(Drag::new(-1.0, 2.0).is_err() && Drag::new(1.0, 0.0).is_err() && Drag::new(f64::INFINITY, 1.0).is_err());
+    let link = |length: f64| ViscousLink {
+        length,
+        drag: Drag::with_ratio(2.0).unwrap(),
+    };
+    let e = ViscousChain::<2>::from_links(vec![link(1.0), link(f64::NAN), link(1.0)], BodyFrame::Middle).unwrap_err();
+    assert!(matches!(e, ViscousChainError::Chain(_)), "{e}");
+    assert!(e.to_string().contains("R2"), "{e}");
+    assert!(ViscousChain::<2>::from_links(vec![link(1.0), link(1.0)], BodyFrame::Middle).is_err());
+    assert!(ViscousChain::<2>::from_links(vec![link(1.0); 3], BodyFrame::Link { index: 3, offset: 0.0 }).is_err());
+    // a drag that does not slow sliding along the links: the straight shape is singular
+    let slide = ViscousLink {
+        length: 1.0,
+        drag: Drag::new(0.0, 2.0).unwrap(),
+    };
+    let sw = ViscousChain::<2>::from_links(vec![slide; 3], BodyFrame::Middle).unwrap();
+    match sw.connection_at([0.0, 0.0]) {
+        Err(ConnectionError::SingularShape { shape, reason }) => {
+            assert_eq!(shape, vec![0.0, 0.0]);
+            assert!(reason.contains("drag"), "{reason}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(sw.power_metric(&SVector::from([0.0, 0.0])).is_err());
+    assert!(
+        sw.flow_twist([0.0, 0.0], &Pose::identity(), [1.0, 0.0], [[0.0; 2]; 2])
+            .is_err()
+    );
+    // and a bent one is not
+    assert!(sw.connection_at([0.5, 0.2]).is_ok());
+    assert!(sw.singularity_measure(&SVector::from([0.0, 0.0])).abs() < 1e-12);
+    // non-finite shapes and flows
+    assert!(purcell().connection_at([f64::NAN, 0.0]).is_err());
+    assert!(
+        purcell()
+            .flow_twist([0.1, 0.2], &Pose::identity(), [f64::NAN, 0.0], [[0.0; 2]; 2])
+            .is_err()
+    );
+    assert!(purcell().power_metric(&SVector::from([f64::INFINITY, 0.0])).is_err());
+}
+
+#[test]
+fn a_two_link_swimmer_cannot_swim_scallop_theorem() {
+    let link = ViscousLink {
+        length: 1.0,
+        drag: Drag::with_ratio(2.0).unwrap(),
+    };
+    let sw = ViscousChain::<1>::from_links(vec![link, link], BodyFrame::Link1).unwrap();
+    let gait = FourierGait::harmonic([0.3], [0.9], [0.0], 1.0).unwrap();
+    let g = reconstruct(&sw, &gait, &opts()).unwrap().displacement;
+    assert!(g.x.abs() < 1e-12 && g.y.abs() < 1e-12 && g.theta.abs() < 1e-12, "{g:?}");
+    assert_eq!(gait.period(), 2.0 * PI);
+}
