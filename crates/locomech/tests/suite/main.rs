@@ -20,3 +20,4 @@ mod probes;
 mod properties;
 mod reduced_dynamics;
 mod snake_connection;
+mod swimmer;
