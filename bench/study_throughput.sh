@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Throughput of a parameter study: a 10⁴-point beanie study (`beanie sweep` at T = 60 over
+# Throughput of a parameter study: a 10⁴-point beanie study (`beanie sweep` at T = 60, ω from 0.4 to 2, over
 # 100 frequencies × 100 amplitudes) run locally with `study run`, then as a Slurm job array of
 # shards on a single-node cluster on this machine (scripts/slurm.sh; needs root), and the wall
 # time of a 10⁶-point study on 64 nodes extrapolated from the measured per-core rate.
@@ -36,7 +36,7 @@ outputs = ["mean_J_LT"]
 t_end = 60
 [[axes]]
 name = "frequency"
-range = [0.3, 2.0]
+range = [0.4, 2.0]
 count = $AXIS
 [[axes]]
 name = "amplitude"
@@ -71,11 +71,11 @@ fi
 # the per-core rate of the local run, spread over 64 nodes of CORES_PER_NODE cores
 RATE=$(echo "$POINTS / $LOCAL / $CORES" | bc -l)
 BIG=$(echo "1000000 / ($RATE * 64 * $CORES_PER_NODE)" | bc -l)
-printf '%-44s %12s %14s\n' "run ($POINTS points, $CORES cores)" "wall (s)" "points/s"
-printf '%-44s %12.2f %14.0f\n' "study run (rayon, all cores)" "$LOCAL" "$(echo "$POINTS / $LOCAL" | bc -l)"
+printf '%-56s %12s %14s\n' "run ($POINTS points, $CORES cores)" "wall (s)" "points/s"
+printf '%-56s %12.2f %14.0f\n' "study run (rayon, all cores)" "$LOCAL" "$(echo "$POINTS / $LOCAL" | bc -l)"
 if [ "$SLURM" != "n/a" ]; then
-    printf '%-44s %12.2f %14.0f\n' "Slurm job array ($SHARDS shards × 1 cpu) + merge" "$SLURM" "$(echo "$POINTS / $SLURM" | bc -l)"
+    printf '%-56s %12.2f %14.0f\n' "Slurm job array ($SHARDS shards × 1 cpu) + merge" "$SLURM" "$(echo "$POINTS / $SLURM" | bc -l)"
 else
-    printf '%-44s %12s %14s\n' "Slurm job array (no cluster: not root?)" "n/a" "n/a"
+    printf '%-56s %12s %14s\n' "Slurm job array (no cluster: not root?)" "n/a" "n/a"
 fi
-printf '%-44s %12.1f\n' "10⁶ points on 64 nodes × $CORES_PER_NODE cores (extrapolated)" "$BIG"
+printf '%-56s %12.1f\n' "10⁶ points on 64 nodes × $CORES_PER_NODE cores (extrapolated)" "$BIG"
