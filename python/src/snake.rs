@@ -8,6 +8,7 @@ use locomech::connection::{LocalConnection, Slice, joint_pairs};
 use locomech::gait::{EllipseGait, FourierGait, Gait, reconstruct, stokes, trajectory};
 use locomech::model::{self, AnyChain, Robot};
 use locomech::ode::OdeOptions;
+use locomech::system::kinematic::KinematicChain;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
 use locomech::with_chain;
 use numpy::{PyArray1, PyArray2};
@@ -88,7 +89,7 @@ struct GaitOut<const NB: usize> {
 /// One gait: reconstruction, Stokes estimates (as `locomech snake gait`) and `samples + 1`
 /// points of the trajectory over one period (none for `samples == 0`).
 fn evaluate<const NB: usize, G: Gait<NB>>(
-    chain: &WheeledChain<NB>,
+    chain: &KinematicChain<NB>,
     gait: &G,
     rtol: f64,
     samples: usize,
@@ -241,7 +242,7 @@ impl Snake {
     #[expect(non_snake_case, reason = "keyword arguments are named by the paper's symbols")]
     fn new(R: Option<f64>, frame: &str, R1: Option<f64>, R2: Option<f64>, R3: Option<f64>) -> PyResult<Self> {
         Ok(Self {
-            chain: AnyChain::J2(paper_chain(R, [R1, R2, R3], frame)?),
+            chain: AnyChain::J2(paper_chain(R, [R1, R2, R3], frame)?.into()),
         })
     }
 
@@ -250,18 +251,19 @@ impl Snake {
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Self> {
         let name = path.display().to_string();
-        let spec = match load(&path)? {
-            Robot::Chain(spec) => spec,
-            Robot::OnPlatform(spec) => spec.kinematics(),
+        let chain = match load(&path)? {
+            Robot::Chain(spec) => spec.any_chain(),
+            Robot::Viscous(spec) => spec.any_chain(),
+            Robot::OnPlatform(spec) => spec.kinematics().any_chain(),
             Robot::Mechanical(_) => {
                 return Err(Error::file(format!(
-                    "{name}: kind: a `mechanical` system has no kinematic connection; Snake needs a kinematic-chain or on-platform file (use Beanie.from_file)"
+                    "{name}: kind: a `mechanical` system has no kinematic connection; Snake needs a kinematic-chain, viscous-chain or on-platform file (use Beanie.from_file)"
                 ))
                 .into());
             }
         };
         Ok(Self {
-            chain: spec.any_chain().map_err(|e| Error::from(e).context(&name))?,
+            chain: chain.map_err(|e| Error::from(e).context(&name))?,
         })
     }
 
@@ -291,7 +293,7 @@ impl Snake {
     }
 
     fn __repr__(&self) -> String {
-        with_chain!(&self.chain, c => format!("Snake(joints={}, lengths={:?}, frame={:?})", c.links().len() - 1, c.lengths(), frame_name(c.frame())))
+        with_chain!(&self.chain, c => format!("Snake(joints={}, lengths={:?}, frame={:?})", c.joints(), c.lengths(), frame_name(c.frame())))
     }
 
     /// The local connection ``A`` at ``shape`` (radians), with ``ξ = −A ḃ``: a (3, joints)
@@ -516,12 +518,12 @@ impl Snake {
 }
 
 /// The joint pairs (1-based) in the library's order.
-fn pairs_of<const NB: usize>(_: &WheeledChain<NB>) -> Vec<(usize, usize)> {
+fn pairs_of<const NB: usize>(_: &KinematicChain<NB>) -> Vec<(usize, usize)> {
     joint_pairs::<NB>().map(|(i, j)| (i + 1, j + 1)).collect()
 }
 
 /// `A` at a shape of a chain: the number of columns and the row-major entries.
-fn connection_rows<const NB: usize>(c: &WheeledChain<NB>, b: &[f64]) -> Result<(usize, Vec<f64>)> {
+fn connection_rows<const NB: usize>(c: &KinematicChain<NB>, b: &[f64]) -> Result<(usize, Vec<f64>)> {
     let b = exactly::<NB>(b, "shape", &format!("the robot has {NB} joints"))?;
     // the value of the exact Jacobian, as `locomech snake connection` reports it
     let a = c.jacobian(b)?.value;
@@ -535,7 +537,7 @@ fn connection_rows<const NB: usize>(c: &WheeledChain<NB>, b: &[f64]) -> Result<(
 }
 
 /// `dA` (or the brackets) of every joint pair at a shape.
-fn jacobian_pairs<const NB: usize>(c: &WheeledChain<NB>, b: &[f64], bracket: bool) -> Result<(bool, Vec<[f64; 3]>)> {
+fn jacobian_pairs<const NB: usize>(c: &KinematicChain<NB>, b: &[f64], bracket: bool) -> Result<(bool, Vec<[f64; 3]>)> {
     let b = exactly::<NB>(b, "shape", &format!("the robot has {NB} joints"))?;
     let jac = c.jacobian(b)?;
     let rows = joint_pairs::<NB>()
@@ -561,7 +563,7 @@ fn pair_array<'py>(py: Python<'py>, (single, rows): (bool, Vec<[f64; 3]>)) -> Py
 /// The curvature map of a chain: the slice's axes (0-based), the grid's axis, and `−dA` at
 /// every point (row-major over `[i_j][i_i][component]`, NaN where masked).
 fn curvature_map<const NB: usize>(
-    chain: &WheeledChain<NB>,
+    chain: &KinematicChain<NB>,
     n: usize,
     lo: f64,
     hi: f64,

@@ -1,6 +1,7 @@
 //! `locomech gait …`: gaits of any kinematic chain — `gait optimize`, the optimal Fourier gait
 //! (or the cheapest one reaching a target displacement) under joint bounds and a clearance from
-//! the singular set, its cost measured in the robot file's `[metric]` (default: the identity).
+//! the singular set, its cost measured in the robot file's `[metric]` (default: the identity;
+//! `--metric` chooses the identity or, for a swimmer, its dissipated power instead).
 
 use crate::common::{self, Format, Numbers, Ui, print_csv, print_json};
 use crate::output::{fmt, num};
@@ -8,12 +9,13 @@ use crate::robot::{chain_of, load};
 use crate::snake::RobotArgs;
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand, ValueEnum};
+use locomech::connection::metric::ShapeMetric;
 use locomech::gait::optimize::{GaitProblem, Monitor, Objective, Optimum, coefficients, optimize};
-use locomech::model::{ChainSpec, Robot};
-use locomech::system::wheeled_chain::WheeledChain;
+use locomech::model::{ChainSpec, MetricChoice, Robot, ViscousChainSpec};
+use locomech::system::kinematic::KinematicChain;
 use locomech::with_chain;
-use nalgebra::SMatrix;
 use serde_json::json;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `locomech gait`.
@@ -21,6 +23,18 @@ use std::process::ExitCode;
 pub struct GaitArgs {
     #[command(subcommand)]
     command: GaitCommand,
+}
+
+/// The shape metric of the cost (`--metric`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+enum MetricArg {
+    /// The robot file's [metric] (the identity without one).
+    #[default]
+    File,
+    /// The identity.
+    Identity,
+    /// The power dissipated in the fluid, ḃᵀ M(b) ḃ (viscous chains).
+    Power,
 }
 
 /// What `gait optimize` maximises.
@@ -91,6 +105,10 @@ enum GaitCommand {
         /// Relative tolerance of every reconstruction.
         #[arg(long, default_value = "1e-10", allow_hyphen_values = true, value_parser = common::finite)]
         rtol: f64,
+        /// The shape metric of the cost (efficiency, target): the robot file's, the identity,
+        /// or a swimmer's dissipated power.
+        #[arg(long, value_enum, default_value_t)]
+        metric: MetricArg,
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
         format: Format,
@@ -110,6 +128,7 @@ pub fn run(args: GaitArgs, ui: &Ui) -> Result<ExitCode> {
             clearance,
             max_iter,
             rtol,
+            metric,
             format,
         } => {
             let target = match (objective, target) {
@@ -130,6 +149,7 @@ pub fn run(args: GaitArgs, ui: &Ui) -> Result<ExitCode> {
                 clearance,
                 max_iter: max_iter as u64,
                 rtol,
+                metric,
                 format,
             };
             // a robot file may carry the shape metric of the cost
@@ -138,14 +158,15 @@ pub fn run(args: GaitArgs, ui: &Ui) -> Result<ExitCode> {
                     let file = load(path)?;
                     let chain = chain_of(&file, path)?;
                     let spec = match file {
-                        Robot::Chain(spec) => Some((spec, path.to_path_buf())),
-                        Robot::OnPlatform(_) | Robot::Mechanical(_) => None,
+                        Robot::Chain(spec) => FileMetric::Chain(spec, path.to_path_buf()),
+                        Robot::Viscous(spec) => FileMetric::Viscous(spec, path.to_path_buf()),
+                        Robot::OnPlatform(_) | Robot::Mechanical(_) => FileMetric::None,
                     };
                     (chain, spec)
                 }
-                None => (robot.chain()?, None),
+                None => (robot.chain()?, FileMetric::None),
             };
-            with_chain!(chain, c => optimize_gait(&c, spec.as_ref(), &set, ui))
+            with_chain!(chain, c => optimize_gait(&c, &spec, &set, ui))
         }
     }
 }
@@ -159,20 +180,55 @@ struct Settings {
     clearance: f64,
     max_iter: u64,
     rtol: f64,
+    metric: MetricArg,
     format: Format,
 }
 
-/// The `[metric]` of a robot file for `NB` joints (none: the identity).
-fn file_metric<const NB: usize>(
-    spec: Option<&(ChainSpec, std::path::PathBuf)>,
-) -> Result<Option<SMatrix<f64, NB, NB>>> {
-    let Some((spec, path)) = spec else { return Ok(None) };
-    spec.metric::<NB>().map_err(|e| anyhow!("{}: {e}", path.display()))
+/// The robot file whose `[metric]` the cost may use.
+enum FileMetric {
+    /// No file, or a file without a metric of its own.
+    None,
+    /// A wheeled chain's file.
+    Chain(ChainSpec, PathBuf),
+    /// A swimmer's file.
+    Viscous(ViscousChainSpec, PathBuf),
+}
+
+/// The shape metric of the cost and its name: `--metric`, else the file's `[metric]`, else the
+/// identity.
+fn shape_metric<const NB: usize>(
+    chain: &KinematicChain<NB>,
+    file: &FileMetric,
+    arg: MetricArg,
+) -> Result<(ShapeMetric<NB>, &'static str)> {
+    let power = || {
+        chain.power_metric().map(|m| (m, "power")).ok_or_else(|| {
+            anyhow!("--metric power: a wheeled chain dissipates no power; the power metric is the cost of viscous-chain robot files")
+        })
+    };
+    let identity = Ok((ShapeMetric::identity(), "identity"));
+    match (arg, file) {
+        (MetricArg::Identity, _) | (MetricArg::File, FileMetric::None) => identity,
+        (MetricArg::Power, _) => power(),
+        (MetricArg::File, FileMetric::Chain(spec, path)) => {
+            match spec.metric::<NB>().map_err(|e| anyhow!("{}: {e}", path.display()))? {
+                Some(g) => Ok((ShapeMetric::Constant(g), "constant")),
+                None => identity,
+            }
+        }
+        (MetricArg::File, FileMetric::Viscous(spec, path)) => {
+            match spec.metric::<NB>().map_err(|e| anyhow!("{}: {e}", path.display()))? {
+                Some(MetricChoice::Constant(g)) => Ok((ShapeMetric::Constant(g), "constant")),
+                Some(MetricChoice::Power) => power(),
+                None => identity,
+            }
+        }
+    }
 }
 
 fn optimize_gait<const NB: usize>(
-    chain: &WheeledChain<NB>,
-    spec: Option<&(ChainSpec, std::path::PathBuf)>,
+    chain: &KinematicChain<NB>,
+    file: &FileMetric,
     set: &Settings,
     ui: &Ui,
 ) -> Result<ExitCode> {
@@ -182,10 +238,11 @@ fn optimize_gait<const NB: usize>(
         }
         None => GaitProblem::<NB>::new(set.objective.objective(), set.order, set.bound, set.clearance)?,
     };
-    let mut problem = problem.with_max_iter(set.max_iter)?.with_rtol(set.rtol)?;
-    if let Some(metric) = file_metric::<NB>(spec)? {
-        problem = problem.with_metric(metric)?;
-    }
+    let (metric, metric_name) = shape_metric(chain, file, set.metric)?;
+    let problem = problem
+        .with_max_iter(set.max_iter)?
+        .with_rtol(set.rtol)?
+        .with_shape_metric(metric)?;
     let bar = ui.spinner("optimising the gait");
     let shown = bar.clone();
     let monitor: Monitor = Box::new(move |p| {
@@ -209,7 +266,7 @@ fn optimize_gait<const NB: usize>(
             o.stop
         );
     }
-    print_optimum(&o, set)?;
+    print_optimum(&o, set, metric_name)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -222,12 +279,13 @@ fn residual<const NB: usize>(o: &Optimum<NB>, t: [f64; 3]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn print_optimum<const NB: usize>(o: &Optimum<NB>, set: &Settings) -> Result<()> {
+fn print_optimum<const NB: usize>(o: &Optimum<NB>, set: &Settings, metric: &str) -> Result<()> {
     match set.format {
         Format::Json => print_json(&json!({
             "gait": o.gait,
             "displacement": o.displacement,
             "cost": o.cost,
+            "metric": metric,
             "efficiency": o.efficiency,
             "iterations": o.iterations,
             "converged": o.converged,
@@ -304,7 +362,7 @@ fn print_optimum<const NB: usize>(o: &Optimum<NB>, set: &Settings) -> Result<()>
                 fmt(d[1]),
                 fmt(d[2])
             );
-            outln!("path length (cost)  {}", fmt(o.cost));
+            outln!("path length (cost)  {}   (metric: {metric})", fmt(o.cost));
             outln!("efficiency x/L      {}", fmt(o.efficiency));
             outln!(
                 "iterations          {} ({})",

@@ -16,7 +16,8 @@ pub fn load(path: &Path) -> Result<Robot> {
     model::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
-/// The kinematic chain of a robot file (a chain, or the chain of a robot on a platform), its
+/// The kinematic chain of a robot file (a wheeled or viscous chain, or the chain of a robot on a
+/// platform), its
 /// number of joints dispatched by [`AnyChain`].
 pub fn chain_from_file(path: &Path) -> Result<AnyChain> {
     chain_of(&load(path)?, path)
@@ -24,15 +25,16 @@ pub fn chain_from_file(path: &Path) -> Result<AnyChain> {
 
 /// The kinematic chain of a parsed robot file (read from `path`).
 pub fn chain_of(robot: &Robot, path: &Path) -> Result<AnyChain> {
-    let spec = match robot {
-        Robot::Chain(spec) => spec.clone(),
-        Robot::OnPlatform(spec) => spec.kinematics(),
+    let chain = match robot {
+        Robot::Chain(spec) => spec.any_chain(),
+        Robot::Viscous(spec) => spec.any_chain(),
+        Robot::OnPlatform(spec) => spec.kinematics().any_chain(),
         Robot::Mechanical(_) => bail!(
-            "{}: kind: a `mechanical` system has no kinematic connection; snake commands need a kinematic-chain or on-platform file",
+            "{}: kind: a `mechanical` system has no kinematic connection; snake commands need a kinematic-chain, viscous-chain or on-platform file",
             path.display()
         ),
     };
-    spec.any_chain().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+    chain.map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
 /// The robot-on-platform of a robot file, its number of joints dispatched by [`AnyPlatform`].

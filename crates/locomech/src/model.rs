@@ -8,6 +8,9 @@
 //!   [`WheeledChain`];
 //! * `"on-platform"` ([`OnPlatformSpec`]) — such a chain with link masses and inertias on a
 //!   translating platform; becomes an [`OnPlatform`];
+//! * `"viscous-chain"` ([`ViscousChainSpec`]) — slender links in a viscous fluid with their
+//!   drag coefficients (resistive force theory), a body frame and an optional metric; becomes a
+//!   [`ViscousChain`];
 //! * `"mechanical"` ([`MechanicalSpec`]) — rigid bodies, revolute joints with springs and
 //!   dampers, knife edges and an optional platform; becomes a [`Mechanical`] system (and, where
 //!   it has the paper's body plan, also the paper's [`Beanies`]).
@@ -17,8 +20,10 @@
 
 use crate::param::InvalidParameter;
 use crate::system::beanie::{BeanieParams, Beanies};
+use crate::system::kinematic::KinematicChain;
 use crate::system::mechanical::{KnifeEdge, Mechanical, MechanicalError, RevoluteJoint, RigidBody};
 use crate::system::platform::OnPlatform;
+use crate::system::viscous_chain::{Drag, ViscousChain, ViscousChainError, ViscousLink};
 use crate::system::wheeled_chain::{BodyFrame, ChainError, Link, MAX_LINKS, Wheel, WheeledChain};
 use nalgebra::SMatrix;
 use serde::Deserialize;
@@ -50,6 +55,8 @@ impl ModelError {
 pub enum Robot {
     /// A kinematic wheeled chain.
     Chain(ChainSpec),
+    /// A chain of slender links in a viscous fluid.
+    Viscous(ViscousChainSpec),
     /// A kinematic chain on a translating platform.
     OnPlatform(OnPlatformSpec),
     /// A nonholonomic mechanical system.
@@ -61,6 +68,7 @@ impl Robot {
     pub fn kind(&self) -> &'static str {
         match self {
             Robot::Chain(_) => "kinematic-chain",
+            Robot::Viscous(_) => "viscous-chain",
             Robot::OnPlatform(_) => "on-platform",
             Robot::Mechanical(_) => "mechanical",
         }
@@ -68,7 +76,7 @@ impl Robot {
 }
 
 /// The kinds of robot a file may describe.
-pub const KINDS: [&str; 3] = ["kinematic-chain", "on-platform", "mechanical"];
+pub const KINDS: [&str; 4] = ["kinematic-chain", "viscous-chain", "on-platform", "mechanical"];
 
 /// A wheel on a link (`wheel = {}` is the paper's wheel).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -163,13 +171,79 @@ pub struct ChainSpec {
     pub metric: Option<MetricSpec>,
 }
 
-/// A constant metric on shape space (`[metric]`): the path length `∮ √(b'ᵀ G b') ds` of a gait
-/// is its cost in `gait optimize` (efficiency, target).
+/// A metric on shape space (`[metric]`): the path length `∮ √(b'ᵀ G b') ds` of a gait is its
+/// cost in `gait optimize` (efficiency, target).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetricSpec {
-    /// `G`, one row per joint: symmetric positive definite.
-    pub matrix: Vec<Vec<f64>>,
+    /// `"constant"` (default: the matrix `G`) or `"power"` (viscous chains: the power
+    /// dissipated in the fluid, `P = ḃᵀ M(b) ḃ`).
+    #[serde(default)]
+    pub kind: Option<String>,
+    /// `G`, one row per joint: symmetric positive definite (for `"constant"`).
+    #[serde(default)]
+    pub matrix: Option<Vec<Vec<f64>>>,
+}
+
+/// The metric a file asks for, resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MetricChoice<const NB: usize> {
+    /// A constant matrix.
+    Constant(SMatrix<f64, NB, NB>),
+    /// The dissipated power of a swimmer.
+    Power,
+}
+
+/// Drag per unit length (resistive force theory): `drag = { … }` for every link at the top level
+/// of a viscous chain, or for one link (its keys override the top level's).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DragSpec {
+    /// `c_t`, along the link (non-negative; default 1).
+    #[serde(default)]
+    pub tangential: Option<f64>,
+    /// `c_n`, across the link (positive), or give `ratio`.
+    #[serde(default)]
+    pub normal: Option<f64>,
+    /// `c_n / c_t` (positive; slender bodies have about 2).
+    #[serde(default)]
+    pub ratio: Option<f64>,
+}
+
+/// One link of a swimmer.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViscousLinkSpec {
+    /// Length (positive).
+    pub length: f64,
+    /// Mass (positive; only for the centre-of-mass frame).
+    #[serde(default)]
+    pub mass: Option<f64>,
+    /// This link's drag (default: the top-level `[drag]`).
+    #[serde(default)]
+    pub drag: Option<DragSpec>,
+}
+
+/// A chain of slender links in a viscous fluid (`kind = "viscous-chain"`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViscousChainSpec {
+    /// `"viscous-chain"`.
+    pub kind: String,
+    /// A name (free text).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The links, from link 1.
+    pub links: Vec<ViscousLinkSpec>,
+    /// Every link's drag, unless the link gives its own.
+    #[serde(default)]
+    pub drag: Option<DragSpec>,
+    /// The body frame (default: the centre of link 1, x-axis along it).
+    #[serde(default)]
+    pub frame: Option<FrameSpec>,
+    /// The shape metric of gait costs (default the identity; `kind = "power"` for the power).
+    #[serde(default)]
+    pub metric: Option<MetricSpec>,
 }
 
 /// The platform under a robot.
@@ -337,6 +411,7 @@ pub fn parse(text: &str) -> Result<Robot, ModelError> {
         .map_err(|e: toml::de::Error| ModelError::new("kind", e.message().to_string()))?;
     match kind.kind.as_deref() {
         Some("kinematic-chain") => Ok(Robot::Chain(deserialize(text)?)),
+        Some("viscous-chain") => Ok(Robot::Viscous(deserialize(text)?)),
         Some("on-platform") => Ok(Robot::OnPlatform(deserialize(text)?)),
         Some("mechanical") => {
             let spec: MechanicalSpec = deserialize(text)?;
@@ -475,15 +550,26 @@ fn links_and_frame(links: &[LinkSpec], frame: &Option<FrameSpec>) -> Result<(Vec
             wheel,
         });
     }
+    let frame = frame_choice(frame, links.len(), &|i| links.get(i).and_then(|l| l.mass))?;
+    Ok((out, frame))
+}
+
+/// The body frame of a chain of `n` links as a file describes it (`mass_of(i)`: link `i`'s mass,
+/// for the centre-of-mass frame).
+fn frame_choice(
+    frame: &Option<FrameSpec>,
+    n: usize,
+    mass_of: &dyn Fn(usize) -> Option<f64>,
+) -> Result<FrameChoice, ModelError> {
     let frame = match frame {
         None => BodyFrame::Link1,
         Some(f) => match f.kind.as_str() {
             "link" => {
                 let link = f.link.unwrap_or(1);
-                if link == 0 || link > links.len() {
+                if link == 0 || link > n {
                     return Err(ModelError::new(
                         "frame.link",
-                        format!("{link} is not a link (1 to {})", links.len()),
+                        format!("{link} is not a link (1 to {n})"),
                     ));
                 }
                 let offset = f.offset.unwrap_or(0.0);
@@ -506,7 +592,7 @@ fn links_and_frame(links: &[LinkSpec], frame: &Option<FrameSpec>) -> Result<(Vec
                         "a minimum-perturbation frame takes no link or offset (it is fitted relative to link 1)",
                     ));
                 }
-                let joints = links.len() - 1;
+                let joints = n.saturating_sub(1);
                 let corner = |key: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>, ModelError> {
                     let v = v.as_ref().ok_or_else(|| {
                         ModelError::new(format!("frame.{key}"), format!("missing: a minimum-perturbation frame needs the region's corners lo and hi ({joints} angles each)"))
@@ -543,15 +629,12 @@ fn links_and_frame(links: &[LinkSpec], frame: &Option<FrameSpec>) -> Result<(Vec
                         format!("{samples} samples per joint: expected 2 to 201, at most 10⁶ in all"),
                     ));
                 }
-                return Ok((
-                    out,
-                    FrameChoice::Fit {
-                        lo,
-                        hi,
-                        degree,
-                        samples,
-                    },
-                ));
+                return Ok(FrameChoice::Fit {
+                    lo,
+                    hi,
+                    degree,
+                    samples,
+                });
             }
             "centre-of-mass" => {
                 if f.link.is_some() || f.offset.is_some() {
@@ -560,11 +643,9 @@ fn links_and_frame(links: &[LinkSpec], frame: &Option<FrameSpec>) -> Result<(Vec
                         "a centre-of-mass frame takes no link or offset",
                     ));
                 }
-                let masses = links
-                    .iter()
-                    .enumerate()
-                    .map(|(i, l)| {
-                        l.mass.ok_or_else(|| {
+                let masses = (0..n)
+                    .map(|i| {
+                        mass_of(i).ok_or_else(|| {
                             ModelError::new(
                                 format!("links[{i}].mass"),
                                 "missing: the centre-of-mass frame needs every link's mass",
@@ -582,7 +663,7 @@ fn links_and_frame(links: &[LinkSpec], frame: &Option<FrameSpec>) -> Result<(Vec
             }
         },
     };
-    Ok((out, FrameChoice::Frame(frame)))
+    Ok(FrameChoice::Frame(frame))
 }
 
 impl ChainSpec {
@@ -607,50 +688,85 @@ impl ChainSpec {
     /// [`ModelError`] at `metric.matrix` for a matrix that is not `NB × NB`, has a non-finite
     /// entry, is not symmetric or not positive definite.
     pub fn metric<const NB: usize>(&self) -> Result<Option<SMatrix<f64, NB, NB>>, ModelError> {
-        let Some(spec) = &self.metric else {
-            return Ok(None);
-        };
-        let key = "metric.matrix";
-        let rows = &spec.matrix;
-        if rows.len() != NB || rows.iter().any(|r| r.len() != NB) {
-            let sizes: Vec<String> = rows.iter().map(|r| r.len().to_string()).collect();
-            return Err(ModelError::new(
-                key,
-                format!(
-                    "must be {NB}×{NB} (one row of {NB} entries per joint), got {} row(s) of [{}] entries",
-                    rows.len(),
-                    sizes.join(", ")
-                ),
-            ));
+        match metric_choice::<NB>(&self.metric)? {
+            None => Ok(None),
+            Some(MetricChoice::Constant(g)) => Ok(Some(g)),
+            Some(MetricChoice::Power) => Err(ModelError::new(
+                "metric.kind",
+                "a wheeled chain dissipates no power: kind = \"power\" is the metric of viscous chains (give a matrix)",
+            )),
         }
-        for (i, row) in rows.iter().enumerate() {
-            for (j, &v) in row.iter().enumerate() {
-                finite_at(&format!("{key}[{i}][{j}]"), v)?;
-            }
-        }
-        let g = SMatrix::<f64, NB, NB>::from_fn(|i, j| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0));
-        let scale = g.amax();
-        let lower = g.transpose();
-        for ((i, j), (&a, &b)) in (0..NB)
-            .flat_map(|j| (0..NB).map(move |i| (i, j)))
-            .zip(g.iter().zip(lower.iter()))
-            .filter(|((i, j), _)| i < j)
-        {
-            if (a - b).abs() > 1e-12 * scale {
+    }
+}
+
+/// The metric of `[metric]` for `NB` joints.
+fn metric_choice<const NB: usize>(spec: &Option<MetricSpec>) -> Result<Option<MetricChoice<NB>>, ModelError> {
+    let Some(spec) = spec else {
+        return Ok(None);
+    };
+    match spec.kind.as_deref() {
+        None | Some("constant") => {}
+        Some("power") => {
+            if spec.matrix.is_some() {
                 return Err(ModelError::new(
-                    key,
-                    format!("must be symmetric: [{i}][{j}] = {a} but [{j}][{i}] = {b}"),
+                    "metric.matrix",
+                    "the power metric is computed from the drag: give kind = \"power\" or a matrix, not both",
                 ));
             }
+            return Ok(Some(MetricChoice::Power));
         }
-        if g.cholesky().is_none() {
+        Some(other) => {
             return Err(ModelError::new(
-                key,
-                "must be positive definite (every gait needs a positive length): it has an eigenvalue ≤ 0",
+                "metric.kind",
+                format!("unknown metric `{other}` (known: constant, power)"),
             ));
         }
-        Ok(Some(g))
     }
+    let Some(rows) = &spec.matrix else {
+        return Err(ModelError::new(
+            "metric.matrix",
+            "missing: a constant metric needs its matrix (one row per joint)",
+        ));
+    };
+    let key = "metric.matrix";
+    if rows.len() != NB || rows.iter().any(|r| r.len() != NB) {
+        let sizes: Vec<String> = rows.iter().map(|r| r.len().to_string()).collect();
+        return Err(ModelError::new(
+            key,
+            format!(
+                "must be {NB}×{NB} (one row of {NB} entries per joint), got {} row(s) of [{}] entries",
+                rows.len(),
+                sizes.join(", ")
+            ),
+        ));
+    }
+    for (i, row) in rows.iter().enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            finite_at(&format!("{key}[{i}][{j}]"), v)?;
+        }
+    }
+    let g = SMatrix::<f64, NB, NB>::from_fn(|i, j| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0));
+    let scale = g.amax();
+    let lower = g.transpose();
+    for ((i, j), (&a, &b)) in (0..NB)
+        .flat_map(|j| (0..NB).map(move |i| (i, j)))
+        .zip(g.iter().zip(lower.iter()))
+        .filter(|((i, j), _)| i < j)
+    {
+        if (a - b).abs() > 1e-12 * scale {
+            return Err(ModelError::new(
+                key,
+                format!("must be symmetric: [{i}][{j}] = {a} but [{j}][{i}] = {b}"),
+            ));
+        }
+    }
+    if g.cholesky().is_none() {
+        return Err(ModelError::new(
+            key,
+            "must be positive definite (every gait needs a positive length): it has an eigenvalue ≤ 0",
+        ));
+    }
+    Ok(Some(MetricChoice::Constant(g)))
 }
 
 /// The numbers of joints a kinematic chain of a robot file may have (three to six links), each
@@ -669,18 +785,18 @@ fn unsupported_links(joints: usize, what: &str) -> ModelError {
     )
 }
 
-/// A kinematic chain of any number of joints in [`CHAIN_JOINTS`]; [`with_chain!`](crate::with_chain)
-/// runs code on it with the shape dimension as a const.
+/// A kinematic chain (wheeled or swimming) of any number of joints in [`CHAIN_JOINTS`];
+/// [`with_chain!`](crate::with_chain) runs code on it with the shape dimension as a const.
 #[derive(Debug, Clone)]
 pub enum AnyChain {
     /// Three links.
-    J2(WheeledChain<2>),
+    J2(KinematicChain<2>),
     /// Four links.
-    J3(WheeledChain<3>),
+    J3(KinematicChain<3>),
     /// Five links.
-    J4(WheeledChain<4>),
+    J4(KinematicChain<4>),
     /// Six links.
-    J5(WheeledChain<5>),
+    J5(KinematicChain<5>),
 }
 
 /// Runs `$body` with `$c` bound to the chain of an [`AnyChain`](crate::model::AnyChain)
@@ -700,7 +816,7 @@ macro_rules! with_chain {
 impl AnyChain {
     /// The number of joints.
     pub fn joints(&self) -> usize {
-        crate::with_chain!(self, c => c.links().len() - 1)
+        crate::with_chain!(self, c => c.joints())
     }
 }
 
@@ -746,13 +862,168 @@ impl ChainSpec {
     /// [`ModelError`] as [`Self::chain`] gives, or a number of links outside [`CHAIN_JOINTS`].
     pub fn any_chain(&self) -> Result<AnyChain, ModelError> {
         Ok(match self.joints() {
-            2 => AnyChain::J2(self.chain()?),
-            3 => AnyChain::J3(self.chain()?),
-            4 => AnyChain::J4(self.chain()?),
-            5 => AnyChain::J5(self.chain()?),
+            2 => AnyChain::J2(self.chain()?.into()),
+            3 => AnyChain::J3(self.chain()?.into()),
+            4 => AnyChain::J4(self.chain()?.into()),
+            5 => AnyChain::J5(self.chain()?.into()),
             n => return Err(unsupported_links(n, "kinematic chains")),
         })
     }
+}
+
+impl ViscousChainSpec {
+    /// The number of joints (`links − 1`): the shape dimension.
+    pub fn joints(&self) -> usize {
+        self.links.len().saturating_sub(1)
+    }
+
+    /// The links with their drag resolved and checked, naming the key of any bad value.
+    fn viscous_links(&self) -> Result<Vec<ViscousLink>, ModelError> {
+        let n = self.links.len();
+        if !(2..=MAX_LINKS).contains(&n) {
+            return Err(ModelError::new(
+                "links",
+                format!("{n} links given: a viscous chain has 2 to {MAX_LINKS} links"),
+            ));
+        }
+        let top = self.drag.unwrap_or_default();
+        if let Some(d) = &self.drag {
+            check_drag("drag", d)?;
+        }
+        let mut out = Vec::with_capacity(n);
+        for (i, l) in self.links.iter().enumerate() {
+            let key = |k: &str| format!("links[{i}].{k}");
+            check(&key("length"), l.length, true)?;
+            if let Some(m) = l.mass {
+                check(&key("mass"), m, true)?;
+            }
+            let own = l.drag.unwrap_or_default();
+            if let Some(d) = &l.drag {
+                check_drag(&key("drag"), d)?;
+            }
+            // the link's keys override the top level's; the normal drag and the ratio together
+            let tangential = own.tangential.or(top.tangential).unwrap_or(1.0);
+            let (normal, ratio, at) = if own.normal.is_some() || own.ratio.is_some() {
+                (own.normal, own.ratio, key("drag"))
+            } else {
+                (top.normal, top.ratio, "drag".to_string())
+            };
+            let normal = match (normal, ratio) {
+                (Some(c), None) => c,
+                (None, Some(r)) => {
+                    if tangential == 0.0 {
+                        return Err(ModelError::new(
+                            format!("{at}.ratio"),
+                            "a ratio c_n/c_t needs a positive tangential drag; give normal instead",
+                        ));
+                    }
+                    r * tangential
+                }
+                (None, None) => {
+                    return Err(ModelError::new(
+                        key("drag"),
+                        "missing: every link needs its normal drag (drag.normal, or drag.ratio = c_n/c_t), here or in the top-level [drag]",
+                    ));
+                }
+                (Some(_), Some(_)) => both_given(&at)?,
+            };
+            let drag = Drag::new(tangential, normal)
+                .map_err(|e| ModelError::new(key("drag"), format!("{} {}", e.value, e.reason)))?;
+            out.push(ViscousLink { length: l.length, drag });
+        }
+        Ok(out)
+    }
+
+    /// The swimmer, for a shape dimension `NB` equal to [`Self::joints`].
+    ///
+    /// # Errors
+    /// [`ModelError`] naming the key of any invalid value.
+    pub fn chain<const NB: usize>(&self) -> Result<ViscousChain<NB>, ModelError> {
+        let links = self.viscous_links()?;
+        let frame = frame_choice(&self.frame, links.len(), &|i| self.links.get(i).and_then(|l| l.mass))?;
+        self.metric::<NB>()?;
+        let err = |e: ViscousChainError| match e {
+            ViscousChainError::Chain(c) => chain_error(c),
+            other => ModelError::new("links", other.to_string()),
+        };
+        match frame {
+            FrameChoice::Frame(f) => ViscousChain::<NB>::from_links(links, f).map_err(err),
+            FrameChoice::Fit {
+                lo,
+                hi,
+                degree,
+                samples,
+            } => {
+                let chain = ViscousChain::<NB>::from_links(links, BodyFrame::Link1).map_err(err)?;
+                let corner = |v: &[f64]| -> [f64; NB] { std::array::from_fn(|k| v.get(k).copied().unwrap_or(0.0)) };
+                let region = crate::connection::optimal::Region {
+                    lo: corner(&lo),
+                    hi: corner(&hi),
+                    samples,
+                };
+                chain
+                    .minimum_perturbation(&region, degree)
+                    .map(|(c, _)| c)
+                    .map_err(|e| ModelError::new("frame", e.to_string()))
+            }
+        }
+    }
+
+    /// The metric of `[metric]` for `NB` joints (none: the file gives none).
+    ///
+    /// # Errors
+    /// [`ModelError`] at `metric.kind` or `metric.matrix` for an unknown kind or a matrix
+    /// that is not `NB × NB`, finite, symmetric and positive definite.
+    pub fn metric<const NB: usize>(&self) -> Result<Option<MetricChoice<NB>>, ModelError> {
+        metric_choice::<NB>(&self.metric)
+    }
+
+    /// The swimmer, with its number of joints dispatched to a const.
+    ///
+    /// # Errors
+    /// [`ModelError`] as [`Self::chain`] gives, or a number of links outside [`CHAIN_JOINTS`]
+    /// (a two-link swimmer, whose shape space is a line, cannot swim: the scallop theorem).
+    pub fn any_chain(&self) -> Result<AnyChain, ModelError> {
+        Ok(match self.joints() {
+            2 => AnyChain::J2(self.chain()?.into()),
+            3 => AnyChain::J3(self.chain()?.into()),
+            4 => AnyChain::J4(self.chain()?.into()),
+            5 => AnyChain::J5(self.chain()?.into()),
+            1 => {
+                self.viscous_links()?;
+                return Err(ModelError::new(
+                    "links",
+                    "2 links given: a two-link swimmer has one joint, and a reciprocal stroke does not swim (the scallop theorem); the command line runs swimmers of 3 to 6 links (the library has ViscousChain<1>)",
+                ));
+            }
+            n => return Err(unsupported_links(n, "viscous chains")),
+        })
+    }
+}
+
+/// Checks the numbers of one `drag` table, naming its keys.
+fn check_drag(key: &str, d: &DragSpec) -> Result<(), ModelError> {
+    if let Some(t) = d.tangential {
+        check(&format!("{key}.tangential"), t, false)?;
+    }
+    if let Some(c) = d.normal {
+        check(&format!("{key}.normal"), c, true)?;
+    }
+    if let Some(r) = d.ratio {
+        check(&format!("{key}.ratio"), r, true)?;
+    }
+    if d.normal.is_some() && d.ratio.is_some() {
+        both_given(key)?;
+    }
+    Ok(())
+}
+
+/// The error for a drag table with both `normal` and `ratio`.
+fn both_given(key: &str) -> Result<f64, ModelError> {
+    Err(ModelError::new(
+        key,
+        "give either normal (c_n) or ratio (c_n/c_t), not both",
+    ))
 }
 
 impl OnPlatformSpec {
@@ -1157,5 +1428,131 @@ mod tests {
             c.chain::<2>().unwrap(),
             WheeledChain::three_link(1.0, BodyFrame::Link1).unwrap()
         );
+    }
+
+    const PURCELL: &str = include_str!("../../../examples/robots/purcell-swimmer.toml");
+
+    #[test]
+    fn the_purcell_file_is_the_library_swimmer() {
+        let Ok(Robot::Viscous(spec)) = parse(PURCELL) else {
+            panic!()
+        };
+        assert_eq!(spec.joints(), 2);
+        assert_eq!(
+            spec.chain::<2>().unwrap(),
+            ViscousChain::purcell(2.0, BodyFrame::Middle)
+                .unwrap()
+                .with_frame(BodyFrame::Link { index: 1, offset: 0.0 })
+                .unwrap()
+        );
+        assert_eq!(spec.metric::<2>().unwrap(), Some(MetricChoice::Power));
+        let AnyChain::J2(chain) = spec.any_chain().unwrap() else {
+            panic!()
+        };
+        assert_eq!(chain.kind(), "viscous-chain");
+        assert!(chain.power_metric().is_some());
+        // per-link drag overrides the top level key by key
+        let text = PURCELL.replacen(
+            "[[links]]\nlength = 1.0\n",
+            "[[links]]\nlength = 1.0\ndrag = { normal = 3.0 }\n",
+            1,
+        );
+        let Ok(Robot::Viscous(spec)) = parse(&text) else {
+            panic!()
+        };
+        let sw = spec.chain::<2>().unwrap();
+        assert_eq!(sw.links()[0].drag, Drag::new(1.0, 3.0).unwrap());
+        assert_eq!(sw.links()[1].drag, Drag::new(1.0, 2.0).unwrap());
+    }
+
+    #[test]
+    fn swimmer_errors_name_the_key() {
+        let cases: Vec<(String, &str, &str)> = vec![
+            (PURCELL.replace("ratio = 2.0", "ratio = 0.0"), "drag.ratio", "positive"),
+            (PURCELL.replace("ratio = 2.0", "ratio = -2.0"), "drag.ratio", "positive"),
+            (PURCELL.replace("ratio = 2.0", "ratio = nan"), "drag.ratio", "finite"),
+            (
+                PURCELL.replace("tangential = 1.0", "tangential = -1.0"),
+                "drag.tangential",
+                "non-negative",
+            ),
+            (
+                PURCELL.replace("tangential = 1.0", "tangential = 0.0"),
+                "drag.ratio",
+                "tangential",
+            ),
+            (
+                PURCELL.replace("ratio = 2.0", "ratio = 2.0\nnormal = 2.0"),
+                "drag",
+                "not both",
+            ),
+            (
+                PURCELL.replace("ratio = 2.0", "ration = 2.0"),
+                "drag.ration",
+                "unknown field",
+            ),
+            (PURCELL.replace("ratio = 2.0\n", ""), "links[0].drag", "missing"),
+            (
+                PURCELL.replacen("length = 1.0", "length = nan", 2),
+                "links[0].length",
+                "finite",
+            ),
+            (
+                PURCELL.replacen("length = 1.0", "lenght = 1.0", 1),
+                "links[0]",
+                "lenght",
+            ),
+            (
+                PURCELL.replacen(
+                    "[[links]]\nlength = 1.0\n",
+                    "[[links]]\nlength = 1.0\ndrag = { ratio = -1 }\n",
+                    1,
+                ),
+                "links[0].drag.ratio",
+                "positive",
+            ),
+            (PURCELL.replace("link = 2", "link = 5"), "frame.link", "not a link"),
+            (
+                PURCELL.replace("kind = \"power\"", "kind = \"joules\""),
+                "metric.kind",
+                "unknown",
+            ),
+            (
+                PURCELL.replace(
+                    "kind = \"power\"",
+                    "kind = \"power\"\nmatrix = [[1.0, 0.0], [0.0, 1.0]]",
+                ),
+                "metric.matrix",
+                "not both",
+            ),
+            (
+                PURCELL.replace("kind = \"power\"", "matrix = [[1.0, 0.0], [0.0, -1.0]]"),
+                "metric.matrix",
+                "positive definite",
+            ),
+        ];
+        for (text, key, words) in cases {
+            let e = match parse(&text) {
+                Ok(Robot::Viscous(spec)) => spec.any_chain().unwrap_err(),
+                Ok(other) => panic!("{other:?}"),
+                Err(e) => e,
+            };
+            assert!(e.key.starts_with(key), "{text}: {e}");
+            assert!(e.to_string().contains(words), "{text}: {e}");
+            assert!(!e.to_string().contains('\n'), "{e}");
+        }
+        // two links: a line of shapes, no swimming
+        let two = PURCELL
+            .replacen("[[links]]\nlength = 1.0\n", "", 1)
+            .replace("link = 2", "link = 1");
+        let Ok(Robot::Viscous(spec)) = parse(&two) else {
+            panic!()
+        };
+        assert!(spec.any_chain().unwrap_err().to_string().contains("scallop"));
+        assert!(spec.chain::<1>().is_ok());
+        // the power metric belongs to swimmers
+        let snake = format!("{SNAKE}[metric]\nkind = \"power\"\n");
+        let Ok(Robot::Chain(c)) = parse(&snake) else { panic!() };
+        assert_eq!(c.chain::<2>().unwrap_err().key, "metric.kind");
     }
 }

@@ -7,7 +7,7 @@ use crate::journal::Journal;
 use crate::output::{self, fmt};
 use anyhow::{Context, Result, bail};
 use locomech::gait::EllipseGait;
-use locomech::system::wheeled_chain::WheeledChain;
+use locomech::system::kinematic::KinematicChain;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -273,7 +273,7 @@ impl Failures {
     }
 }
 
-pub fn gait_batch(chain: &WheeledChain, file: &Path, set: Settings<'_>, ui: &Ui) -> Result<ExitCode> {
+pub fn gait_batch(chain: &KinematicChain, file: &Path, set: Settings<'_>, ui: &Ui) -> Result<ExitCode> {
     if let Some(out) = set.out {
         output::check_out_file(out, &[file])?;
     }

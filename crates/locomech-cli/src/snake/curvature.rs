@@ -10,7 +10,7 @@ use anyhow::{Result, bail};
 use locomech::connection::grid::{ShapeGrid, evaluate_rows};
 use locomech::connection::{LocalConnection, Slice, joint_pairs};
 use locomech::figures::curvature_field;
-use locomech::system::wheeled_chain::WheeledChain;
+use locomech::system::kinematic::KinematicChain;
 use rayon::prelude::*;
 use serde_json::json;
 use std::io::Write;
@@ -85,7 +85,7 @@ fn diagonal_is_singular<C: LocalConnection<3, 2>>(conn: &C) -> bool {
 
 /// `snake curvature` for a chain with `NB` joints.
 pub fn curvature<const NB: usize>(
-    chain: &WheeledChain<NB>,
+    chain: &KinematicChain<NB>,
     set: &Settings<'_>,
     ui: &crate::common::Ui,
 ) -> Result<ExitCode> {

@@ -13,6 +13,7 @@ use locomech::connection::{LocalConnection, joint_pairs};
 use locomech::gait::{EllipseGait, FourierGait, Gait, GaitError, StokesStatus, reconstruct, stokes};
 use locomech::model::AnyChain;
 use locomech::ode::OdeOptions;
+use locomech::system::kinematic::KinematicChain;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
 use locomech::with_chain;
 use serde::{Deserialize, Serialize};
@@ -62,7 +63,7 @@ impl RobotArgs {
         if let Some(path) = &self.robot {
             return chain_from_file(path);
         }
-        Ok(AnyChain::J2(self.paper_chain()?))
+        Ok(AnyChain::J2(self.paper_chain()?.into()))
     }
 
     /// The robot file given, if any.
@@ -340,7 +341,7 @@ fn frame_name(f: &BodyFrame) -> String {
     }
 }
 
-fn connection<const NB: usize>(chain: &WheeledChain<NB>, shape: &[f64], format: Format) -> Result<ExitCode> {
+fn connection<const NB: usize>(chain: &KinematicChain<NB>, shape: &[f64], format: Format) -> Result<ExitCode> {
     let b = values::<NB>(shape, "--shape", "A")?;
     let jac = chain.jacobian(b)?;
     let pairs: Vec<(usize, usize)> = joint_pairs::<NB>().collect();
@@ -446,7 +447,7 @@ fn read_gait<const NB: usize>(path: &Path) -> Result<FourierGait<NB>> {
 }
 
 fn single_gait<const NB: usize>(
-    chain: &WheeledChain<NB>,
+    chain: &KinematicChain<NB>,
     spec: &GaitSpec<'_>,
     rtol: f64,
     format: Format,
@@ -495,7 +496,7 @@ pub struct GaitRow<G> {
 
 /// Reconstructs one gait and its Stokes estimates (what `snake gait` prints).
 pub fn evaluate_gait<const NB: usize, G: Gait<NB> + Clone>(
-    chain: &WheeledChain<NB>,
+    chain: &KinematicChain<NB>,
     gait: &G,
     rtol: f64,
 ) -> Result<GaitRow<G>, GaitError> {

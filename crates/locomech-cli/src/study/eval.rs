@@ -578,7 +578,7 @@ const SNAKE_GAIT_OUTPUTS: [Output; 15] = [
 ];
 
 impl SnakeGait {
-    fn request(p: &Params<'_>) -> Result<(locomech::system::wheeled_chain::WheeledChain, EllipseGait, f64)> {
+    fn request(p: &Params<'_>) -> Result<(locomech::system::kinematic::KinematicChain, EllipseGait, f64)> {
         let frame = Frame::from_str(p.text("frame").unwrap_or("link1"), false)
             .map_err(|e| anyhow::anyhow!("invalid frame: {e}"))?;
         let chain = snake::chain(&p.nums(&snake::LENGTH_NAMES), frame)?;
@@ -590,7 +590,7 @@ impl SnakeGait {
             p.need("phase")?,
             p.need("frequency")?,
         )?;
-        Ok((chain, gait, rtol))
+        Ok((chain.into(), gait, rtol))
     }
 }
 

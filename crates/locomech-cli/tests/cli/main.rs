@@ -19,3 +19,4 @@ mod robots;
 mod slurm;
 mod snake_cli;
 mod study;
+mod swim_cli;

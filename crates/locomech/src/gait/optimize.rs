@@ -1,6 +1,7 @@
 //! Optimal Fourier gaits: the gait of order 1–5 in all joints that maximises a net displacement
 //! per period (`x`, `y` or `θ` of `g(T)`) or an efficiency (`x` displacement per path length in
-//! a constant shape metric), or that reaches a target displacement at the least path length,
+//! a shape metric: constant, or shape-dependent like a swimmer's dissipated power), or that
+//! reaches a target displacement at the least path length,
 //! with every joint bounded and the whole gait kept clear of the singular set.
 //!
 //! * **Exact objective.** The displacement is the reconstruction's `g(T)` (the same
@@ -32,7 +33,8 @@
 
 use super::velocity::golden_min;
 use super::{FourierGait, Gait, GaitError, InvalidGait, reconstruct, trajectory};
-use crate::connection::LocalConnection;
+use crate::connection::metric::ShapeMetric;
+use crate::connection::{ConnectionError, LocalConnection};
 use crate::lie::Pose;
 use crate::ode::OdeOptions;
 use argmin::core::observers::{Observe, ObserverMode};
@@ -118,6 +120,9 @@ pub enum OptimizeError {
         /// The largest component of `closest − target`.
         residual: f64,
     },
+    /// The shape metric cannot be evaluated along the gait.
+    #[error("the shape metric cannot be evaluated along the gait: {0}")]
+    Metric(#[from] ConnectionError),
     /// The optimiser itself failed.
     #[error("the optimiser failed: {0}")]
     Solver(String),
@@ -130,7 +135,7 @@ pub struct GaitProblem<const NB: usize> {
     order: usize,
     bound: f64,
     clearance: f64,
-    metric: SMatrix<f64, NB, NB>,
+    metric: ShapeMetric<NB>,
     rtol: f64,
     max_iter: u64,
     target: Option<[f64; 3]>,
@@ -185,7 +190,7 @@ impl<const NB: usize> GaitProblem<NB> {
             order,
             bound,
             clearance,
-            metric: SMatrix::identity(),
+            metric: ShapeMetric::identity(),
             rtol: 1e-10,
             max_iter: 3000,
             target: None,
@@ -273,8 +278,22 @@ impl<const NB: usize> GaitProblem<NB> {
         if metric.cholesky().is_none() {
             return Err(bad("the metric must be positive definite"));
         }
-        self.metric = metric;
+        self.metric = ShapeMetric::Constant(metric);
         Ok(self)
+    }
+
+    /// The same problem with any shape metric: constant (checked as by [`Self::with_metric`])
+    /// or shape-dependent (e.g. a swimmer's power metric), whose path length
+    /// `∮ √(b'ᵀ M(b) b') ds` is then the cost.
+    ///
+    /// # Errors
+    /// [`OptimizeError::InvalidParameter`] for a constant metric that is not finite, symmetric
+    /// and positive definite.
+    pub fn with_shape_metric(self, metric: ShapeMetric<NB>) -> Result<Self, OptimizeError> {
+        match metric {
+            ShapeMetric::Constant(g) => self.with_metric(g),
+            field => Ok(Self { metric: field, ..self }),
+        }
     }
 
     /// The same problem with another iteration budget (L-BFGS iterations over all stages).
@@ -330,7 +349,7 @@ impl<const NB: usize> GaitProblem<NB> {
     }
 
     /// The shape metric.
-    pub fn metric(&self) -> &SMatrix<f64, NB, NB> {
+    pub fn metric(&self) -> &ShapeMetric<NB> {
         &self.metric
     }
 
@@ -494,6 +513,47 @@ pub fn path_length<const NB: usize>(
         }
     }
     (len, grad)
+}
+
+/// The path length `∮ √(b'ᵀ M(b) b') ds` of a Fourier gait in any shape metric and its
+/// gradient with respect to the coefficients (trapezoidal rule on `samples` phases: the
+/// integrand is smooth and periodic, so the rule converges geometrically). With `δb_i = φ`,
+/// `δ√(b'ᵀ M b') = (b'ᵀ M φ' + ½ b'ᵀ (∂_i M) b' φ) / √(b'ᵀ M b')`, the metric's derivatives
+/// exact ([`MetricField`](crate::connection::metric::MetricField)).
+///
+/// # Errors
+/// [`ConnectionError`] where a shape-dependent metric cannot be evaluated.
+pub fn path_length_in<const NB: usize>(
+    gait: &FourierGait<NB>,
+    metric: &ShapeMetric<NB>,
+    samples: usize,
+) -> Result<(f64, Vec<f64>), ConnectionError> {
+    if let ShapeMetric::Constant(g) = metric {
+        return Ok(path_length(gait, g, samples));
+    }
+    let m = samples.max(16);
+    let h = TAU / m as f64;
+    let nblocks = 2 * gait.order() + 1;
+    let mut grad = vec![0.0; NB * nblocks];
+    let mut len = 0.0;
+    for k in 0..m {
+        let s = h * k as f64;
+        let (b, bd) = gait.at_phase(s);
+        let (g, dg) = metric.at(b.into())?;
+        let gb = g * bd;
+        let speed = bd.dot(&gb).max(0.0).sqrt();
+        len += h * speed;
+        if speed > 0.0 {
+            let q: [f64; NB] = std::array::from_fn(|i| bd.dot(&(dg[i] * bd)));
+            for block in 0..nblocks {
+                let (f, fd) = basis(block, s);
+                for i in 0..NB {
+                    grad[block * NB + i] += h * (gb[i] * fd + 0.5 * q[i] * f) / speed;
+                }
+            }
+        }
+    }
+    Ok((len, grad))
 }
 
 /// The tightest point of one constraint along a gait.
@@ -669,7 +729,8 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Evaluator<'_, C, NB> {
             Objective::Y => (d.displacement[1], d.gradient[1].clone()),
             Objective::Theta => (d.displacement[2], d.gradient[2].clone()),
             Objective::Efficiency => {
-                let (len, dl) = path_length(&gait, &self.problem.metric, gradient_samples(self.problem.order));
+                let (len, dl) =
+                    path_length_in(&gait, &self.problem.metric, gradient_samples(self.problem.order)).ok()?;
                 let x = d.displacement[0];
                 let g = d.gradient[0]
                     .iter()
@@ -680,7 +741,8 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Evaluator<'_, C, NB> {
             }
             // the least cost: maximise −L (the target enters through the penalty)
             Objective::Target => {
-                let (len, dl) = path_length(&gait, &self.problem.metric, gradient_samples(self.problem.order));
+                let (len, dl) =
+                    path_length_in(&gait, &self.problem.metric, gradient_samples(self.problem.order)).ok()?;
                 (-len, dl.iter().map(|v| -v).collect())
             }
         };
@@ -715,7 +777,17 @@ struct Barrier<'a, C, const NB: usize> {
     mu: f64,
     penalty: Option<Penalty>,
     cache: RefCell<Option<(Vec<f64>, Option<Point>)>>,
+    /// Cost evaluations since the last gradient: the backtracking steps of the current line
+    /// search (argmin's backtracking has no limit of its own).
+    backtracks: std::cell::Cell<usize>,
 }
+
+/// The most backtracking steps of one line search (the step has shrunk by `2^−60`): beyond
+/// them no decrease is resolved above the reconstruction's noise, and the stage ends.
+const MAX_BACKTRACKS: usize = 60;
+
+/// The message of a line search stopped by [`MAX_BACKTRACKS`].
+const STALLED: &str = "no decrease along the search direction above the reconstruction's accuracy";
 
 impl<C: LocalConnection<3, NB>, const NB: usize> Barrier<'_, C, NB> {
     fn point(&self, p: &[f64]) -> Option<Point> {
@@ -734,6 +806,11 @@ impl<C: LocalConnection<3, NB>, const NB: usize> CostFunction for Barrier<'_, C,
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, p: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        let n = self.backtracks.get() + 1;
+        self.backtracks.set(n);
+        if n > MAX_BACKTRACKS {
+            return Err(argmin::core::Error::msg(STALLED));
+        }
         Ok(match self.point(p) {
             Some(pt) => {
                 let extra = self.penalty.map_or(0.0, |pen| {
@@ -751,6 +828,7 @@ impl<C: LocalConnection<3, NB>, const NB: usize> Gradient for Barrier<'_, C, NB>
     type Param = Vec<f64>;
     type Gradient = Vec<f64>;
     fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, argmin::core::Error> {
+        self.backtracks.set(0);
         let pt = self
             .point(p)
             .ok_or_else(|| argmin::core::Error::msg("gradient requested outside the feasible set"))?;
@@ -855,7 +933,11 @@ fn minimise<C: LocalConnection<3, NB>, const NB: usize>(
         p: best,
         point,
         iterations: state.get_iter(),
-        reason: state.get_termination_reason().cloned(),
+        // a line search that resolves no decrease ends the stage at the accuracy's limit
+        reason: match state.get_termination_reason() {
+            Some(TerminationReason::SolverExit(m)) if m.contains(STALLED) => Some(TerminationReason::SolverConverged),
+            other => other.cloned(),
+        },
     })
 }
 
@@ -889,6 +971,7 @@ fn run_from<C: LocalConnection<3, NB>, const NB: usize>(
             mu,
             penalty: None,
             cache: RefCell::new(None),
+            backtracks: std::cell::Cell::new(0),
         };
         let relay = Relay {
             monitor: Arc::clone(monitor),
@@ -981,6 +1064,7 @@ fn run_target<C: LocalConnection<3, NB>, const NB: usize>(
             mu,
             penalty: Some(pen),
             cache: RefCell::new(None),
+            backtracks: std::cell::Cell::new(0),
         };
         let relay = Relay {
             monitor: Arc::clone(monitor),
@@ -1104,13 +1188,17 @@ fn start_score<const NB: usize>(problem: &GaitProblem<NB>, pt: &Point) -> f64 {
     }
 }
 
+/// Starts run when the feasible set lies on one side of the singular set (or there is none).
+const ONE_SIDED_STARTS: usize = 4;
+
 /// Constraint samples per cycle.
 fn scan(order: usize) -> usize {
     64 * order.max(1)
 }
 
 /// The optimal gait: from the best small feasible circle on each side of the singular set
-/// (centres on the grid `{−B/2, 0, B/2}^NB`), a log-barrier L-BFGS run; the better optimum is
+/// (centres on the grid `{−B/2, 0, B/2}^NB`; the best four when every start lies on one side,
+/// as for a connection without singular set), a log-barrier L-BFGS run; the better optimum is
 /// checked on a scan twice as fine and reconstructed once more at the problem's tolerance.
 /// For a target ([`GaitProblem::reach`]) each run is an augmented-Lagrangian sequence from the
 /// start nearest the target, and the cheaper gait that reaches it wins; the final
@@ -1144,24 +1232,30 @@ where
     };
     let mut best: Option<(Run, f64)> = None;
     let mut used = 0;
+    // one run per side of the singular set; a connection without one (a swimmer) has a single
+    // connected feasible box, often with several local optima: its best few starts all run
+    let one_sided = !(candidates.iter().any(|c| c.1 > 0.0) && candidates.iter().any(|c| c.1 < 0.0));
+    let per_side = if one_sided { ONE_SIDED_STARTS } else { 1 };
     for side in [1.0, -1.0] {
-        let Some((_, _, p)) = candidates.iter().find(|c| c.1 == side) else {
-            continue;
-        };
-        let eval = Evaluator {
-            conn,
-            problem,
-            side,
-            samples: scan(problem.order),
-        };
-        let left = problem.max_iter.saturating_sub(used);
-        let run = match target {
-            Some(t) => run_target(&eval, p.clone(), t, left, &monitor)?,
-            None => run_from(&eval, p.clone(), left, &monitor)?,
-        };
-        used += run.iterations;
-        if best.as_ref().is_none_or(|(b, _)| better(&run, b)) {
-            best = Some((run, side));
+        for (_, _, p) in candidates.iter().filter(|c| c.1 == side).take(per_side) {
+            let eval = Evaluator {
+                conn,
+                problem,
+                side,
+                samples: scan(problem.order),
+            };
+            let left = problem.max_iter.saturating_sub(used);
+            if left == 0 && best.is_some() {
+                break;
+            }
+            let run = match target {
+                Some(t) => run_target(&eval, p.clone(), t, left, &monitor)?,
+                None => run_from(&eval, p.clone(), left, &monitor)?,
+            };
+            used += run.iterations;
+            if best.as_ref().is_none_or(|(b, _)| better(&run, b)) {
+                best = Some((run, side));
+            }
         }
     }
     let Some((run, side)) = best else {
@@ -1188,7 +1282,7 @@ where
             return Err(unreachable(displacement, residual));
         }
     }
-    let (cost, _) = path_length(&gait, &problem.metric, gradient_samples(problem.order));
+    let (cost, _) = path_length_in(&gait, &problem.metric, gradient_samples(problem.order))?;
     let efficiency = displacement[0] / cost;
     let objective = match problem.objective {
         Objective::X => displacement[0],

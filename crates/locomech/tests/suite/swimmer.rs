@@ -408,3 +408,97 @@ fn a_two_link_swimmer_cannot_swim_scallop_theorem() {
     assert!(g.x.abs() < 1e-12 && g.y.abs() < 1e-12 && g.theta.abs() < 1e-12, "{g:?}");
     assert_eq!(gait.period(), 2.0 * PI);
 }
+
+#[test]
+fn power_metric_partials_and_path_length_gradient_match_finite_differences() {
+    use locomech::connection::metric::{MetricField, ShapeMetric};
+    use locomech::gait::optimize::{coefficients, from_coefficients, path_length, path_length_in};
+    let sw = purcell();
+    let b = [0.4, -0.9];
+    let (m, dm) = sw.metric_with_partials(b).unwrap();
+    let h = 1e-6;
+    for k in 0..2 {
+        let (mut bp, mut bm) = (b, b);
+        bp[k] += h;
+        bm[k] -= h;
+        let fd =
+            (sw.power_metric(&SVector::from(bp)).unwrap() - sw.power_metric(&SVector::from(bm)).unwrap()) / (2.0 * h);
+        assert!((fd - dm[k]).amax() < 1e-8, "∂M/∂b{k}: {} vs {fd}", dm[k]);
+    }
+    assert!(m.cholesky().is_some(), "the power metric is positive definite: {m}");
+    let metric = ShapeMetric::Field(std::sync::Arc::new(sw.clone()));
+    assert_eq!(metric.name(), "power");
+    let gait = FourierGait::new(
+        [0.2, -0.1],
+        vec![[0.5, 0.3], [0.05, -0.02]],
+        vec![[0.1, -0.4], [0.03, 0.01]],
+        1.0,
+    )
+    .unwrap();
+    let (len, grad) = path_length_in(&gait, &metric, 512).unwrap();
+    let (fine, _) = path_length_in(&gait, &metric, 2048).unwrap();
+    assert!((len - fine).abs() < 1e-12 * len, "{len} vs {fine}");
+    let p = coefficients(&gait);
+    let h = 1e-6;
+    for j in 0..p.len() {
+        let (mut a, mut c) = (p.clone(), p.clone());
+        a[j] += h;
+        c[j] -= h;
+        let la = path_length_in(&from_coefficients::<2>(&a, 1.0).unwrap(), &metric, 512)
+            .unwrap()
+            .0;
+        let lc = path_length_in(&from_coefficients::<2>(&c, 1.0).unwrap(), &metric, 512)
+            .unwrap()
+            .0;
+        let fd = (la - lc) / (2.0 * h);
+        assert!(
+            (fd - grad[j]).abs() < 1e-7 * (1.0 + grad[j].abs()),
+            "∂L/∂p{j}: {} vs {fd}",
+            grad[j]
+        );
+    }
+    // a constant metric gives the plain path length
+    let g = nalgebra::SMatrix::<f64, 2, 2>::new(2.0, 0.3, 0.3, 1.0);
+    assert_eq!(
+        path_length_in(&gait, &ShapeMetric::Constant(g), 256).unwrap(),
+        path_length(&gait, &g, 256)
+    );
+}
+
+#[test]
+fn the_most_efficient_gait_in_the_power_metric_is_certified_and_costs_its_path_length() {
+    use locomech::gait::optimize::{GaitProblem, Objective, optimize, path_length_in};
+    use locomech::system::kinematic::KinematicChain;
+    let chain = KinematicChain::from(purcell());
+    let metric = chain.power_metric().unwrap();
+    let problem = GaitProblem::<2>::new(Objective::Efficiency, 1, 1.0, 0.1)
+        .unwrap()
+        .with_rtol(1e-8)
+        .unwrap()
+        .with_shape_metric(metric.clone())
+        .unwrap();
+    let o = optimize(&chain, &problem, None).unwrap();
+    assert!(o.converged, "{}", o.stop);
+    let (cost, _) = path_length_in(&o.gait, &metric, 1024).unwrap();
+    assert!((cost - o.cost).abs() < 1e-9 * cost);
+    assert!((o.efficiency - o.displacement[0] / o.cost).abs() < 1e-12);
+    // each optimum is the more efficient in its own metric
+    let plain = optimize(&chain, &problem_identity().with_rtol(1e-8).unwrap(), None).unwrap();
+    let plain_in_power = plain.displacement[0] / path_length_in(&plain.gait, &metric, 1024).unwrap().0;
+    let power_in_identity = o.displacement[0] / path_length_in(&o.gait, problem_identity().metric(), 1024).unwrap().0;
+    assert!(o.efficiency > plain_in_power, "{} vs {plain_in_power}", o.efficiency);
+    assert!(
+        plain.efficiency > power_in_identity,
+        "{} vs {power_in_identity}",
+        plain.efficiency
+    );
+    eprintln!(
+        "power: x = {}, cost {}, efficiency {}; identity: x = {}, cost {}, efficiency {}",
+        o.displacement[0], o.cost, o.efficiency, plain.displacement[0], plain.cost, plain.efficiency
+    );
+}
+
+fn problem_identity() -> locomech::gait::optimize::GaitProblem<2> {
+    locomech::gait::optimize::GaitProblem::<2>::new(locomech::gait::optimize::Objective::Efficiency, 1, 1.0, 0.1)
+        .unwrap()
+}

@@ -1,0 +1,222 @@
+//! Swimmers (`kind = "viscous-chain"`) through the command line: `snake connection|gait|
+//! curvature` on Purcell's swimmer give the SymPy oracle's numbers with the keys the wheeled
+//! snake prints, `gait optimize` runs in the power metric and its gait round-trips, and bad
+//! swimmer files get one-line errors.
+
+use crate::common::{entry, f, json, locomech, oracle};
+use serde_json::Value;
+use std::path::PathBuf;
+
+fn purcell() -> String {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/purcell-swimmer.toml");
+    p.to_str().unwrap().to_string()
+}
+
+fn keys(v: &Value) -> Vec<String> {
+    v.as_object().unwrap().keys().cloned().collect()
+}
+
+fn nums(v: &Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(f).collect()
+}
+
+fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol * scale)
+}
+
+#[test]
+fn purcell_swimmer_runs_the_snake_commands_with_the_oracle_numbers_and_the_snake_keys() {
+    let reference = oracle("swimmer_reference.json");
+    let case = entry(&reference["cases"], |c| c["name"] == "purcell-middle");
+    let path = purcell();
+    let snake = json(&["snake", "connection", "--shape", "0.5,-0.3", "--format", "json"]);
+    for p in case["points"].as_array().unwrap() {
+        let shape = nums(&p["shape"]);
+        let arg = format!("{},{}", shape[0], shape[1]);
+        let v = json(&[
+            "snake",
+            "connection",
+            "--robot",
+            &path,
+            "--shape",
+            &arg,
+            "--format",
+            "json",
+        ]);
+        assert_eq!(keys(&v), keys(&snake));
+        let a: Vec<f64> = v["A"].as_array().unwrap().iter().flat_map(nums).collect();
+        let want: Vec<f64> = p["A"].as_array().unwrap().iter().flat_map(nums).collect();
+        assert!(close(&a, &want, 1e-12), "{a:?} vs {want:?}");
+        assert!(close(&nums(&v["dA"]), &nums(&p["dA"][0]), 1e-12));
+        assert!(close(&nums(&v["bracket"]), &nums(&p["bracket"][0]), 1e-12));
+        assert_eq!(v["frame"], "link2");
+    }
+    let snake_gait = json(&[
+        "snake",
+        "gait",
+        "--amplitude",
+        "1,1",
+        "--phase",
+        "1.5",
+        "--format",
+        "json",
+    ]);
+    for g in case["gaits"].as_array().unwrap() {
+        let (c, b, ph) = (nums(&g["center"]), nums(&g["amplitude"]), nums(&g["phases"]));
+        let v = json(&[
+            "snake",
+            "gait",
+            "--robot",
+            &path,
+            "--amplitude",
+            &format!("{},{}", b[0], b[1]),
+            "--phase",
+            &format!("{}", ph[1]),
+            "--center",
+            &format!("{},{}", c[0], c[1]),
+            "--rtol",
+            "1e-12",
+            "--format",
+            "json",
+        ]);
+        assert_eq!(keys(&v), keys(&snake_gait));
+        assert!(close(&nums(&v["displacement"]), &nums(&g["displacement"]), 1e-9), "{v}");
+    }
+    let curv = json(&[
+        "snake",
+        "curvature",
+        "--robot",
+        &path,
+        "--grid",
+        "21",
+        "--format",
+        "json",
+    ]);
+    let snake_curv = json(&["snake", "curvature", "--grid", "21", "--format", "json"]);
+    assert_eq!(keys(&curv), keys(&snake_curv));
+    // a swimmer has no singular set: nothing is masked
+    assert_eq!(curv["summary"]["masked"], 0);
+    assert_eq!(curv["points"].as_array().unwrap().len(), 21 * 21);
+}
+
+#[test]
+fn purcell_gait_optimize_uses_the_power_metric_and_round_trips() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = purcell();
+    let base = [
+        "gait",
+        "optimize",
+        "--robot",
+        &path,
+        "--objective",
+        "efficiency",
+        "--order",
+        "1",
+        "--bound",
+        "1",
+        "--rtol",
+        "1e-9",
+        "--format",
+        "json",
+    ];
+    let power = json(&base);
+    assert_eq!(power["metric"], "power");
+    assert_eq!(power["converged"], true);
+    let gait = dir.path().join("gait.json");
+    std::fs::write(&gait, power["gait"].to_string()).unwrap();
+    let g = json(&[
+        "snake",
+        "gait",
+        "--robot",
+        &path,
+        "--gait",
+        gait.to_str().unwrap(),
+        "--rtol",
+        "1e-9",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(g["displacement"], power["displacement"]);
+    let mut identity = base.to_vec();
+    identity.extend(["--metric", "identity"]);
+    let plain = json(&identity);
+    assert_eq!(plain["metric"], "identity");
+    // different costs, different optima: the power optimum is the more efficient in power
+    assert!(f(&power["efficiency"]) > 0.0 && f(&plain["efficiency"]) > 0.0);
+    assert_ne!(power["gait"], plain["gait"]);
+    // the power metric needs a swimmer
+    let out = locomech(&[
+        "gait",
+        "optimize",
+        "--objective",
+        "efficiency",
+        "--order",
+        "1",
+        "--bound",
+        "1",
+        "--metric",
+        "power",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.trim_end().lines().count() == 1, "{err}");
+    assert!(err.contains("power"), "{err}");
+}
+
+#[test]
+fn bad_swimmer_files_get_one_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(purcell()).unwrap();
+    let cases: Vec<(&str, String, &[&str], &str)> = vec![
+        (
+            "zero-ratio",
+            text.replace("ratio = 2.0", "ratio = 0.0"),
+            &["snake", "connection", "--shape", "0,0"],
+            "drag.ratio",
+        ),
+        (
+            "negative-ratio",
+            text.replace("ratio = 2.0", "ratio = -2.0"),
+            &["snake", "connection", "--shape", "0,0"],
+            "drag.ratio",
+        ),
+        (
+            "nan-length",
+            text.replacen("length = 1.0", "length = nan", 1),
+            &["snake", "gait", "--amplitude", "1,1", "--phase", "1"],
+            "links[0].length",
+        ),
+        (
+            "unknown-key",
+            text.replace("ratio = 2.0", "ratoi = 2.0"),
+            &["snake", "connection", "--shape", "0,0"],
+            "ratoi",
+        ),
+        (
+            "two-links",
+            text.replacen("[[links]]\nlength = 1.0\n", "", 1)
+                .replace("link = 2", "link = 1"),
+            &["snake", "connection", "--shape", "0"],
+            "scallop",
+        ),
+        (
+            "singular-drag",
+            text.replace("tangential = 1.0\nratio = 2.0", "tangential = 0.0\nnormal = 2.0"),
+            &["snake", "connection", "--shape", "0,0"],
+            "singular shape",
+        ),
+    ];
+    for (name, body, args, key) in cases {
+        let file = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&file, &body).unwrap();
+        let mut a = args.to_vec();
+        let p = file.to_str().unwrap();
+        a.extend(["--robot", p]);
+        let out = locomech(&a);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+        assert!(err.contains(key), "{name} names {key}: {err}");
+    }
+}
