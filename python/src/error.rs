@@ -175,6 +175,7 @@ impl From<OptimizeError> for Error {
             | OptimizeError::NoFeasibleStart { .. }
             | OptimizeError::Unreachable { .. }
             | OptimizeError::Gait(_) => Kind::Invalid,
+            OptimizeError::Metric(c) => connection_kind(c),
             OptimizeError::Reconstruction(g) => gait_kind(g),
             OptimizeError::ConstraintViolated { .. } | OptimizeError::Solver(_) => Kind::Other,
         };

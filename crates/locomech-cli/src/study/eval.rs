@@ -17,7 +17,7 @@ use locomech::model::{AnyChain, AnyPlatform, Robot};
 use locomech::ode::OdeOptions;
 use locomech::system::beanie::BeanieParams;
 use locomech::system::beanie::{Beanies, Request, simulate_one};
-use locomech::system::wheeled_chain::WheeledChain;
+use locomech::system::kinematic::KinematicChain;
 use locomech::with_chain;
 use nalgebra::SVector;
 use std::collections::BTreeMap;
@@ -652,7 +652,7 @@ const SNAKE_GAIT_PARAMS: [Param; 21] = [
 const SNAKE_ROBOT_PARAMS: [&str; 5] = ["R", "R1", "R2", "R3", "frame"];
 
 /// What the snake commands take from a robot file.
-const CHAIN_ROBOTS: [&str; 2] = ["kinematic-chain", "on-platform"];
+const CHAIN_ROBOTS: [&str; 3] = ["kinematic-chain", "on-platform", "viscous-chain"];
 
 const SNAKE_GAIT_OUTPUTS: [Output; 15] = [
     f64_out("displacement_x"),
@@ -681,12 +681,13 @@ fn chain_of(p: &Params<'_>) -> Result<AnyChain> {
         Some(r) => match &r.robot {
             Robot::Chain(spec) => spec.any_chain().map_err(|e| r.error(e)),
             Robot::OnPlatform(spec) => spec.kinematics().any_chain().map_err(|e| r.error(e)),
+            Robot::Viscous(spec) => spec.any_chain().map_err(|e| r.error(e)),
             Robot::Mechanical(_) => Err(r.error("a `mechanical` system has no kinematic connection")),
         },
         None => {
             let frame = Frame::from_str(p.text("frame").unwrap_or("link1"), false)
                 .map_err(|e| anyhow::anyhow!("invalid frame: {e}"))?;
-            Ok(AnyChain::J2(snake::chain(&p.nums(&snake::LENGTH_NAMES), frame)?))
+            Ok(AnyChain::J2(snake::chain(&p.nums(&snake::LENGTH_NAMES), frame)?.into()))
         }
     }
 }
@@ -732,7 +733,7 @@ fn phases<const NB: usize>(p: &Params<'_>) -> Result<[f64; NB]> {
 }
 
 /// The harmonic gait of a point on an `NB`-joint chain.
-fn harmonic<const NB: usize>(_chain: &WheeledChain<NB>, p: &Params<'_>) -> Result<FourierGait<NB>> {
+fn harmonic<const NB: usize>(_chain: &KinematicChain<NB>, p: &Params<'_>) -> Result<FourierGait<NB>> {
     Ok(FourierGait::harmonic(
         per_joint::<NB>(p, "c", Some(0.0))?,
         per_joint::<NB>(p, "B", None)?,
@@ -1043,26 +1044,28 @@ impl GaitOptimize {
             clearance: p.need("clearance")?,
             max_iter: whole("max_iter")? as u64,
             rtol: p.need("rtol")?,
+            metric: crate::gait::MetricArg::File,
             format: crate::common::Format::Json,
         })
     }
 
     /// The problem on a chain (its cost in the robot file's `[metric]`, if any).
     fn problem<const NB: usize>(
-        _chain: &WheeledChain<NB>,
+        chain: &KinematicChain<NB>,
         p: &Params<'_>,
     ) -> Result<locomech::gait::optimize::GaitProblem<NB>> {
-        let metric = match p.robot {
+        let file = match p.robot {
             Some(r) => match &r.robot {
-                Robot::Chain(spec) => spec.metric::<NB>().map_err(|e| r.error(e))?,
-                _ => None,
+                Robot::Chain(spec) => crate::gait::FileMetric::Chain(spec.clone(), r.name.clone().into()),
+                Robot::Viscous(spec) => crate::gait::FileMetric::Viscous(spec.clone(), r.name.clone().into()),
+                _ => crate::gait::FileMetric::None,
             },
-            None => None,
+            None => crate::gait::FileMetric::None,
         };
-        crate::gait::problem::<NB>(&Self::settings(p)?, metric)
+        Ok(crate::gait::problem::<NB>(chain, &file, &Self::settings(p)?)?.0)
     }
 
-    fn cells<const NB: usize>(chain: &WheeledChain<NB>, p: &Params<'_>) -> Result<Vec<Cell>> {
+    fn cells<const NB: usize>(chain: &KinematicChain<NB>, p: &Params<'_>) -> Result<Vec<Cell>> {
         let set = Self::settings(p)?;
         let o = locomech::gait::optimize::optimize(chain, &Self::problem(chain, p)?, None)?;
         let residual = set.target.map_or(Cell::Null, |t| {

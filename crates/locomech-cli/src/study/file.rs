@@ -604,10 +604,7 @@ values = [0.5, 1]
                 &SWEEP.replace("beanie sweep", "beanie dance"),
                 "unknown command 'beanie dance'",
             ),
-            (
-                &format!("robot = \"r.toml\"\n{SWEEP}"),
-                "cannot read robot file r.toml",
-            ),
+            (&format!("robot = \"r.toml\"\n{SWEEP}"), "cannot read robot file r.toml"),
             (&format!("combine = \"zip\"\n{SWEEP}"), "zipped axes need equal lengths"),
             (&format!("combine = \"cross\"\n{SWEEP}"), "unknown combine 'cross'"),
             (&format!("outputs = [\"J\"]\n{SWEEP}"), "unknown output 'J'"),

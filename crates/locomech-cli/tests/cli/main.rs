@@ -20,3 +20,4 @@ mod robots;
 mod slurm;
 mod snake_cli;
 mod study;
+mod swim_cli;
