@@ -133,6 +133,7 @@ fn connection_kind(e: &ConnectionError) -> Kind {
     match e {
         ConnectionError::SingularShape { .. } => Kind::Singular,
         ConnectionError::NonFiniteShape { .. } => Kind::Invalid,
+        ConnectionError::NonFiniteInput { .. } => Kind::Invalid,
         ConnectionError::NotRepresentable { .. } => Kind::Other,
     }
 }

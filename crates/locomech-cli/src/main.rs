@@ -34,6 +34,7 @@ mod reproduce;
 mod robot;
 mod snake;
 mod study;
+mod swim;
 
 use clap::{Parser, Subcommand};
 use std::io::Write as _;
@@ -94,6 +95,8 @@ enum Command {
     Beanie(beanie::BeanieArgs),
     /// Reproduces the paper's figures (data, pictures, captions, index.html).
     Reproduce(reproduce::ReproduceArgs),
+    /// Swimmers in a viscous fluid that may move (uniform, shear and linear flows).
+    Swim(swim::SwimArgs),
     /// Parameter studies from a TOML file: plan, run (resumably, in shards), merge, Slurm job arrays.
     Study(study::StudyArgs),
 }
@@ -146,6 +149,7 @@ fn main() -> ExitCode {
         Command::Beanie(a) => beanie::run(a, &ui),
         Command::Reproduce(a) => reproduce::run(a, &ui),
         Command::Study(a) => study::run(a, &ui),
+        Command::Swim(a) => swim::run(a, &ui),
     };
     match result {
         Ok(code) => code,

@@ -441,7 +441,7 @@ struct GaitSpec<'a> {
 const MAX_GAIT_FILE: u64 = 1 << 20;
 
 /// Reads a Fourier gait from a JSON file, naming the file in errors.
-fn read_gait<const NB: usize>(path: &Path) -> Result<FourierGait<NB>> {
+pub(crate) fn read_gait<const NB: usize>(path: &Path) -> Result<FourierGait<NB>> {
     let text = common::read_text(path, "gait file", MAX_GAIT_FILE)?;
     serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("gait file {}: {e}", path.display()))
 }

@@ -220,3 +220,198 @@ fn bad_swimmer_files_get_one_line_errors() {
         assert!(err.contains(key), "{name} names {key}: {err}");
     }
 }
+
+/// `swim simulate`'s JSON: `{samples: [{t, pose: [x, y, θ], shape}], displacement}`.
+fn simulate(extra: &[&str]) -> Value {
+    let path = purcell();
+    let mut args = vec!["swim", "simulate", "--robot", &path, "--format", "json"];
+    args.extend(extra);
+    json(&args)
+}
+
+const CYCLE: &str = "6.283185307179586";
+
+#[test]
+fn swim_simulate_prints_poses_and_the_displacement_in_each_flow() {
+    let gait = [
+        "--amplitude",
+        "1,1",
+        "--phase",
+        "1.5707963267948966",
+        "--t-end",
+        CYCLE,
+        "--rtol",
+        "1e-12",
+    ];
+    let still = simulate(&gait);
+    assert_eq!(keys(&still), ["displacement", "samples"]);
+    let samples = still["samples"].as_array().unwrap();
+    assert_eq!(samples.len(), 201);
+    assert_eq!(keys(&samples[0]), ["pose", "shape", "t"]);
+    assert_eq!(nums(&samples[0]["pose"]), [0.0, 0.0, 0.0]);
+    assert_eq!(f(&samples[200]["t"]), std::f64::consts::TAU);
+    // in still fluid from the identity: the displacement of snake gait
+    let g = json(&[
+        "snake",
+        "gait",
+        "--robot",
+        &purcell(),
+        "--amplitude",
+        "1,1",
+        "--phase",
+        "1.5707963267948966",
+        "--rtol",
+        "1e-12",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        close(&nums(&still["displacement"]), &nums(&g["displacement"]), 1e-9),
+        "{still} {g}"
+    );
+    // a uniform flow adds U T
+    let mut uniform = gait.to_vec();
+    uniform.extend(["--flow", "uniform", "--velocity", "0.2,-0.3"]);
+    let u = simulate(&uniform);
+    let (d0, d1) = (nums(&still["displacement"]), nums(&u["displacement"]));
+    let t = std::f64::consts::TAU;
+    assert!((d1[0] - d0[0] - 0.2 * t).abs() < 1e-9 && (d1[1] - d0[1] + 0.3 * t).abs() < 1e-9);
+    assert!((d1[2] - d0[2]).abs() < 1e-10);
+    // a shear: the start's y adds γ y T to x, its heading changes everything
+    let mut shear = gait.to_vec();
+    shear.extend(["--flow", "shear", "--rate", "0.1"]);
+    let mut high = shear.clone();
+    high.extend(["--start", "0,2,0"]);
+    let mut turned = shear.clone();
+    turned.extend(["--start", "0,0,1.5707963267948966"]);
+    let (s0, s1, s2) = (simulate(&shear), simulate(&high), simulate(&turned));
+    let (a, b, c) = (
+        nums(&s0["displacement"]),
+        nums(&s1["displacement"]),
+        nums(&s2["displacement"]),
+    );
+    assert!((b[0] - a[0] - 0.1 * 2.0 * t).abs() < 1e-9 && (b[1] - a[1]).abs() < 1e-10);
+    assert!((c[2] - a[2]).abs() > 1e-2, "{a:?} {c:?}");
+    // CSV and table agree with JSON
+    let out = locomech(&[
+        "swim",
+        "simulate",
+        "--robot",
+        &purcell(),
+        "--amplitude",
+        "1,1",
+        "--phase",
+        "1.5707963267948966",
+        "--t-end",
+        CYCLE,
+        "--rtol",
+        "1e-12",
+        "--samples",
+        "4",
+        "--format",
+        "csv",
+    ]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().next().unwrap(), "t,x,y,theta,alpha1,alpha2");
+    assert_eq!(text.lines().count(), 6);
+}
+
+#[test]
+fn a_rigid_straight_swimmer_in_shear_turns_like_a_jeffery_rod() {
+    let v = simulate(&[
+        "--amplitude",
+        "0,0",
+        "--phase",
+        "0",
+        "--flow",
+        "shear",
+        "--rate",
+        "0.1",
+        "--start",
+        "0,0.5,2",
+        "--t-end",
+        "40",
+        "--samples",
+        "8",
+    ]);
+    for s in v["samples"].as_array().unwrap() {
+        let t = f(&s["t"]);
+        let want = 1.0f64.atan2(1.0 / 2.0f64.tan() + 0.1 * t);
+        let th = nums(&s["pose"])[2];
+        assert!((th - want).abs() < 1e-8, "t {t}: {th} vs {want}");
+    }
+}
+
+#[test]
+fn bad_swim_requests_get_one_line_errors() {
+    let path = purcell();
+    let snake = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/three-link-snake.toml");
+    let snake = snake.to_str().unwrap();
+    let base = ["--amplitude", "1,1", "--phase", "1", "--t-end", "1"];
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--flow", "shear", "--rate", "nan"], "finite"),
+        (vec!["--flow", "shear"], "--rate"),
+        (vec!["--flow", "uniform"], "--velocity"),
+        (vec!["--rate", "0.1"], "--flow none"),
+        (vec!["--flow", "uniform", "--velocity", "1"], "--velocity"),
+        (vec!["--flow", "linear", "--gradient", "1,2,3"], "--gradient"),
+        (vec!["--flow", "sheer", "--rate", "1"], "sheer"),
+        (vec!["--start", "0,0"], "--start"),
+        (vec!["--samples", "0"], "--samples"),
+    ];
+    for (extra, words) in cases {
+        let mut args = vec!["swim", "simulate", "--robot", &path];
+        args.extend(base);
+        args.extend(extra.iter());
+        let out = locomech(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && out.stdout.is_empty(), "{extra:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+        assert!(err.contains(words), "{extra:?}: {err}");
+    }
+    for args in [
+        vec![
+            "swim",
+            "simulate",
+            "--robot",
+            snake,
+            "--amplitude",
+            "1,1",
+            "--phase",
+            "1",
+            "--t-end",
+            "1",
+        ],
+        vec![
+            "swim",
+            "simulate",
+            "--robot",
+            &path,
+            "--amplitude",
+            "1,1",
+            "--phase",
+            "1",
+            "--t-end",
+            "-1",
+        ],
+        vec![
+            "swim",
+            "simulate",
+            "--robot",
+            &path,
+            "--amplitude",
+            "1,1,1",
+            "--phase",
+            "1",
+            "--t-end",
+            "1",
+        ],
+    ] {
+        let out = locomech(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.trim_end().lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+}

@@ -48,6 +48,14 @@ pub enum ConnectionError {
         /// The shape.
         shape: Vec<f64>,
     },
+    /// Another input of a velocity (a pose, a background flow) is NaN or infinite.
+    #[error("the {what} is not finite: {values:?}")]
+    NonFiniteInput {
+        /// Which input.
+        what: &'static str,
+        /// Its values.
+        values: Vec<f64>,
+    },
 }
 
 /// Formats a shape as `(α1, α2, …) = (…)`.

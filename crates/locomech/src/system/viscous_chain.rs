@@ -383,9 +383,18 @@ impl<const NB: usize> ViscousChain<NB> {
         gradient: [[f64; 2]; 2],
     ) -> Result<SVector<f64, 3>, ConnectionError> {
         crate::connection::check_finite(&b)?;
-        let flow_finite = velocity.iter().chain(gradient.iter().flatten()).all(|v| v.is_finite());
-        if !flow_finite || ![pose.x, pose.y, pose.theta].iter().all(|v| v.is_finite()) {
-            return Err(ConnectionError::NonFiniteShape { shape: b.to_vec() });
+        let flow: Vec<f64> = velocity.iter().chain(gradient.iter().flatten()).copied().collect();
+        if flow.iter().any(|v| !v.is_finite()) {
+            return Err(ConnectionError::NonFiniteInput {
+                what: "background flow (Ux, Uy, G11, G12, G21, G22)",
+                values: flow,
+            });
+        }
+        if ![pose.x, pose.y, pose.theta].iter().all(|v| v.is_finite()) {
+            return Err(ConnectionError::NonFiniteInput {
+                what: "pose (x, y, θ)",
+                values: vec![pose.x, pose.y, pose.theta],
+            });
         }
         let bv = SVector::<f64, NB>::from(b);
         let l = self.geometry.scale();

@@ -502,3 +502,199 @@ fn problem_identity() -> locomech::gait::optimize::GaitProblem<2> {
     locomech::gait::optimize::GaitProblem::<2>::new(locomech::gait::optimize::Objective::Efficiency, 1, 1.0, 0.1)
         .unwrap()
 }
+
+// --- a moving medium ------------------------------------------------------------------------
+
+mod flows {
+    use super::*;
+    use locomech::analysis::swim::{FlowFn, LinearFlow, RigidShape, SwimError, swim};
+
+    const T: f64 = 2.0 * PI;
+
+    fn circle() -> FourierGait<2> {
+        FourierGait::harmonic([0.0, 0.0], [1.0, 1.0], [0.0, FRAC_PI_2], 1.0).unwrap()
+    }
+
+    fn o() -> OdeOptions {
+        OdeOptions::with_tolerances(1e-12, 1e-14)
+    }
+
+    /// `x(t) = x_still(t) + ∫₀ᵗ U`, `θ(t) = θ_still(t)`, for a time-dependent `U(t)` and a start
+    /// away from the origin: the heading's equation does not see a uniform flow, so the flow's
+    /// translation adds to the still-fluid motion in the world frame.
+    #[test]
+    fn a_uniform_flow_adds_its_own_displacement() {
+        let sw = purcell();
+        let start = Pose::new(0.3, -1.2, 0.7);
+        let u = |t: f64| [0.2 + 0.1 * (1.3 * t).cos(), -0.15 * (0.7 * t).sin()];
+        let flow = FlowFn(move |t: f64| (u(t), [[0.0; 2]; 2]));
+        let integral = |t: f64| {
+            [
+                0.2 * t + 0.1 * (1.3 * t).sin() / 1.3,
+                -0.15 * (1.0 - (0.7 * t).cos()) / 0.7,
+            ]
+        };
+        let still = swim(&sw, &circle(), &LinearFlow::STILL, start, 3.0 * T, 90, &o()).unwrap();
+        let moving = swim(&sw, &circle(), &flow, start, 3.0 * T, 90, &o()).unwrap();
+        for (a, b) in still.samples.iter().zip(&moving.samples) {
+            let shift = integral(a.t);
+            assert!((b.pose.x - a.pose.x - shift[0]).abs() < 1e-9, "t = {}", a.t);
+            assert!((b.pose.y - a.pose.y - shift[1]).abs() < 1e-9, "t = {}", a.t);
+            assert!((b.pose.theta - a.pose.theta).abs() < 1e-10, "t = {}", a.t);
+            assert_eq!(a.shape, b.shape);
+        }
+        // the still-fluid swim is the reconstruction, from any start (left invariance)
+        let one = swim(&sw, &circle(), &LinearFlow::STILL, start, T, 10, &o()).unwrap();
+        let g: [f64; 3] = reconstruct(&sw, &circle(), &opts()).unwrap().displacement.into();
+        let rel: [f64; 3] = one.relative.into();
+        assert!(rel_err(&rel, &g) < 1e-9, "{rel:?} vs {g:?}");
+    }
+
+    /// A straight rigid chain in shear `u = (γ y, 0)` turns at `θ̇ = −γ sin²θ` (Jeffery's orbit
+    /// of an infinitely slender rod: `cot θ = cot θ₀ + γ t`), whatever its drag ratio, length
+    /// or frame, and wherever it is.
+    #[test]
+    fn straight_rigid_chains_turn_like_slender_rods_whatever_their_drag() {
+        let gamma = 0.1;
+        let shear = LinearFlow::shear(gamma).unwrap();
+        for ratio in [1.1, 2.0, 5.0, 40.0] {
+            for frame in [
+                BodyFrame::Middle,
+                BodyFrame::Link1,
+                BodyFrame::Link { index: 2, offset: 0.3 },
+            ] {
+                let sw = ViscousChain::purcell(ratio, frame.clone()).unwrap();
+                for th in [0.0, 0.4, 1.3, 2.9, -0.8] {
+                    for y in [0.0, 2.5] {
+                        let xi = sw
+                            .flow_twist([0.0, 0.0], &Pose::new(1.0, y, th), [0.0; 2], shear.gradient())
+                            .unwrap();
+                        let want = -gamma * th.sin().powi(2);
+                        assert!(
+                            (xi[2] - want).abs() < 1e-15,
+                            "ratio {ratio} {frame:?} θ {th}: {} vs {want}",
+                            xi[2]
+                        );
+                    }
+                }
+                let th0 = 2.0;
+                let run = swim(
+                    &sw,
+                    &RigidShape([0.0, 0.0]),
+                    &shear,
+                    Pose::new(0.0, 0.5, th0),
+                    60.0,
+                    12,
+                    &o(),
+                )
+                .unwrap();
+                for s in &run.samples {
+                    let cot = 1.0 / th0.tan() + gamma * s.t;
+                    let want = (1.0f64).atan2(cot);
+                    assert!(
+                        (s.pose.theta - want).abs() < 1e-9,
+                        "ratio {ratio} t {}: {} vs {want}",
+                        s.t,
+                        s.pose.theta
+                    );
+                }
+            }
+        }
+    }
+
+    /// A bent rigid shape turns at `θ̇ = −γ/2 + (γ/2)(B₁ cos 2θ + B₂ sin 2θ)` with the constants
+    /// of its drag tensor (the oracle's), so it turns by π in `2π / (γ √(1 − B²))`.
+    #[test]
+    fn bent_rigid_shapes_turn_with_the_period_of_their_drag_tensor() {
+        let data = reference();
+        let c = case(&data, "purcell-middle");
+        let sw = swimmer_of::<2>(c);
+        let mut checked = 0;
+        for s in c["shear"].as_array().unwrap() {
+            let Some(half) = s["half_turn_time"].as_f64() else {
+                continue;
+            };
+            let b = array::<2>(&s["shape"]);
+            let gamma = s["gamma"].as_f64().unwrap();
+            let flow = LinearFlow::shear(gamma).unwrap();
+            for th0 in [0.0, 1.0] {
+                let run = swim(&sw, &RigidShape(b), &flow, Pose::new(0.0, 0.0, th0), half, 4, &o()).unwrap();
+                let turned = run.displacement[2];
+                assert!((turned + PI).abs() < 1e-8, "{b:?}: turned {turned} in {half}");
+            }
+            checked += 1;
+        }
+        assert_eq!(checked, 2);
+    }
+
+    /// In shear the net motion of a gait depends on where it starts: on `θ₀` through the flow's
+    /// strain and vorticity seen by the body, and on `y₀` exactly through the extra uniform
+    /// flow `(γ y₀, 0)`, which adds `γ y₀ T` to `x` and nothing else. In still fluid the body-frame
+    /// displacement is the same from every start.
+    #[test]
+    fn in_shear_a_gaits_displacement_depends_on_its_start() {
+        let sw = purcell();
+        let gamma = 0.1;
+        let shear = LinearFlow::shear(gamma).unwrap();
+        let run = |flow: &LinearFlow, y0: f64, th0: f64| {
+            swim(&sw, &circle(), flow, Pose::new(0.0, y0, th0), T, 4, &o()).unwrap()
+        };
+        let still: Vec<[f64; 3]> = [0.0, FRAC_PI_2, 2.0]
+            .iter()
+            .map(|th| run(&LinearFlow::STILL, 0.7, *th).relative.into())
+            .collect();
+        for s in &still[1..] {
+            assert!(rel_err(s, &still[0]) < 1e-9, "{s:?} vs {:?}", still[0]);
+        }
+        let a: [f64; 3] = run(&shear, 0.0, 0.0).relative.into();
+        let b: [f64; 3] = run(&shear, 0.0, FRAC_PI_2).relative.into();
+        let spread = (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max);
+        assert!(spread > 1e-2, "{a:?} vs {b:?}");
+        for th0 in [0.0, 1.1] {
+            let low = run(&shear, 0.0, th0);
+            let high = run(&shear, 1.5, th0);
+            assert!((high.displacement[0] - low.displacement[0] - gamma * 1.5 * T).abs() < 1e-9);
+            assert!((high.displacement[1] - low.displacement[1]).abs() < 1e-10);
+            assert!((high.displacement[2] - low.displacement[2]).abs() < 1e-10);
+        }
+        eprintln!("still g(T) = {:?}; shear θ0 = 0: {a:?}, θ0 = π/2: {b:?}", still[0]);
+    }
+
+    #[test]
+    fn bad_flows_and_swims_are_typed_errors() {
+        assert!(LinearFlow::shear(f64::NAN).is_err());
+        assert!(LinearFlow::uniform([f64::INFINITY, 0.0]).is_err());
+        assert!(LinearFlow::new([0.0; 2], [[0.0, f64::NAN], [0.0, 0.0]]).is_err());
+        let sw = purcell();
+        let flow = LinearFlow::STILL;
+        for (t, n, start) in [
+            (0.0, 10, Pose::identity()),
+            (-1.0, 10, Pose::identity()),
+            (f64::NAN, 10, Pose::identity()),
+            (1.0, 0, Pose::identity()),
+            (1.0, 10, Pose::new(f64::NAN, 0.0, 0.0)),
+        ] {
+            let e = swim(&sw, &circle(), &flow, start, t, n, &o()).unwrap_err();
+            assert!(matches!(e, SwimError::Parameter(_)), "{e}");
+        }
+        // a flow that turns NaN midway is reported, not integrated
+        let bad = FlowFn(|t: f64| ([if t > 1.0 { f64::NAN } else { 0.0 }, 0.0], [[0.0; 2]; 2]));
+        assert!(swim(&sw, &circle(), &bad, Pose::identity(), 2.0, 4, &o()).is_err());
+        // the singular drag balance of a chain without tangential drag, held straight
+        let slide = ViscousLink {
+            length: 1.0,
+            drag: Drag::new(0.0, 2.0).unwrap(),
+        };
+        let sliding = ViscousChain::<2>::from_links(vec![slide; 3], BodyFrame::Middle).unwrap();
+        let e = swim(
+            &sliding,
+            &RigidShape([0.0, 0.0]),
+            &LinearFlow::shear(0.1).unwrap(),
+            Pose::identity(),
+            1.0,
+            4,
+            &o(),
+        );
+        assert!(e.is_err());
+    }
+}

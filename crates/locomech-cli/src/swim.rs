@@ -1,0 +1,347 @@
+//! `locomech swim …`: swimmers (robot files of kind `viscous-chain`) in a moving fluid —
+//! `swim simulate` integrates the world pose of a swimmer running a gait in still fluid, a
+//! uniform flow, a shear `u = (γ y, 0)` or any linear flow.
+
+use crate::common::{self, Format, Numbers, exactly, print_csv, print_json};
+use crate::output::{fmt, num};
+use crate::robot::load;
+use crate::snake::{lags, read_gait, values};
+use anyhow::{Result, anyhow, bail};
+use clap::{Args, Subcommand, ValueEnum};
+use locomech::analysis::swim::{LinearFlow, RigidShape, Swim, swim};
+use locomech::gait::{FourierGait, Gait};
+use locomech::lie::Pose;
+use locomech::model::Robot;
+use locomech::ode::OdeOptions;
+use locomech::system::viscous_chain::ViscousChain;
+use locomech::with_chain;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Arguments of `locomech swim`.
+#[derive(Args)]
+pub struct SwimArgs {
+    #[command(subcommand)]
+    command: SwimCommand,
+}
+
+/// The background flow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+enum FlowArg {
+    /// Still fluid.
+    #[default]
+    None,
+    /// A uniform flow U = --velocity.
+    Uniform,
+    /// The shear u = (γ y, 0), γ = --rate (plus --velocity, if given).
+    Shear,
+    /// u = U + G X with G = --gradient (plus U = --velocity, if given).
+    Linear,
+}
+
+#[derive(Subcommand)]
+enum SwimCommand {
+    /// The motion of a swimmer running a gait in a background flow: world pose and shape at
+    /// equal time steps, and the world-frame displacement.
+    Simulate {
+        /// A robot file of kind viscous-chain (see docs/robot-files.md).
+        #[arg(long, value_name = "FILE.toml")]
+        robot: PathBuf,
+        /// The background flow.
+        #[arg(long, value_enum, default_value_t)]
+        flow: FlowArg,
+        /// Shear rate γ of --flow shear (1/time).
+        #[arg(long, value_name = "γ", allow_hyphen_values = true, value_parser = common::finite)]
+        rate: Option<f64>,
+        /// Flow velocity Ux,Uy at the origin: --flow uniform, or added to shear and linear flows.
+        #[arg(long, value_name = "UX,UY", allow_hyphen_values = true, value_parser = common::list)]
+        velocity: Option<Numbers>,
+        /// Velocity gradient G11,G12,G21,G22 (G_rc = ∂u_r/∂X_c) of --flow linear.
+        #[arg(long, value_name = "G11,G12,G21,G22", allow_hyphen_values = true, value_parser = common::list)]
+        gradient: Option<Numbers>,
+        /// Amplitudes B1,B2,… (one per joint; all zero: the shape is held at --center).
+        #[arg(
+            long,
+            value_name = "B1,B2,…",
+            allow_hyphen_values = true,
+            required_unless_present = "gait",
+            value_parser = common::list
+        )]
+        amplitude: Option<Numbers>,
+        /// Phase lags φ2,… of joints 2, … behind joint 1 (radians).
+        #[arg(
+            long,
+            value_name = "PHI,…",
+            allow_hyphen_values = true,
+            required_unless_present = "gait",
+            value_parser = common::list
+        )]
+        phase: Option<Numbers>,
+        /// Centre c1,c2,… [default: 0 for every joint].
+        #[arg(long, value_name = "C1,C2,…", allow_hyphen_values = true, value_parser = common::list)]
+        center: Option<Numbers>,
+        /// A Fourier gait (the JSON of snake gait and gait optimize) instead of
+        /// --amplitude/--phase/--center.
+        #[arg(long, value_name = "FILE.json", conflicts_with_all = ["amplitude", "phase", "center", "frequency"])]
+        gait: Option<PathBuf>,
+        /// Angular frequency ω of the gait (rad per unit time).
+        #[arg(long, value_name = "W", default_value = "1", allow_hyphen_values = true, value_parser = common::finite)]
+        frequency: f64,
+        /// The start pose x,y,θ of the body frame in the world.
+        #[arg(long, value_name = "X,Y,THETA", allow_hyphen_values = true, value_parser = common::list)]
+        start: Option<Numbers>,
+        /// Final time.
+        #[arg(long, value_name = "T", allow_hyphen_values = true, value_parser = common::finite)]
+        t_end: f64,
+        /// Time steps sampled (samples + 1 points, both ends).
+        #[arg(long, value_name = "N", default_value = "200", value_parser = common::count)]
+        samples: usize,
+        /// Relative tolerance of the integration.
+        #[arg(long, default_value = "1e-10", allow_hyphen_values = true, value_parser = common::finite)]
+        rtol: f64,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+}
+
+/// The most samples printed.
+const MAX_SAMPLES: usize = 100_000;
+
+/// What `swim simulate` was asked for, checked.
+struct Request<'a> {
+    flow: LinearFlow,
+    amplitude: Option<&'a [f64]>,
+    phase: Option<&'a [f64]>,
+    center: Option<&'a [f64]>,
+    gait: Option<&'a Path>,
+    omega: f64,
+    start: Pose<f64>,
+    t_end: f64,
+    samples: usize,
+    opts: OdeOptions,
+    format: Format,
+}
+
+/// The flow of the flags, each flag allowed only where it means something.
+fn flow_of(flow: FlowArg, rate: Option<f64>, velocity: Option<&[f64]>, gradient: Option<&[f64]>) -> Result<LinearFlow> {
+    let velocity = velocity.map(|v| exactly::<2>(v, "--velocity UX,UY")).transpose()?;
+    let gradient = gradient
+        .map(|g| exactly::<4>(g, "--gradient G11,G12,G21,G22"))
+        .transpose()?;
+    let only = |ok: bool, flag: &str, what: &str| -> Result<()> {
+        if ok {
+            Ok(())
+        } else {
+            bail!("{flag} is {what}, not of --flow {}", flow_name(flow))
+        }
+    };
+    only(
+        rate.is_none() || flow == FlowArg::Shear,
+        "--rate",
+        "the rate of --flow shear",
+    )?;
+    only(
+        gradient.is_none() || flow == FlowArg::Linear,
+        "--gradient",
+        "the gradient of --flow linear",
+    )?;
+    only(
+        velocity.is_none() || flow != FlowArg::None,
+        "--velocity",
+        "the velocity of a moving fluid (--flow uniform, shear or linear)",
+    )?;
+    let u = velocity.unwrap_or([0.0; 2]);
+    Ok(match flow {
+        FlowArg::None => LinearFlow::STILL,
+        FlowArg::Uniform => {
+            let u = velocity.ok_or_else(|| anyhow!("--flow uniform needs --velocity UX,UY"))?;
+            LinearFlow::uniform(u)?
+        }
+        FlowArg::Shear => {
+            let g = rate.ok_or_else(|| anyhow!("--flow shear needs --rate γ"))?;
+            LinearFlow::new(u, [[0.0, g], [0.0, 0.0]])?
+        }
+        FlowArg::Linear => {
+            let g = gradient.ok_or_else(|| anyhow!("--flow linear needs --gradient G11,G12,G21,G22"))?;
+            LinearFlow::new(u, [[g[0], g[1]], [g[2], g[3]]])?
+        }
+    })
+}
+
+fn flow_name(f: FlowArg) -> &'static str {
+    match f {
+        FlowArg::None => "none",
+        FlowArg::Uniform => "uniform",
+        FlowArg::Shear => "shear",
+        FlowArg::Linear => "linear",
+    }
+}
+
+/// Runs `locomech swim …`.
+pub fn run(args: SwimArgs, ui: &common::Ui) -> Result<ExitCode> {
+    match args.command {
+        SwimCommand::Simulate {
+            robot,
+            flow,
+            rate,
+            velocity,
+            gradient,
+            amplitude,
+            phase,
+            center,
+            gait,
+            frequency,
+            start,
+            t_end,
+            samples,
+            rtol,
+            format,
+        } => {
+            let flow = flow_of(flow, rate, velocity.as_deref(), gradient.as_deref())?;
+            if t_end <= 0.0 {
+                bail!("invalid --t-end {}: the final time must be positive", num(t_end));
+            }
+            if !(1..=MAX_SAMPLES).contains(&samples) {
+                bail!("invalid --samples {samples}: expected 1 to {MAX_SAMPLES}");
+            }
+            crate::snake::check_rtol(rtol)?;
+            let start = match start.as_deref() {
+                Some(s) => {
+                    let [x, y, th] = exactly::<3>(s, "--start X,Y,THETA")?;
+                    Pose::new(x, y, th)
+                }
+                None => Pose::identity(),
+            };
+            let spec = match load(&robot)? {
+                Robot::Viscous(spec) => spec,
+                other => bail!(
+                    "{}: kind: swim commands need kind = \"viscous-chain\" (links with their drag); this file describes a `{}`",
+                    robot.display(),
+                    other.kind()
+                ),
+            };
+            let chain = spec.any_chain().map_err(|e| anyhow!("{}: {e}", robot.display()))?;
+            let req = Request {
+                flow,
+                amplitude: amplitude.as_deref(),
+                phase: phase.as_deref(),
+                center: center.as_deref(),
+                gait: gait.as_deref(),
+                omega: frequency,
+                start,
+                t_end,
+                samples,
+                opts: OdeOptions::with_tolerances(rtol, rtol * 1e-3),
+                format,
+            };
+            let started = std::time::Instant::now();
+            let code = with_chain!(chain, c => {
+                let sw = c
+                    .as_viscous()
+                    .ok_or_else(|| anyhow!("{}: not a swimmer", robot.display()))?;
+                simulate(sw, &req)
+            })?;
+            ui.detail(format!("swum in {:.3} s", started.elapsed().as_secs_f64()));
+            Ok(code)
+        }
+    }
+}
+
+/// `swim simulate` for a swimmer with `NB` joints.
+fn simulate<const NB: usize>(chain: &ViscousChain<NB>, req: &Request<'_>) -> Result<ExitCode> {
+    let out = match req.gait {
+        Some(path) => {
+            let gait = read_gait::<NB>(path)?;
+            run_gait(chain, &gait, req)?
+        }
+        None => {
+            let amplitude = values::<NB>(req.amplitude.unwrap_or_default(), "--amplitude", "B")?;
+            let center = match req.center {
+                Some(c) => values::<NB>(c, "--center", "C")?,
+                None => [0.0; NB],
+            };
+            let phases = lags::<NB>(req.phase.unwrap_or_default())?;
+            if amplitude.iter().all(|a| *a == 0.0) {
+                // a rigid swimmer: the shape held at the centre
+                locomech::gait::check_omega(req.omega)?;
+                run_gait(chain, &RigidShape(center), req)?
+            } else {
+                let gait = FourierGait::harmonic(center, amplitude, phases, req.omega)?;
+                run_gait(chain, &gait, req)?
+            }
+        }
+    };
+    print_swim(&out, req.format)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_gait<const NB: usize, G: Gait<NB>>(chain: &ViscousChain<NB>, gait: &G, req: &Request<'_>) -> Result<Swim<NB>> {
+    Ok(swim(
+        chain,
+        gait,
+        &req.flow,
+        req.start,
+        req.t_end,
+        req.samples,
+        &req.opts,
+    )?)
+}
+
+fn print_swim<const NB: usize>(s: &Swim<NB>, format: Format) -> Result<()> {
+    match format {
+        Format::Json => {
+            let samples: Vec<serde_json::Value> = s
+                .samples
+                .iter()
+                .map(|p| json!({"t": p.t, "pose": [p.pose.x, p.pose.y, p.pose.theta], "shape": p.shape.to_vec()}))
+                .collect();
+            print_json(&json!({"samples": samples, "displacement": s.displacement}))
+        }
+        Format::Csv => {
+            let mut header: Vec<String> = ["t", "x", "y", "theta"].iter().map(|c| c.to_string()).collect();
+            header.extend((1..=NB).map(|k| format!("alpha{k}")));
+            let rows: Vec<Vec<String>> = s
+                .samples
+                .iter()
+                .map(|p| {
+                    let mut r = vec![num(p.t), num(p.pose.x), num(p.pose.y), num(p.pose.theta)];
+                    r.extend(p.shape.iter().map(|v| num(*v)));
+                    r
+                })
+                .collect();
+            let header: Vec<&str> = header.iter().map(String::as_str).collect();
+            print_csv(&header, &rows)
+        }
+        Format::Table => {
+            let d = s.displacement;
+            outln!(
+                "displacement (world)   x {}   y {}   θ {}",
+                fmt(d[0]),
+                fmt(d[1]),
+                fmt(d[2])
+            );
+            let r = s.relative;
+            outln!(
+                "in the start frame     x {}   y {}   θ {}",
+                fmt(r.x),
+                fmt(r.y),
+                fmt(r.theta)
+            );
+            let shape: String = (1..=NB).map(|k| format!("{:>15}", format!("α{k}"))).collect();
+            outln!("{:>15}{:>15}{:>15}{:>15}{shape}", "t", "x", "y", "θ");
+            for p in &s.samples {
+                let cells: String = p.shape.iter().map(|v| format!("{:>15}", fmt(*v))).collect();
+                outln!(
+                    "{:>15}{:>15}{:>15}{:>15}{cells}",
+                    fmt(p.t),
+                    fmt(p.pose.x),
+                    fmt(p.pose.y),
+                    fmt(p.pose.theta)
+                );
+            }
+            Ok(())
+        }
+    }
+}
