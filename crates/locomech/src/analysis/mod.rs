@@ -1,9 +1,10 @@
 //! Analyses built on the engines and robots: harmonic balance of the heading along a gait,
-//! driving a passive robot with platform inputs, designing least-effort platform inputs, and (for the beanie) stability and frequency
-//! responses.
+//! driving a passive robot with platform inputs, designing least-effort platform inputs, (for
+//! the beanie) stability and frequency responses, and swimmers in a moving fluid.
 
 pub mod design;
 pub mod drive;
 pub mod frequency;
 pub mod harmonic;
 pub mod stability;
+pub mod swim;
