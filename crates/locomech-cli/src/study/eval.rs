@@ -1028,10 +1028,11 @@ impl GaitOptimize {
                 o.name()
             ),
         };
-        let whole = |n: &str| -> Result<usize> {
+        // whole numbers (checked when the file is read) within their ranges
+        let whole = |n: &str, most: f64| -> Result<usize> {
             let v = p.need(n)?;
-            if !(1.0..=1e9).contains(&v) {
-                bail!("invalid {n} {v:?}: must be a whole number from 1 to 10⁹");
+            if !(1.0..=most).contains(&v) {
+                bail!("invalid {n} {v:?}: must be a whole number from 1 to {most}");
             }
             Ok(v as usize)
         };
@@ -1039,10 +1040,10 @@ impl GaitOptimize {
             objective,
             target,
             target_tol: p.need("target_tol")?,
-            order: whole("order")?,
+            order: whole("order", locomech::gait::optimize::MAX_ORDER as f64)?,
             bound: p.need("bound")?,
             clearance: p.need("clearance")?,
-            max_iter: whole("max_iter")? as u64,
+            max_iter: whole("max_iter", 1e9)? as u64,
             rtol: p.need("rtol")?,
             metric: crate::gait::MetricArg::File,
             format: crate::common::Format::Json,

@@ -3,6 +3,7 @@
 //! errors, the status and the Slurm scripts say what they should, and the Parquet results read
 //! back as the CSV.
 
+use crate::common::json;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -71,17 +72,6 @@ fn cell<'a>(header: &[String], row: &'a [String], name: &str) -> &'a str {
         .position(|h| h == name)
         .unwrap_or_else(|| panic!("no column {name}"));
     &row[k]
-}
-
-/// Runs a command that must succeed; returns its stdout as JSON.
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = run(args, "2");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
 }
 
 /// A robot-file study reads its robot relative to the study file, carries the robot's bytes in
@@ -397,6 +387,11 @@ fn bad_study_files_and_shards_are_one_line_errors() {
             "command = \"gait optimize\"\n[params]\nobjective = \"target\"\norder = 1\n[[axes]]\nname = \"bound\"\nvalues = [1]\n"
                 .to_string(),
             "needs the parameters target_x, target_y and target_theta",
+        ),
+        (
+            "command = \"gait optimize\"\n[params]\nobjective = \"x\"\norder = 1e12\n[[axes]]\nname = \"bound\"\nvalues = [1e300, 1e-300]\n"
+                .to_string(),
+            "invalid order 1000000000000.0: must be a whole number from 1 to 5",
         ),
         (
             SMALL.replace("t_end = 60", "t_end = 1"),
