@@ -13,7 +13,9 @@ use locomech::figures::platform::{
     AveragePlatformCurv, BodyPlatformControl, PlatformCurv, RotationPlatformCurv, UvPlatformFeedback,
 };
 use locomech::figures::snake::TlEd;
+use locomech::figures::swim::{AmplitudeRow, PurcellOptimal, PurcellStokes, ShearSwimmer, SwimmerOptimum};
 use locomech_plot::{Band, Chart, Color, ColorScale, Curve, Figure, Heatmap, Panel, Transform};
+use std::f64::consts::PI;
 
 /// Axis labels of the joint angles.
 const ALPHA: [&str; 2] = ["α_1 (rad)", "α_2 (rad)"];
@@ -782,5 +784,213 @@ pub fn four_link_stokes(f: &FourLinkStokes) -> Figure {
     let mut fig = Figure::grid(panels, 2);
     fig.panel_size = (560, 440);
     fig.share_color_scale();
+    fig
+}
+
+/// Fig. purcellOptimal: `d(−A)_x` with the two optima, and their motion over a cycle.
+pub fn purcell_optimal(f: &PurcellOptimal) -> Figure {
+    let b = f.params.bound;
+    let mut map = field_heatmap(
+        &f.field,
+        0,
+        &format!("Purcell's swimmer (c_n/c_t = {}): d(−A)_x", f.params.ratio),
+        "d(−A)_x (link lengths per rad²)",
+        ColorScale::Diverging,
+        Transform::Linear,
+    );
+    map.curves.push(
+        Curve::new(vec![(-b, -b), (b, -b), (b, b), (-b, b), (-b, -b)])
+            .color(Color::Gray)
+            .dotted()
+            .width(2)
+            .label(format!("joint bounds ±{b} rad")),
+    );
+    let gait = |o: &SwimmerOptimum, color: Color, dashed: bool| {
+        let c = Curve::new(o.path.iter().map(|p| (p[0], p[1])).collect())
+            .color(color)
+            .width(3)
+            .arrows(4)
+            .start()
+            .label(format!(
+                "most efficient, {} metric: x = {} per cycle",
+                o.metric,
+                fmt2(o.optimum.displacement[0])
+            ));
+        if dashed { c.dashed() } else { c }
+    };
+    map.curves.push(gait(&f.identity, Color::Black, false));
+    map.curves.push(gait(&f.power, Color::Purple, true));
+    let motion = |o: &SwimmerOptimum, color: Color, dashed: bool| {
+        let c = Curve::new(o.motion.iter().map(|p| (p[0], p[1])).collect())
+            .color(color)
+            .width(2)
+            .start()
+            .label(format!(
+                "{} optimum: efficiency {} (identity), {} (power)",
+                o.metric,
+                fmt2(o.efficiency_identity),
+                fmt2(o.efficiency_power)
+            ));
+        if dashed { c.dashed() } else { c }
+    };
+    let mut chart = Chart::new(
+        "the middle link's centre over one cycle",
+        "x (link lengths)",
+        "y (link lengths)",
+    )
+    .with_curve(motion(&f.identity, Color::Black, false))
+    .with_curve(motion(&f.power, Color::Purple, true))
+    .equal_aspect();
+    for (o, c) in [(&f.identity, Color::Black), (&f.power, Color::Purple)] {
+        chart
+            .markers
+            .push((o.optimum.displacement[0], o.optimum.displacement[1], c));
+    }
+    let mut fig = Figure::grid(vec![Panel::Heatmap(map), Panel::Chart(chart)], 2);
+    fig.panel_size = (640, 540);
+    fig
+}
+
+/// Fig. purcellStokes: displacement per cycle against radius, and the estimates' errors.
+pub fn purcell_stokes(f: &PurcellStokes) -> Figure {
+    let series =
+        |g: fn(&AmplitudeRow) -> f64| -> Vec<(f64, f64)> { f.rows.iter().map(|r| (r.amplitude, g(r))).collect() };
+    let mut x = Chart::new(
+        format!(
+            "clockwise circles about the straight shape (c = {} per rad²)",
+            fmt2(f.coefficient)
+        ),
+        "radius a (rad)",
+        "x per cycle (link lengths)",
+    )
+    .with_curve(
+        Curve::new(series(|r| r.exact))
+            .color(Color::Black)
+            .width(3)
+            .label("exact g(T)"),
+    )
+    .with_curve(
+        Curve::new(series(|r| r.corrected))
+            .color(Color::Blue)
+            .dashed()
+            .label("∬(−dA + [A_1, A_2])"),
+    )
+    .with_curve(
+        Curve::new(series(|r| r.plain))
+            .color(Color::Red)
+            .dotted()
+            .label("∬(−dA)"),
+    )
+    .with_curve(
+        Curve::new(series(|r| r.law))
+            .color(Color::Gray)
+            .dashed()
+            .label("π a² c"),
+    );
+    for r in &f.rows {
+        x.markers.push((r.amplitude, r.exact, Color::Black));
+    }
+    let err = |g: fn(&AmplitudeRow) -> f64| -> Vec<(f64, f64)> {
+        f.rows
+            .iter()
+            .map(|r| (r.amplitude, PurcellStokes::error(r, g(r))))
+            .collect()
+    };
+    let mut e = Chart::new(
+        "relative error of the estimates",
+        "radius a (rad)",
+        "|estimate − x| / x",
+    )
+    .with_curve(
+        Curve::new(err(|r| r.corrected))
+            .color(Color::Blue)
+            .dashed()
+            .label("∬(−dA + [A_1, A_2])"),
+    )
+    .with_curve(Curve::new(err(|r| r.law)).color(Color::Gray).dashed().label("π a² c"))
+    .with_curve(Curve::new(err(|r| r.plain)).color(Color::Red).dotted().label("∬(−dA)"));
+    let top = f
+        .rows
+        .iter()
+        .map(|r| PurcellStokes::error(r, r.plain))
+        .fold(0.0, f64::max);
+    e.y_range = Some((0.0, top * 1.35));
+    let mut fig = Figure::grid(vec![Panel::Chart(x), Panel::Chart(e)], 2);
+    fig.panel_size = (600, 460);
+    fig
+}
+
+/// Fig. shearSwimmer: trajectories, headings, and one cycle's displacement against the start.
+pub fn shear_swimmer(f: &ShearSwimmer) -> Figure {
+    let colors = [Color::Blue, Color::Red, Color::Green, Color::Orange];
+    let p = &f.params;
+    let mut paths = Chart::new(
+        format!("{} cycles in u = (γ y, 0), γ = {}", p.cycles, p.rate),
+        "x (link lengths)",
+        "y (link lengths)",
+    );
+    let mut heading = Chart::new("heading of the middle link", "t", "θ (rad)");
+    for ((t, th), c) in f.sheared.iter().zip(&p.headings).zip(colors.iter().cycle()) {
+        paths.curves.push(
+            Curve::new(t.iter().map(|r| (r[1], r[2])).collect())
+                .color(*c)
+                .width(2)
+                .arrows(3)
+                .start()
+                .label(format!("θ_0 = {} rad", fmt2(*th))),
+        );
+        heading.curves.push(
+            Curve::new(t.iter().map(|r| (r[0], r[3])).collect())
+                .color(*c)
+                .width(2)
+                .label(format!(
+                    "θ_0 = {}: mean rate {}",
+                    fmt2(*th),
+                    fmt2(ShearSwimmer::mean_rate(t))
+                )),
+        );
+    }
+    paths.curves.push(
+        Curve::new(f.still.iter().map(|r| (r[1], r[2])).collect())
+            .color(Color::Black)
+            .dashed()
+            .width(2)
+            .arrows(3)
+            .label("still fluid, θ_0 = 0"),
+    );
+    heading.curves.push(
+        Curve::new(f.still.iter().map(|r| (r[0], r[3])).collect())
+            .color(Color::Black)
+            .dashed()
+            .label("still fluid"),
+    );
+    let paths = paths.equal_aspect();
+    let mut scan = Chart::new(
+        "one cycle from the origin, in the start frame",
+        "starting heading θ_0 (rad)",
+        "displacement per cycle",
+    );
+    let th0: Vec<f64> = f.scan.iter().map(|r| r[0]).collect();
+    for (k, (name, c)) in [("x", Color::Blue), ("y", Color::Red), ("θ (rad)", Color::Green)]
+        .into_iter()
+        .enumerate()
+    {
+        scan.curves.push(
+            Curve::new(th0.iter().zip(&f.scan).map(|(t, r)| (*t, r[k + 1])).collect())
+                .color(c)
+                .width(2)
+                .label(format!("{name} in shear")),
+        );
+        let (lo, hi) = (th0.first().copied().unwrap_or(0.0), th0.last().copied().unwrap_or(PI));
+        scan.curves.push(
+            Curve::new(vec![(lo, f.still_cycle[k]), (hi, f.still_cycle[k])])
+                .color(c)
+                .dashed()
+                .width(1)
+                .label(format!("{name} in still fluid")),
+        );
+    }
+    let mut fig = Figure::grid(vec![Panel::Chart(paths), Panel::Chart(heading), Panel::Chart(scan)], 3);
+    fig.panel_size = (560, 500);
     fig
 }

@@ -16,6 +16,7 @@ use locomech::figures::platform::{
     AveragePlatformCurv, BodyPlatformControl, PlatformCurv, RotationPlatformCurv, UvPlatformFeedback,
 };
 use locomech::figures::snake::TlEd;
+use locomech::figures::swim::{PurcellOptimal, PurcellStokes, ShearSwimmer};
 use locomech::figures::{Caption, Detail, Figure, FigureError, Table, Verdict};
 use locomech_plot::animation::Animation;
 use rayon::prelude::*;
@@ -91,6 +92,16 @@ impl<F: Figure> Drawn<F> {
         }
     }
 
+    const fn beyond(plot: fn(&F) -> locomech_plot::Figure) -> Self {
+        Self {
+            params: default_params::<F>,
+            plot,
+            animate: None,
+            section: Section::Beyond,
+            figure: PhantomData,
+        }
+    }
+
     const fn animated(mut self, animate: fn(&F) -> Option<Animation>) -> Self {
         self.animate = Some(animate);
         self
@@ -159,6 +170,9 @@ pub static FIGURES: &[&dyn Entry] = &[
         section: Section::Beyond,
         figure: PhantomData,
     },
+    &Drawn::<PurcellOptimal>::beyond(plots::purcell_optimal),
+    &Drawn::<PurcellStokes>::beyond(plots::purcell_stokes),
+    &Drawn::<ShearSwimmer>::beyond(plots::shear_swimmer),
 ];
 
 /// Runs `locomech reproduce`.
@@ -385,6 +399,9 @@ mod tests {
         ("trajectoryabovemodal", Verdict::Reproduced),
         ("fourLinkStokes", Verdict::Reproduced),
         ("optimalGait", Verdict::Reproduced),
+        ("purcellOptimal", Verdict::Reproduced),
+        ("purcellStokes", Verdict::Reproduced),
+        ("shearSwimmer", Verdict::Reproduced),
     ];
 
     #[test]

@@ -9,6 +9,7 @@ pub mod beyond;
 pub mod optimal;
 pub mod platform;
 pub mod snake;
+pub mod swim;
 
 use crate::connection::grid::{GridError, GridField, ShapeGrid, evaluate};
 use crate::connection::{ConnectionError, LocalConnection};
@@ -70,6 +71,9 @@ pub enum FigureError {
     /// An optimal gait could not be found.
     #[error(transparent)]
     Optimize(#[from] crate::gait::optimize::OptimizeError),
+    /// A swimmer figure could not be computed.
+    #[error(transparent)]
+    Swimmer(#[from] swim::SwimFigureError),
 }
 
 /// A table of numbers (a figure's data), `None` for masked entries.
