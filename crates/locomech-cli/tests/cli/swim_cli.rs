@@ -415,3 +415,51 @@ fn bad_swim_requests_get_one_line_errors() {
         );
     }
 }
+
+/// The six-link swimmer (a discrete serpenoid body): a travelling wave of joint angles drives
+/// it against the wave, and reversing the wave reverses the motion (`g(T)` of the reversed
+/// gait is `g(T)⁻¹`, here, with θ(T) = 0, `−(x, y)`).
+#[test]
+fn a_six_link_swimmer_swims_against_its_travelling_wave() {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/six-link-swimmer.toml");
+    let p = p.to_str().unwrap();
+    let run = |phase: &str| {
+        let v = json(&[
+            "snake",
+            "gait",
+            "--robot",
+            p,
+            "--amplitude",
+            "0.5,0.5,0.5,0.5,0.5",
+            "--phase",
+            phase,
+            "--rtol",
+            "1e-12",
+            "--format",
+            "json",
+        ]);
+        nums(&v["displacement"])
+    };
+    // joint k lags joint 1 by (k − 1) π/3: the wave runs from link 1 to link 6, along +x
+    let forward = run("1.0471975511965976,2.0943951023931953,3.141592653589793,4.1887902047863905");
+    let backward = run("-1.0471975511965976,-2.0943951023931953,-3.141592653589793,-4.1887902047863905");
+    assert!(forward[0] < -0.05, "{forward:?}");
+    assert!(forward[2].abs() < 1e-12, "{forward:?}");
+    assert!(
+        close(&backward, &[-forward[0], -forward[1], -forward[2]], 1e-9),
+        "{forward:?} {backward:?}"
+    );
+    let slice = json(&[
+        "snake",
+        "curvature",
+        "--robot",
+        p,
+        "--grid",
+        "11",
+        "--slice",
+        "2,4",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(slice["summary"]["masked"], 0);
+}
