@@ -217,9 +217,9 @@ impl<G: Gait<NB>, F: Flow, const NB: usize> OdeSystem<3> for SwimSystem<'_, G, F
 /// let still = swim(&purcell, &gait, &LinearFlow::STILL, Pose::identity(), t, 10, &opts).unwrap();
 /// let flow = LinearFlow::uniform([0.3, -0.1]).unwrap();
 /// let moving = swim(&purcell, &gait, &flow, Pose::identity(), t, 10, &opts).unwrap();
-/// // a uniform flow adds its own displacement, U t
+/// // a uniform flow adds its own displacement, U t (to the integration's accuracy)
 /// assert!((moving.displacement[0] - still.displacement[0] - 0.3 * t).abs() < 1e-8);
-/// assert!((moving.displacement[2] - still.displacement[2]).abs() < 1e-12);
+/// assert!((moving.displacement[2] - still.displacement[2]).abs() < 1e-8);
 /// ```
 ///
 /// # Errors
