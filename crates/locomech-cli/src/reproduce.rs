@@ -17,6 +17,7 @@ use locomech::figures::platform::{
     AveragePlatformCurv, BodyPlatformControl, PlatformCurv, RotationPlatformCurv, UvPlatformFeedback,
 };
 use locomech::figures::snake::TlEd;
+use locomech::figures::swim::{PurcellOptimal, PurcellStokes, ShearSwimmer};
 use locomech::figures::{Caption, Detail, Figure, FigureError, Table, Verdict};
 use locomech_plot::animation::Animation;
 use rayon::prelude::*;
@@ -92,6 +93,16 @@ impl<F: Figure> Drawn<F> {
         }
     }
 
+    const fn beyond(plot: fn(&F) -> locomech_plot::Figure) -> Self {
+        Self {
+            params: default_params::<F>,
+            plot,
+            animate: None,
+            section: Section::Beyond,
+            figure: PhantomData,
+        }
+    }
+
     const fn animated(mut self, animate: fn(&F) -> Option<Animation>) -> Self {
         self.animate = Some(animate);
         self
@@ -153,20 +164,11 @@ pub static FIGURES: &[&dyn Entry] = &[
         section: Section::Beyond,
         figure: PhantomData,
     },
-    &Drawn::<OptimalGait> {
-        params: default_params::<OptimalGait>,
-        plot: plots::optimal_gait,
-        animate: None,
-        section: Section::Beyond,
-        figure: PhantomData,
-    },
-    &Drawn::<PlatformDesign> {
-        params: default_params::<PlatformDesign>,
-        plot: plots::platform_design,
-        animate: None,
-        section: Section::Beyond,
-        figure: PhantomData,
-    },
+    &Drawn::<OptimalGait>::beyond(plots::optimal_gait),
+    &Drawn::<PlatformDesign>::beyond(plots::platform_design),
+    &Drawn::<PurcellOptimal>::beyond(plots::purcell_optimal),
+    &Drawn::<PurcellStokes>::beyond(plots::purcell_stokes),
+    &Drawn::<ShearSwimmer>::beyond(plots::shear_swimmer),
 ];
 
 /// Runs `locomech reproduce`.
@@ -394,6 +396,9 @@ mod tests {
         ("fourLinkStokes", Verdict::Reproduced),
         ("optimalGait", Verdict::Reproduced),
         ("platformDesign", Verdict::Reproduced),
+        ("purcellOptimal", Verdict::Reproduced),
+        ("purcellStokes", Verdict::Reproduced),
+        ("shearSwimmer", Verdict::Reproduced),
     ];
 
     #[test]

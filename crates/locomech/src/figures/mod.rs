@@ -10,6 +10,7 @@ pub mod design;
 pub mod optimal;
 pub mod platform;
 pub mod snake;
+pub mod swim;
 
 use crate::connection::grid::{GridError, GridField, ShapeGrid, evaluate};
 use crate::connection::{ConnectionError, LocalConnection};
@@ -74,6 +75,9 @@ pub enum FigureError {
     /// A platform input could not be designed.
     #[error(transparent)]
     Design(Box<crate::analysis::design::DesignError>),
+    /// A swimmer figure could not be computed.
+    #[error(transparent)]
+    Swimmer(#[from] swim::SwimFigureError),
 }
 
 /// A table of numbers (a figure's data), `None` for masked entries.
