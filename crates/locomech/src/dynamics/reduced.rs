@@ -17,7 +17,8 @@
 //! (Eᵀ M F) ν̇ = Eᵀ (b − M f₀),      b = Q − c(q, q̇) − ∂V/∂q.
 //! ```
 //!
-//! `Ė ν` is the directional derivative of the basis along `q̇`, from dual numbers; everything
+//! `Ė ν` is the directional derivative of the basis along `q̇`, from dual numbers unless the
+//! system gives it in closed form ([`QuasiVelocities::basis_rate`]); everything
 //! else comes from the system's [`ConstrainedLagrangian`] and the [`ServoLaw`]. The state is
 //! `[q, ν]` (`S = N + NV`), so the constraints hold exactly by construction. For the beanie
 //! family, written in the bodies' own frames, `Eᵀ M E` is constant; the servo makes `Eᵀ M F`
@@ -38,6 +39,22 @@ pub trait QuasiVelocities<const N: usize, const K: usize, const NV: usize>: Cons
     /// `E(q)` (`N × NV`): full column rank, `W(q) E(q) = 0`, and zero rows on the coordinates a
     /// servo law prescribes.
     fn basis<T: Scalar>(&self, q: &SVector<T, N>) -> SMatrix<T, N, NV>;
+
+    /// `Ė`, the basis differentiated along `q̇` at `q`, where `e` is [`Self::basis`] at `q`.
+    /// By default from dual numbers; a system that knows `Ė` in closed form (usually from the
+    /// entries of `e`, without new trigonometry) overrides it.
+    fn basis_rate(&self, q: &SVector<f64, N>, q_dot: &SVector<f64, N>, e: &SMatrix<f64, N, NV>) -> SMatrix<f64, N, NV> {
+        let _ = e;
+        let qe: SVector<Dual64, N> = SVector::from_fn(|i, _| Dual64::new(q[i], q_dot[i]));
+        self.basis(&qe).map(|x| x.eps)
+    }
+
+    /// `Eᵀ M(q)` (`NV × N`), where `e` is [`Self::basis`] at `q`: the momenta conjugate to the
+    /// quasi-velocities as a map on `q̇`. By default the product; a system whose mass matrix is
+    /// sparse writes it out.
+    fn basis_momentum_map(&self, q: &SVector<f64, N>, e: &SMatrix<f64, N, NV>) -> SMatrix<f64, NV, N> {
+        e.transpose() * self.mass_matrix(q)
+    }
 }
 
 /// A system in quasi-velocities with a servo law on its last `NS` coordinates, ready to
@@ -131,8 +148,7 @@ where
             (SMatrix::<f64, NS, N>::zeros(), SVector::<f64, NS>::zeros())
         };
         // Ė ν: the basis differentiated along q̇
-        let qe: SVector<Dual64, N> = SVector::from_fn(|i, _| Dual64::new(q[i], v[i]));
-        let edot_nu = self.sys.basis(&qe).map(|x| x.eps) * nu;
+        let edot_nu = self.sys.basis_rate(q, &v, &e) * nu;
         let mut b = -(self.sys.velocity_terms(q, &v) + self.sys.potential_gradient(q));
         if let Some(force) = self.sys.generalized_force(q, &v) {
             b += force;
@@ -150,9 +166,9 @@ where
                 f0[N - NS + s] += j_edot[s] + g[s];
             }
         }
-        let m = self.sys.mass_matrix(q);
-        let lhs = e.transpose() * (m * f);
-        let rhs = e.transpose() * (b - m * f0);
+        let etm = self.sys.basis_momentum_map(q, &e);
+        let lhs = etm * f;
+        let rhs = e.transpose() * b - etm * f0;
         let singular = || DynamicsError::Singular {
             q: q.iter().copied().collect(),
         };

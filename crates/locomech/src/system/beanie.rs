@@ -301,6 +301,67 @@ impl<const K: usize> Beanies<K> {
         }
         e
     }
+
+    /// `Ė` along `q̇` from the entries of `e = body_basis(q)`: only the heading columns move,
+    /// `d/dt (cos θ, sin θ) = θ̇ (−sin θ, cos θ)`, so no trigonometry is repeated.
+    fn body_basis_rate<const N: usize, const NV: usize>(
+        &self,
+        q_dot: &SVector<f64, N>,
+        e: &SMatrix<f64, N, NV>,
+    ) -> SMatrix<f64, N, NV> {
+        let mut r = SMatrix::<f64, N, NV>::zeros();
+        for (i, b) in self.beanies.iter().enumerate() {
+            let (o, col) = (4 * i, 3 * i);
+            let (c, s, th_d) = (e[(o, col)], e[(o + 1, col)], q_dot[o + 2]);
+            r[(o, col)] = -s * th_d;
+            r[(o + 1, col)] = c * th_d;
+            r[(o, col + 1)] = -c * b.a * th_d;
+            r[(o + 1, col + 1)] = -s * b.a * th_d;
+        }
+        r
+    }
+
+    /// `Eᵀ M` written out: each beanie's rows touch its own coordinates and the platform's
+    /// (its mass moves with the platform), the free platform's rows every beanie's position.
+    fn body_momentum_map<const N: usize, const NV: usize>(
+        &self,
+        e: &SMatrix<f64, N, NV>,
+        free_platform: bool,
+    ) -> SMatrix<f64, NV, N> {
+        let p = Self::PLATFORM;
+        let mut r = SMatrix::<f64, NV, N>::zeros();
+        let mut total = self.platform_mass;
+        for (i, b) in self.beanies.iter().enumerate() {
+            let (o, row) = (4 * i, 3 * i);
+            let (c, s) = (e[(o, row)], e[(o + 1, row)]);
+            // forward speed: m (cos θ, sin θ) on the beanie's and the platform's position
+            r[(row, o)] = b.m * c;
+            r[(row, o + 1)] = b.m * s;
+            r[(row, p)] = b.m * c;
+            r[(row, p + 1)] = b.m * s;
+            // heading rate: the sideways part a (−sin θ, cos θ), then the body and rotor inertia
+            let (ms, mc) = (-b.m * b.a * s, b.m * b.a * c);
+            r[(row + 1, o)] = ms;
+            r[(row + 1, o + 1)] = mc;
+            r[(row + 1, o + 2)] = b.b + b.c;
+            r[(row + 1, o + 3)] = b.b;
+            r[(row + 1, p)] = ms;
+            r[(row + 1, p + 1)] = mc;
+            // rotor rate
+            r[(row + 2, o + 2)] = b.b;
+            r[(row + 2, o + 3)] = b.b;
+            if free_platform {
+                r[(3 * K, o)] = b.m;
+                r[(3 * K + 1, o + 1)] = b.m;
+            }
+            total += b.m;
+        }
+        if free_platform {
+            r[(3 * K, p)] = total;
+            r[(3 * K + 1, p + 1)] = total;
+        }
+        r
+    }
 }
 
 macro_rules! beanies_quasi_velocities {
@@ -310,11 +371,23 @@ macro_rules! beanies_quasi_velocities {
             fn basis<T: Scalar>(&self, q: &SVector<T, $n>) -> SMatrix<T, $n, $driven> {
                 self.body_basis(q, false)
             }
+            fn basis_rate(&self, _q: &SVector<f64, $n>, q_dot: &SVector<f64, $n>, e: &SMatrix<f64, $n, $driven>) -> SMatrix<f64, $n, $driven> {
+                self.body_basis_rate(q_dot, e)
+            }
+            fn basis_momentum_map(&self, _q: &SVector<f64, $n>, e: &SMatrix<f64, $n, $driven>) -> SMatrix<f64, $driven, $n> {
+                self.body_momentum_map(e, false)
+            }
         }
         /// A free platform: its velocity too.
         impl QuasiVelocities<$n, $k, $free> for Beanies<$k> {
             fn basis<T: Scalar>(&self, q: &SVector<T, $n>) -> SMatrix<T, $n, $free> {
                 self.body_basis(q, true)
+            }
+            fn basis_rate(&self, _q: &SVector<f64, $n>, q_dot: &SVector<f64, $n>, e: &SMatrix<f64, $n, $free>) -> SMatrix<f64, $n, $free> {
+                self.body_basis_rate(q_dot, e)
+            }
+            fn basis_momentum_map(&self, _q: &SVector<f64, $n>, e: &SMatrix<f64, $n, $free>) -> SMatrix<f64, $free, $n> {
+                self.body_momentum_map(e, true)
             }
         }
     )*};

@@ -94,6 +94,58 @@ fn reduced_accelerations_are_the_lagrange_dalembert_accelerations() {
     }
 }
 
+/// The beanies' closed-form `Ė` (from the entries of `E`) against the basis differentiated by
+/// dual numbers, and their written-out `Eᵀ M` against the product, for one to four beanies,
+/// prescribed and free platforms.
+fn rate_matches_duals<Sys, const N: usize, const K: usize, const NV: usize>(sys: &Sys, k: usize)
+where
+    Sys: QuasiVelocities<N, K, NV>,
+{
+    let (q, mut q_dot) = state::<N, N>(k);
+    // every heading turns
+    for i in 0..K {
+        q_dot[4 * i + 2] = 0.5 + 0.3 * i as f64;
+    }
+    let e = sys.basis(&q);
+    let closed = sys.basis_rate(&q, &q_dot, &e);
+    let qe: SVector<num_dual::Dual64, N> = SVector::from_fn(|i, _| num_dual::Dual64::new(q[i], q_dot[i]));
+    let dual = sys.basis(&qe).map(|x| x.eps);
+    for (a, b) in closed.iter().zip(dual.iter()) {
+        close(*a, *b, 1e-15, "basis rate");
+    }
+    assert!(dual.amax() > 0.1, "the rate is not trivially zero");
+    // and the written-out Eᵀ M against the product
+    let product = e.transpose() * sys.mass_matrix(&q);
+    let written = sys.basis_momentum_map(&q, &e);
+    for (a, b) in written.iter().zip(product.iter()) {
+        close(*a, *b, 1e-15, "Eᵀ M");
+    }
+}
+
+#[test]
+fn the_closed_form_basis_rate_and_momentum_map_are_the_generic_ones() {
+    let p = [
+        params(),
+        BeanieParams::new(0.6, 1.3, 0.4, 0.9, 1.7).unwrap(),
+        params(),
+        params(),
+    ];
+    let one = Beanies::new([p[0]], 2.3).unwrap();
+    let two = Beanies::new([p[0], p[1]], 0.7).unwrap();
+    let three = Beanies::new([p[0], p[1], p[2]], 0.7).unwrap();
+    let four = Beanies::new(p, 0.7).unwrap();
+    for k in 0..20 {
+        rate_matches_duals::<_, 6, 1, 3>(&one, k);
+        rate_matches_duals::<_, 6, 1, 5>(&one, k);
+        rate_matches_duals::<_, 10, 2, 6>(&two, k);
+        rate_matches_duals::<_, 10, 2, 8>(&two, k);
+        rate_matches_duals::<_, 14, 3, 9>(&three, k);
+        rate_matches_duals::<_, 14, 3, 11>(&three, k);
+        rate_matches_duals::<_, 18, 4, 12>(&four, k);
+        rate_matches_duals::<_, 18, 4, 14>(&four, k);
+    }
+}
+
 /// The comparison can fail: dropping `Ė ν` (a plausible slip) misses the KKT accelerations.
 #[test]
 fn a_reduced_path_without_the_basis_derivative_is_caught() {
