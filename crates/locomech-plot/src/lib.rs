@@ -29,6 +29,7 @@ mod heatmap;
 mod markup;
 pub mod pgf;
 mod raster;
+mod svg;
 
 pub use chart::{Band, Chart};
 pub use colors::Color;
@@ -297,10 +298,12 @@ pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
 pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     register_font();
     let mut out = String::new();
+    let rasters = std::cell::RefCell::new(svg::Rasters::default());
     {
-        let root = SVGBackend::with_string(&mut out, fig.size()).into_drawing_area();
+        let root = svg::SvgWithRasters::with_string(&mut out, fig.size(), &rasters).into_drawing_area();
         draw(root, fig)?;
     }
+    rasters.into_inner().embed(&mut out)?;
     Ok(markup::svg_text(&out))
 }
 
