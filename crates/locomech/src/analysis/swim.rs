@@ -14,9 +14,10 @@
 //!   external fiber that translates the swimmer, as a servoed platform translates a wheeled
 //!   robot (the platform construction of the paper, with the platform's motion prescribed
 //!   rather than driven by the robot's momentum). A uniform flow exerts no force on a swimmer
-//!   at rest relative to it, so it cannot change the shape of a passive one: the inverse
-//!   problem (a flow that makes a passive elastic swimmer perform a gait) has no solution in a
-//!   uniform flow.
+//!   at rest relative to it, so it cannot change the shape of a passive one
+//!   ([`ViscousChain::held_joint_torques`] is zero for it, and for any rigid rotation of the
+//!   fluid): the inverse problem (a flow that makes a passive elastic swimmer perform a gait)
+//!   has no solution in a uniform flow. Only the strain of a linear flow loads the joints.
 //! * **Linear flow** (shear `u = (γ y, 0)` and any other `Γ`): the drift depends on `y` and `θ`
 //!   — the paper's non-symmetric fibers `g_non = (y, θ)`. With time as a base coordinate the
 //!   system is the paper's Eq. asymmetric, `[A(b), −ξ_flow(g_non, b)]` acting on `(ḃ, 1)`. In

@@ -123,6 +123,15 @@ pub enum ViscousChainError {
     SingularDrag,
 }
 
+/// The fluid's loads on a swimmer ([`ViscousChain::drag_loads`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DragLoads<const NB: usize> {
+    /// Force `(F_x, F_y)` and torque about the body frame's origin, in its axes.
+    pub wrench: [f64; 3],
+    /// The moment about each joint of the loads on the links beyond it (away from link 1).
+    pub joint_torques: [f64; NB],
+}
+
 /// A chain of `NB + 1` slender links in a viscous fluid (resistive force theory).
 ///
 /// ```
@@ -446,6 +455,190 @@ impl<const NB: usize> ViscousChain<NB> {
         } else {
             Err(ConnectionError::NotRepresentable { shape: b.to_vec() })
         }
+    }
+
+    /// The fluid's loads on the swimmer at shape `b` moving with shape velocity `b_dot` and body
+    /// velocity `xi` (body frame, real units) from the world pose `pose`, in the linear flow
+    /// `u(X) = velocity + gradient · X`: every link's drag on its velocity relative to the local
+    /// flow (the flow's velocity at its centre and its rate of turning the link, `n·Γ u`),
+    /// summed link by link, not through the connection.
+    ///
+    /// The wrench is taken about the body frame's origin in its axes; the joint torques are, for
+    /// joint `j`, the moment about the joint of the loads on the links beyond it (away from link
+    /// 1), the generalised forces of the drag on `b` with link 1 held.
+    ///
+    /// ```
+    /// use locomech::lie::Pose;
+    /// use locomech::system::viscous_chain::ViscousChain;
+    /// use locomech::system::wheeled_chain::BodyFrame;
+    /// let purcell = ViscousChain::purcell(2.0, BodyFrame::Middle).unwrap();
+    /// let (b, bd, pose) = ([0.4, -0.2], [0.3, 0.1], Pose::new(0.5, -1.0, 0.3));
+    /// // the connection's body velocity balances the drag in still fluid
+    /// let xi = purcell.body_velocity(b, bd, &pose, [0.0; 2], [[0.0; 2]; 2]).unwrap();
+    /// let loads = purcell.drag_loads(b, bd, xi.into(), &pose, [0.0; 2], [[0.0; 2]; 2]).unwrap();
+    /// assert!(loads.wrench.iter().all(|w| w.abs() < 1e-14));
+    /// // and the joints then work against the power metric: ḃ·τ = −ḃᵀ M ḃ
+    /// let work: f64 = loads.joint_torques.iter().zip(bd).map(|(t, v)| t * v).sum();
+    /// assert!((work + purcell.power(b, bd).unwrap()).abs() < 1e-14);
+    /// ```
+    ///
+    /// # Errors
+    /// [`ConnectionError`] for a shape, shape velocity, body velocity, pose or flow that is not
+    /// finite.
+    pub fn drag_loads(
+        &self,
+        b: [f64; NB],
+        b_dot: [f64; NB],
+        xi: [f64; 3],
+        pose: &Pose<f64>,
+        velocity: [f64; 2],
+        gradient: [[f64; 2]; 2],
+    ) -> Result<DragLoads<NB>, ConnectionError> {
+        crate::connection::check_finite(&b)?;
+        let motion: Vec<f64> = b_dot.iter().chain(&xi).copied().collect();
+        if motion.iter().any(|v| !v.is_finite()) {
+            return Err(ConnectionError::NonFiniteInput {
+                what: "shape and body velocities (ḃ, ξ)",
+                values: motion,
+            });
+        }
+        let (w, gb, h) = self.flow_in_link1(&b, pose, velocity, gradient)?;
+        let l = self.geometry.scale();
+        let bv = SVector::<f64, NB>::from(b);
+        let bd = SVector::<f64, NB>::from(b_dot);
+        // the link-1 frame's twist (units of L): ξ₁ = Ad_h (ξ − J_h ḃ)
+        let xi_hat = SVector::<f64, 3>::new(xi[0] / l, xi[1] / l, xi[2]);
+        let xi1 = match &h {
+            None => xi_hat,
+            Some((h, jh)) => h.adjoint() * (xi_hat - jh * bd),
+        };
+        let (f1, q) = self.link_loads(&bv, &xi1, &bd, &(w / l), &gb);
+        // the wrench about the body frame's origin: Ad_hᵀ
+        let f = match &h {
+            None => f1,
+            Some((h, _)) => h.adjoint().transpose() * f1,
+        };
+        let (force, torque) = (self.drag_scale * l * l, self.drag_scale * l * l * l);
+        let loads = DragLoads {
+            wrench: [f[0] * force, f[1] * force, f[2] * torque],
+            joint_torques: std::array::from_fn(|j| q[j] * torque),
+        };
+        if loads.wrench.iter().chain(&loads.joint_torques).all(|v| v.is_finite()) {
+            Ok(loads)
+        } else {
+            Err(ConnectionError::NotRepresentable { shape: b.to_vec() })
+        }
+    }
+
+    /// The joint torques ([`Self::drag_loads`]) a linear flow exerts on the swimmer held at
+    /// shape `b` (`ḃ = 0`) and otherwise free, so carried by the flow at its drift
+    /// [`Self::flow_twist`]: the flow's forcing of the shape. Zero for every rigid part of the
+    /// flow (a uniform velocity, a rotation); only the strain deforms a swimmer.
+    ///
+    /// # Errors
+    /// As [`Self::flow_twist`].
+    pub fn held_joint_torques(
+        &self,
+        b: [f64; NB],
+        pose: &Pose<f64>,
+        velocity: [f64; 2],
+        gradient: [[f64; 2]; 2],
+    ) -> Result<[f64; NB], ConnectionError> {
+        let xi = self.flow_twist(b, pose, velocity, gradient)?;
+        Ok(self
+            .drag_loads(b, [0.0; NB], xi.into(), pose, velocity, gradient)?
+            .joint_torques)
+    }
+
+    /// The flow seen from the link-1 frame: its velocity at the link-1 origin in link-1 axes
+    /// (real units), its gradient in link-1 axes, and the body frame `h(b)` with `J_h` (units
+    /// of `L`; `None` for the link-1 frame).
+    #[allow(clippy::type_complexity)]
+    fn flow_in_link1(
+        &self,
+        b: &[f64; NB],
+        pose: &Pose<f64>,
+        velocity: [f64; 2],
+        gradient: [[f64; 2]; 2],
+    ) -> Result<
+        (
+            SVector<f64, 2>,
+            SMatrix<f64, 2, 2>,
+            Option<(Pose<f64>, SMatrix<f64, 3, NB>)>,
+        ),
+        ConnectionError,
+    > {
+        let flow: Vec<f64> = velocity.iter().chain(gradient.iter().flatten()).copied().collect();
+        if flow.iter().any(|v| !v.is_finite()) {
+            return Err(ConnectionError::NonFiniteInput {
+                what: "background flow (Ux, Uy, G11, G12, G21, G22)",
+                values: flow,
+            });
+        }
+        if ![pose.x, pose.y, pose.theta].iter().all(|v| v.is_finite()) {
+            return Err(ConnectionError::NonFiniteInput {
+                what: "pose (x, y, θ)",
+                values: vec![pose.x, pose.y, pose.theta],
+            });
+        }
+        let l = self.geometry.scale();
+        let h = self
+            .geometry
+            .walk_to_frame(&SVector::<f64, NB>::from(*b), 1.0 / l, |_, _| {});
+        let h_real = h
+            .as_ref()
+            .map_or(Pose::identity(), |(h, _)| Pose::new(h.x * l, h.y * l, h.theta));
+        let g1 = pose.compose(&h_real.inverse());
+        let rot = crate::lie::rot(g1.theta);
+        let grad = SMatrix::<f64, 2, 2>::new(gradient[0][0], gradient[0][1], gradient[1][0], gradient[1][1]);
+        let u = SVector::<f64, 2>::new(velocity[0], velocity[1]) + grad * SVector::<f64, 2>::new(g1.x, g1.y);
+        Ok((rot.transpose() * u, rot.transpose() * grad * rot, h))
+    }
+
+    /// The drag summed link by link in the link-1 frame (units of `L` and of the largest drag
+    /// coefficient): link-1 twist `xi1`, shape velocity `bd`, the flow `w + gb X` (link-1
+    /// axes). Returns the wrench about the link-1 origin and the generalised forces on `b`.
+    fn link_loads(
+        &self,
+        b: &SVector<f64, NB>,
+        xi1: &SVector<f64, 3>,
+        bd: &SVector<f64, NB>,
+        w: &SVector<f64, 2>,
+        gb: &SMatrix<f64, 2, 2>,
+    ) -> (SVector<f64, 3>, SVector<f64, NB>) {
+        let halves = self.geometry.halves();
+        let mut f = SVector::<f64, 3>::zeros();
+        let mut q = SVector::<f64, NB>::zeros();
+        self.geometry.walk(b, 1.0 / self.geometry.scale(), |i, st| {
+            let [ct, cn] = self.drag[i];
+            let len = 2.0 * halves[i];
+            let (u, p) = (st.u, st.p);
+            let n = perp(&u);
+            // the link's velocity at its centre and rate of turning, from the body and the shape
+            let mut v = SVector::<f64, 2>::new(xi1[0] - xi1[2] * p[1], xi1[1] + xi1[2] * p[0]);
+            let mut spin = xi1[2];
+            for j in 0..NB {
+                v[0] += st.dp[(0, j)] * bd[j];
+                v[1] += st.dp[(1, j)] * bd[j];
+                if j < i {
+                    spin += bd[j];
+                }
+            }
+            // relative to the local flow
+            let rel = v - (w + gb * p);
+            let rel_spin = spin - n.dot(&(gb * u));
+            let fl = -(u * (len * ct * u.dot(&rel)) + n * (len * cn * n.dot(&rel)));
+            let tau = -cn * len * len * len / 12.0 * rel_spin;
+            f += SVector::<f64, 3>::new(fl[0], fl[1], p[0] * fl[1] - p[1] * fl[0] + tau);
+            for j in 0..NB {
+                let mut wj = st.dp[(0, j)] * fl[0] + st.dp[(1, j)] * fl[1];
+                if j < i {
+                    wj += tau;
+                }
+                q[j] += wj;
+            }
+        });
+        (f, q)
     }
 
     /// The body velocity `ξ = −A(b) ḃ + ξ_flow(g, b)` in a linear flow (see

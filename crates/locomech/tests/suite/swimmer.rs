@@ -550,6 +550,139 @@ mod flows {
         assert!(rel_err(&rel, &g) < 1e-9, "{rel:?} vs {g:?}");
     }
 
+    /// The equivalence with the platform construction, as the module documentation states it:
+    /// in a uniform flow `U(t)` the swimmer moves as in still fluid, translated by the flow's own
+    /// displacement, `x(t) = x_still(t) + ∫₀ᵗ U`, `θ(t) = θ_still(t)`, for a genuinely
+    /// time-dependent `U(t) = (0.3 cos 1.7t, −0.2 sin 0.9t)` (incommensurate with the gait) and
+    /// starts away from the identity, in two body frames. `∫U` is the closed form, not an
+    /// integration. The two runs take different steps, so they agree to the integration's
+    /// accuracy: the error is bounded by a multiple of `rtol` and shrinks with it.
+    #[test]
+    fn a_time_dependent_uniform_flow_translates_the_still_fluid_motion_like_a_servoed_platform() {
+        let u = |t: f64| [0.3 * (1.7 * t).cos(), -0.2 * (0.9 * t).sin()];
+        let integral = |t: f64| [0.3 * (1.7 * t).sin() / 1.7, -0.2 * (1.0 - (0.9 * t).cos()) / 0.9];
+        let flow = FlowFn(move |t: f64| (u(t), [[0.0; 2]; 2]));
+        let gait = FourierGait::harmonic([0.2, -0.1], [0.9, 1.1], [0.0, 1.3], 1.4).unwrap();
+        let error = |sw: &ViscousChain<2>, start: Pose<f64>, rtol: f64| {
+            let o = OdeOptions::with_tolerances(rtol, rtol * 1e-3);
+            let still = swim(sw, &gait, &LinearFlow::STILL, start, 4.0 * T, 120, &o).unwrap();
+            let moving = swim(sw, &gait, &flow, start, 4.0 * T, 120, &o).unwrap();
+            let mut worst = 0.0f64;
+            for (a, b) in still.samples.iter().zip(&moving.samples) {
+                assert_eq!(a.t, b.t);
+                assert_eq!(a.shape, b.shape);
+                let shift = integral(a.t);
+                worst = worst
+                    .max((b.pose.x - a.pose.x - shift[0]).abs())
+                    .max((b.pose.y - a.pose.y - shift[1]).abs())
+                    .max((b.pose.theta - a.pose.theta).abs());
+            }
+            // the flow really moved the swimmer: the check is not of two equal runs
+            let moved = (moving.displacement[0] - still.displacement[0]).abs()
+                + (moving.displacement[1] - still.displacement[1]).abs();
+            assert!(moved > 0.05, "{moved}");
+            worst
+        };
+        for frame in [BodyFrame::Middle, BodyFrame::Link { index: 2, offset: 0.3 }] {
+            let sw = ViscousChain::purcell(2.0, frame.clone()).unwrap();
+            for start in [Pose::new(0.3, -1.2, 0.7), Pose::new(-4.0, 2.5, -2.6)] {
+                let coarse = error(&sw, start, 1e-8);
+                let fine = error(&sw, start, 1e-12);
+                eprintln!(
+                    "{frame:?} {start:?}: uniform-flow equivalence error {coarse:.2e} (rtol 1e-8), {fine:.2e} (rtol 1e-12)"
+                );
+                // lengths of order 1 to 5: a hundred times rtol times the size of the motion
+                assert!(coarse < 100.0 * 1e-8 * 5.0, "{coarse}");
+                assert!(fine < 100.0 * 1e-12 * 5.0, "{fine}");
+                assert!(fine < coarse, "{fine} vs {coarse}");
+            }
+        }
+    }
+
+    /// Why the inverse problem has no solution in a uniform flow: carried along by the flow at
+    /// its drift, a swimmer held at any shape feels no net load and no torque at any joint — the
+    /// drag is summed link by link ([`ViscousChain::drag_loads`]) at the drift that
+    /// [`ViscousChain::flow_twist`] solves for. The same holds for a rigid rotation of the fluid;
+    /// a strain does load the joints (so the zero is not the check's own), with the body still
+    /// in balance.
+    #[test]
+    fn a_uniform_flow_loads_no_joint_of_a_swimmer_held_at_any_shape() {
+        let six = {
+            let link = ViscousLink {
+                length: 1.0 / 6.0,
+                drag: Drag::with_ratio(2.0).unwrap(),
+            };
+            ViscousChain::<5>::from_links(vec![link; 6], BodyFrame::CentreOfMass { masses: vec![1.0; 6] }).unwrap()
+        };
+        let three = [
+            purcell(),
+            ViscousChain::purcell(5.0, BodyFrame::Link { index: 0, offset: -0.2 }).unwrap(),
+        ];
+        let poses = [
+            Pose::new(0.0, 0.0, 0.0),
+            Pose::new(1.5, -2.0, 2.2),
+            Pose::new(-3.0, 0.7, -0.9),
+        ];
+        let shapes2 = [[0.0, 0.0], [0.7, -0.4], [-1.2, -1.1], [2.0, 0.3]];
+        let flows = |size: f64| {
+            [
+                ("uniform", [0.3, -0.8], [[0.0; 2]; 2], true),
+                ("rotation", [0.1, 0.2], [[0.0, -0.6], [0.6, 0.0]], true),
+                ("strain", [0.0; 2], [[0.0, 0.6], [0.6, 0.0]], false),
+                ("shear", [0.0; 2], [[0.0, 0.6 * size], [0.0, 0.0]], false),
+            ]
+        };
+        let mut strained = 0.0f64;
+        let check = |loads: locomech::system::viscous_chain::DragLoads<2>, torques: [f64; 2], scale: f64| {
+            (
+                loads.wrench.iter().fold(0.0f64, |m, v| m.max(v.abs())) / scale,
+                torques.iter().fold(0.0f64, |m, v| m.max(v.abs())) / scale,
+            )
+        };
+        for sw in &three {
+            // torque unit: drag × length³ × rate (c_n = ratio, L = 1, rates and velocities ~ 1)
+            let scale = sw.links()[0].drag.normal;
+            for pose in &poses {
+                for b in shapes2 {
+                    for (name, u, g, rigid) in flows(1.0) {
+                        let xi = sw.flow_twist(b, pose, u, g).unwrap();
+                        let loads = sw.drag_loads(b, [0.0; 2], xi.into(), pose, u, g).unwrap();
+                        let torques = sw.held_joint_torques(b, pose, u, g).unwrap();
+                        assert_eq!(torques, loads.joint_torques);
+                        let (wrench, joints) = check(loads, torques, scale);
+                        assert!(wrench < 1e-14, "{name} {b:?} {pose:?}: net load {:?}", loads.wrench);
+                        if rigid {
+                            assert!(joints < 1e-14, "{name} {b:?} {pose:?}: joint torques {torques:?}");
+                        } else if b != [0.0, 0.0] {
+                            strained = strained.max(joints);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            strained > 1e-2,
+            "a strain loads the joints of a bent swimmer: {strained}"
+        );
+        // the six-link body: five joints, any shape; its torques measured against the strain's
+        for pose in &poses {
+            for k in 0..4 {
+                let b: [f64; 5] = std::array::from_fn(|j| 0.8 * ((k * 5 + j) as f64 * 1.3).sin());
+                let max = |t: [f64; 5]| t.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let strain = max(six
+                    .held_joint_torques(b, pose, [0.0; 2], [[0.0, 0.6], [0.6, 0.0]])
+                    .unwrap());
+                assert!(strain > 1e-4, "{b:?}: {strain}");
+                for (name, u, g, rigid) in flows(1.0) {
+                    if rigid {
+                        let worst = max(six.held_joint_torques(b, pose, u, g).unwrap());
+                        assert!(worst < 1e-13 * strain, "{name} {b:?}: {worst} vs the strain's {strain}");
+                    }
+                }
+            }
+        }
+    }
+
     /// A straight rigid chain in shear `u = (γ y, 0)` turns at `θ̇ = −γ sin²θ` (Jeffery's orbit
     /// of an infinitely slender rod: `cot θ = cot θ₀ + γ t`), whatever its drag ratio, length
     /// or frame, and wherever it is.
