@@ -33,6 +33,8 @@
 // Indexing cannot panic here: the fixed three-component state.
 #![allow(clippy::indexing_slicing)]
 
+pub mod elastic;
+
 use crate::Scalar;
 use crate::connection::ConnectionError;
 use crate::gait::Gait;

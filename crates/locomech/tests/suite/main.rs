@@ -20,4 +20,5 @@ mod probes;
 mod properties;
 mod reduced_dynamics;
 mod snake_connection;
+mod swim_inverse;
 mod swimmer;
