@@ -1,6 +1,8 @@
 //! `locomech swim …`: swimmers (robot files of kind `viscous-chain`) in a moving fluid —
 //! `swim simulate` integrates the world pose of a swimmer running a gait in still fluid, a
-//! uniform flow, a shear `u = (γ y, 0)` or any linear flow.
+//! uniform flow, a shear `u = (γ y, 0)` or any linear flow; `swim inverse` finds the
+//! least-norm incompressible linear flow that makes a passive swimmer with elastic joints
+//! perform a gait.
 
 use crate::common::{self, Format, Numbers, exactly, print_csv, print_json};
 use crate::output::{fmt, num};
@@ -8,6 +10,7 @@ use crate::robot::load;
 use crate::snake::{lags, read_gait, values};
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand, ValueEnum};
+use locomech::analysis::swim::elastic::{ElasticSwimmer, InverseFlow, inverse_flow};
 use locomech::analysis::swim::{LinearFlow, RigidShape, Swim, swim};
 use locomech::gait::{FourierGait, Gait};
 use locomech::lie::Pose;
@@ -96,6 +99,44 @@ enum SwimCommand {
         t_end: f64,
         /// Time steps sampled (samples + 1 points, both ends).
         #[arg(long, value_name = "N", default_value = "200", value_parser = common::count)]
+        samples: usize,
+        /// Relative tolerance of the integration.
+        #[arg(long, default_value = "1e-10", allow_hyphen_values = true, value_parser = common::finite)]
+        rtol: f64,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// The least-norm incompressible linear flow (velocity gradient Γ(t), centred on the
+    /// swimmer) that makes a passive swimmer with elastic joints (torque −k (b − 0)) perform a
+    /// gait, with its body velocity; an error where no strain exerts the torques needed.
+    Inverse {
+        /// A robot file of kind viscous-chain (see docs/robot-files.md).
+        #[arg(long, value_name = "FILE.toml")]
+        robot: PathBuf,
+        /// Joint stiffness k > 0: one for every joint, or k1,k2,… (torque per radian).
+        #[arg(long, value_name = "K[,K2,…]", allow_hyphen_values = true, value_parser = common::list)]
+        stiffness: Numbers,
+        /// Amplitudes B1,B2,… (one per joint).
+        #[arg(long, value_name = "B1,B2,…", allow_hyphen_values = true, value_parser = common::list)]
+        amplitude: Numbers,
+        /// Phase lags φ2,… of joints 2, … behind joint 1 (radians).
+        #[arg(long, value_name = "PHI,…", allow_hyphen_values = true, value_parser = common::list)]
+        phase: Numbers,
+        /// Centre c1,c2,… [default: 0 for every joint].
+        #[arg(long, value_name = "C1,C2,…", allow_hyphen_values = true, value_parser = common::list)]
+        center: Option<Numbers>,
+        /// Angular frequency ω of the gait (rad per unit time).
+        #[arg(long, value_name = "W", default_value = "1", allow_hyphen_values = true, value_parser = common::finite)]
+        frequency: f64,
+        /// The start pose x,y,θ of the body frame in the world.
+        #[arg(long, value_name = "X,Y,THETA", allow_hyphen_values = true, value_parser = common::list)]
+        start: Option<Numbers>,
+        /// Final time [default: one period of the gait].
+        #[arg(long, value_name = "T", allow_hyphen_values = true, value_parser = common::finite)]
+        t_end: Option<f64>,
+        /// Time steps sampled (samples + 1 points, both ends).
+        #[arg(long, value_name = "N", default_value = "100", value_parser = common::count)]
         samples: usize,
         /// Relative tolerance of the integration.
         #[arg(long, default_value = "1e-10", allow_hyphen_values = true, value_parser = common::finite)]
@@ -207,22 +248,8 @@ pub fn run(args: SwimArgs, ui: &common::Ui) -> Result<ExitCode> {
                 bail!("invalid --samples {samples}: expected 1 to {MAX_SAMPLES}");
             }
             crate::snake::check_rtol(rtol)?;
-            let start = match start.as_deref() {
-                Some(s) => {
-                    let [x, y, th] = exactly::<3>(s, "--start X,Y,THETA")?;
-                    Pose::new(x, y, th)
-                }
-                None => Pose::identity(),
-            };
-            let spec = match load(&robot)? {
-                Robot::Viscous(spec) => spec,
-                other => bail!(
-                    "{}: kind: swim commands need kind = \"viscous-chain\" (links with their drag); this file describes a `{}`",
-                    robot.display(),
-                    other.kind()
-                ),
-            };
-            let chain = spec.any_chain().map_err(|e| anyhow!("{}: {e}", robot.display()))?;
+            let start = start_pose(start.as_deref())?;
+            let chain = swimmer_file(&robot)?;
             let req = Request {
                 flow,
                 amplitude: amplitude.as_deref(),
@@ -245,6 +272,188 @@ pub fn run(args: SwimArgs, ui: &common::Ui) -> Result<ExitCode> {
             })?;
             ui.detail(format!("swum in {:.3} s", started.elapsed().as_secs_f64()));
             Ok(code)
+        }
+        SwimCommand::Inverse {
+            robot,
+            stiffness,
+            amplitude,
+            phase,
+            center,
+            frequency,
+            start,
+            t_end,
+            samples,
+            rtol,
+            format,
+        } => {
+            if let Some(t) = t_end
+                && t <= 0.0
+            {
+                bail!("invalid --t-end {}: the final time must be positive", num(t));
+            }
+            if !(1..=MAX_SAMPLES).contains(&samples) {
+                bail!("invalid --samples {samples}: expected 1 to {MAX_SAMPLES}");
+            }
+            crate::snake::check_rtol(rtol)?;
+            for k in stiffness.iter() {
+                if !(k.is_finite() && *k > 0.0) {
+                    bail!(
+                        "invalid --stiffness {}: a joint stiffness must be positive and finite",
+                        num(*k)
+                    );
+                }
+            }
+            let start = start_pose(start.as_deref())?;
+            let chain = swimmer_file(&robot)?;
+            let req = InverseRequest {
+                stiffness: &stiffness,
+                amplitude: &amplitude,
+                phase: &phase,
+                center: center.as_deref(),
+                omega: frequency,
+                start,
+                t_end,
+                samples,
+                opts: OdeOptions::with_tolerances(rtol, rtol * 1e-3),
+                format,
+            };
+            with_chain!(chain, c => {
+                let sw = c
+                    .as_viscous()
+                    .ok_or_else(|| anyhow!("{}: not a swimmer", robot.display()))?;
+                inverse(sw, &req)
+            })
+        }
+    }
+}
+
+/// A robot file of kind viscous-chain, as a chain of any supported size.
+fn swimmer_file(robot: &Path) -> Result<locomech::model::AnyChain> {
+    let spec = match load(robot)? {
+        Robot::Viscous(spec) => spec,
+        other => bail!(
+            "{}: kind: swim commands need kind = \"viscous-chain\" (links with their drag); this file describes a `{}`",
+            robot.display(),
+            other.kind()
+        ),
+    };
+    spec.any_chain().map_err(|e| anyhow!("{}: {e}", robot.display()))
+}
+
+fn start_pose(start: Option<&[f64]>) -> Result<Pose<f64>> {
+    Ok(match start {
+        Some(s) => {
+            let [x, y, th] = exactly::<3>(s, "--start X,Y,THETA")?;
+            Pose::new(x, y, th)
+        }
+        None => Pose::identity(),
+    })
+}
+
+/// What `swim inverse` was asked for, checked.
+struct InverseRequest<'a> {
+    stiffness: &'a [f64],
+    amplitude: &'a [f64],
+    phase: &'a [f64],
+    center: Option<&'a [f64]>,
+    omega: f64,
+    start: Pose<f64>,
+    t_end: Option<f64>,
+    samples: usize,
+    opts: OdeOptions,
+    format: Format,
+}
+
+/// `swim inverse` for a swimmer with `NB` joints.
+fn inverse<const NB: usize>(chain: &ViscousChain<NB>, req: &InverseRequest<'_>) -> Result<ExitCode> {
+    let stiffness = match req.stiffness {
+        [k] => [*k; NB],
+        ks => values::<NB>(ks, "--stiffness", "K")?,
+    };
+    let elastic = ElasticSwimmer::new(chain.clone(), stiffness, [0.0; NB])?;
+    let amplitude = values::<NB>(req.amplitude, "--amplitude", "B")?;
+    let center = match req.center {
+        Some(c) => values::<NB>(c, "--center", "C")?,
+        None => [0.0; NB],
+    };
+    let phases = lags::<NB>(req.phase)?;
+    let gait = FourierGait::harmonic(center, amplitude, phases, req.omega)?;
+    let t_end = req.t_end.unwrap_or_else(|| gait.period());
+    let out = inverse_flow(&elastic, &gait, req.start, t_end, req.samples, &req.opts)?;
+    print_inverse(&out, req.format)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_inverse<const NB: usize>(s: &InverseFlow<NB>, format: Format) -> Result<()> {
+    match format {
+        Format::Json => {
+            let samples: Vec<serde_json::Value> = s
+                .samples
+                .iter()
+                .map(|p| {
+                    json!({
+                        "t": p.t,
+                        "gradient": p.gradient,
+                        "shape": p.shape.to_vec(),
+                        "body_velocity": p.body_velocity,
+                        "pose": [p.pose.x, p.pose.y, p.pose.theta],
+                    })
+                })
+                .collect();
+            print_json(&json!({"samples": samples, "max_residual": s.max_residual}))
+        }
+        Format::Csv => {
+            let mut header: Vec<String> = [
+                "t", "g11", "g12", "g21", "g22", "xi_x", "xi_y", "xi_theta", "x", "y", "theta",
+            ]
+            .iter()
+            .map(|c| c.to_string())
+            .collect();
+            header.extend((1..=NB).map(|k| format!("alpha{k}")));
+            let rows: Vec<Vec<String>> = s
+                .samples
+                .iter()
+                .map(|p| {
+                    let mut r = vec![num(p.t)];
+                    r.extend(p.gradient.iter().flatten().map(|v| num(*v)));
+                    r.extend(p.body_velocity.iter().map(|v| num(*v)));
+                    r.extend([p.pose.x, p.pose.y, p.pose.theta].iter().map(|v| num(*v)));
+                    r.extend(p.shape.iter().map(|v| num(*v)));
+                    r
+                })
+                .collect();
+            let header: Vec<&str> = header.iter().map(String::as_str).collect();
+            print_csv(&header, &rows)
+        }
+        Format::Table => {
+            outln!("balance residual (relative)   {}", fmt(s.max_residual));
+            let shape: String = (1..=NB).map(|k| format!("{:>15}", format!("α{k}"))).collect();
+            outln!(
+                "{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{shape}",
+                "t",
+                "G11",
+                "G12",
+                "G22",
+                "ξx",
+                "ξy",
+                "ξθ"
+            );
+            for p in &s.samples {
+                let cells: String = p.shape.iter().map(|v| format!("{:>15}", fmt(*v))).collect();
+                let g = p.gradient;
+                let xi = p.body_velocity;
+                outln!(
+                    "{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{:>15}{cells}",
+                    fmt(p.t),
+                    fmt(g[0][0]),
+                    fmt(g[0][1]),
+                    fmt(g[1][1]),
+                    fmt(xi[0]),
+                    fmt(xi[1]),
+                    fmt(xi[2])
+                );
+            }
+            Ok(())
         }
     }
 }

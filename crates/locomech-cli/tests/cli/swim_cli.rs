@@ -463,3 +463,131 @@ fn a_six_link_swimmer_swims_against_its_travelling_wave() {
     ]);
     assert_eq!(slice["summary"]["masked"], 0);
 }
+
+/// `swim inverse`: the least-norm strain that makes a passive elastic Purcell swimmer perform a
+/// gait, with the keys of the interface. Each gradient is traceless and symmetric, the printed
+/// shapes are the gait's, the balance residual is at round-off, and the library's own inverse
+/// gives the same numbers (bit for bit: the JSON carries shortest round-trip numbers).
+#[test]
+fn swim_inverse_prints_the_least_norm_strain_of_the_library() {
+    use locomech::analysis::swim::elastic::{ElasticSwimmer, inverse_flow};
+    use locomech::gait::FourierGait;
+    use locomech::lie::Pose;
+    use locomech::ode::OdeOptions;
+    let path = purcell();
+    let v = json(&[
+        "swim",
+        "inverse",
+        "--robot",
+        &path,
+        "--stiffness",
+        "0.5,0.9",
+        "--amplitude",
+        "0.5,0.5",
+        "--phase",
+        "1.5707963267948966",
+        "--center",
+        "1,1",
+        "--start",
+        "0.4,-0.3,0.6",
+        "--samples",
+        "8",
+        "--rtol",
+        "1e-11",
+        "--format",
+        "json",
+    ]);
+    let mut top = keys(&v);
+    top.sort();
+    assert_eq!(top, ["max_residual", "samples"]);
+    assert!(f(&v["max_residual"]) < 1e-13, "{}", v["max_residual"]);
+    let chain = locomech::model::parse(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let locomech::model::Robot::Viscous(spec) = chain else {
+        panic!("not a swimmer")
+    };
+    let sw = spec.chain::<2>().unwrap();
+    let elastic = ElasticSwimmer::new(sw, [0.5, 0.9], [0.0; 2]).unwrap();
+    let gait = FourierGait::harmonic([1.0, 1.0], [0.5, 0.5], [0.0, 1.5707963267948966], 1.0).unwrap();
+    let want = inverse_flow(
+        &elastic,
+        &gait,
+        Pose::new(0.4, -0.3, 0.6),
+        2.0 * std::f64::consts::PI,
+        8,
+        &OdeOptions::with_tolerances(1e-11, 1e-14),
+    )
+    .unwrap();
+    let samples = v["samples"].as_array().unwrap();
+    assert_eq!(samples.len(), 9);
+    for (s, w) in samples.iter().zip(&want.samples) {
+        let mut k = keys(s);
+        k.sort();
+        assert_eq!(k, ["body_velocity", "gradient", "pose", "shape", "t"]);
+        let g: Vec<Vec<f64>> = s["gradient"].as_array().unwrap().iter().map(nums).collect();
+        assert_eq!(g[0][0], -g[1][1]);
+        assert_eq!(g[0][1], g[1][0]);
+        assert_eq!(f(&s["t"]), w.t);
+        assert_eq!(g, w.gradient.iter().map(|r| r.to_vec()).collect::<Vec<_>>());
+        assert_eq!(nums(&s["shape"]), w.shape.to_vec());
+        assert_eq!(nums(&s["body_velocity"]), w.body_velocity.to_vec());
+    }
+    // text output
+    let out = locomech(&[
+        "swim",
+        "inverse",
+        "--robot",
+        &path,
+        "--stiffness",
+        "1",
+        "--amplitude",
+        "0.5,0.5",
+        "--phase",
+        "1.5708",
+        "--center",
+        "1,1",
+        "--samples",
+        "2",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("balance residual") && text.lines().count() == 5, "{text}");
+}
+
+#[test]
+fn bad_swim_inverse_requests_get_one_line_errors() {
+    let path = purcell();
+    let snake = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/three-link-snake.toml");
+    let snake = snake.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--robot", &path, "--stiffness", "0"], "--stiffness"),
+        (vec!["--robot", &path, "--stiffness", "-2"], "--stiffness"),
+        (vec!["--robot", &path, "--stiffness", "1,0"], "--stiffness"),
+        (vec!["--robot", &path, "--stiffness", "nan"], "finite"),
+        (vec!["--robot", &path, "--stiffness", "1,1,1"], "--stiffness"),
+        (
+            vec!["--robot", &path, "--stiffness", "1", "--samples", "0"],
+            "--samples",
+        ),
+        (vec!["--robot", &path, "--stiffness", "1", "--t-end", "-1"], "--t-end"),
+        (vec!["--robot", &path, "--stiffness", "1", "--start", "1,2"], "--start"),
+        (vec!["--robot", snake, "--stiffness", "1"], "viscous-chain"),
+        // around the straight shape, across the Z shapes where a strain loses rank
+        (
+            vec!["--robot", &path, "--stiffness", "1", "--center", "0,0"],
+            "no incompressible linear flow",
+        ),
+    ];
+    for (extra, words) in cases {
+        let mut args = vec!["swim", "inverse"];
+        args.extend(extra.iter());
+        if !extra.contains(&"--center") {
+            args.extend(["--center", "1,1"]);
+        }
+        args.extend(["--amplitude", "0.5,0.5", "--phase", "1.5708"]);
+        let out = locomech(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && out.stdout.is_empty(), "{extra:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+        assert!(err.contains(words), "{extra:?}: {err}");
+    }
+}
