@@ -507,7 +507,7 @@ fn swim_inverse_prints_the_least_norm_strain_of_the_library() {
     };
     let sw = spec.chain::<2>().unwrap();
     let elastic = ElasticSwimmer::new(sw, [0.5, 0.9], [0.0; 2]).unwrap();
-    let gait = FourierGait::harmonic([1.0, 1.0], [0.5, 0.5], [0.0, 1.5707963267948966], 1.0).unwrap();
+    let gait = FourierGait::harmonic([1.0, 1.0], [0.5, 0.5], [0.0, std::f64::consts::FRAC_PI_2], 1.0).unwrap();
     let want = inverse_flow(
         &elastic,
         &gait,

@@ -286,7 +286,7 @@ impl<const NB: usize> ElasticSwimmer<NB> {
         let (e, rank) = least_norm(&c, &q);
         let qn = q.norm();
         let residual = if qn > 0.0 { (c * e - q).norm() / qn } else { 0.0 };
-        if !(residual <= REACH_TOLERANCE) {
+        if residual.is_nan() || residual > REACH_TOLERANCE {
             return Err(InverseFlowError::Unreachable {
                 t: None,
                 shape: b.to_vec(),
@@ -632,7 +632,7 @@ impl<'a, G: Gait<NB>, const NB: usize> LeastNormFlow<'a, G, NB> {
         finite("start θ", theta0)?;
         let step = gait.period() / 50.0;
         let panels = (t_end / step).ceil();
-        if !(panels <= MAX_PANELS as f64) {
+        if panels.is_nan() || panels > MAX_PANELS as f64 {
             return Err(InvalidParameter::new("t_end", t_end, "needs more than 1000000 quadrature panels").into());
         }
         let panels = (panels as usize).max(1);
