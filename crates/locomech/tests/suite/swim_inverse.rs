@@ -292,6 +292,11 @@ fn impossible_gaits_and_bad_input_are_typed_errors() {
         .least_norm_gradient([0.0; 2], [0.1, 0.2], &Pose::identity())
         .unwrap_err();
     assert!(matches!(e, InverseFlowError::Unreachable { rank: 0, .. }), "{e}");
+    // at any heading (the strain's torques there are round-off, not a direction)
+    let e = elastic
+        .least_norm_gradient([0.0; 2], [0.2, 0.3], &Pose::new(1.0, 2.0, 0.4))
+        .unwrap_err();
+    assert!(matches!(e, InverseFlowError::Unreachable { rank: 0, .. }), "{e}");
     // held straight at rest, nothing is needed: the zero flow
     let z = elastic
         .least_norm_gradient([0.0; 2], [0.0; 2], &Pose::identity())

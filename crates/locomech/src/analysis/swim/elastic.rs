@@ -283,7 +283,14 @@ impl<const NB: usize> ElasticSwimmer<NB> {
                 c[(j, k)] = t[j];
             }
         }
-        let (e, rank) = least_norm(&c, &q);
+        // the torque a unit strain exerts on a link of the swimmer's size
+        let l = self.chain.geometry().scale();
+        let drag = self
+            .chain
+            .links()
+            .iter()
+            .fold(0.0f64, |m, k| m.max(k.drag.normal).max(k.drag.tangential));
+        let (e, rank) = least_norm(&c, &q, drag * l * l * l);
         let qn = q.norm();
         let residual = if qn > 0.0 { (c * e - q).norm() / qn } else { 0.0 };
         if residual.is_nan() || residual > REACH_TOLERANCE {
@@ -348,14 +355,16 @@ impl<const NB: usize> ElasticSwimmer<NB> {
 /// The least-norm least-squares solution of `C e = q` for an `NB × 2` matrix `C`, by a QR
 /// factorisation with column pivoting (Gram–Schmidt, orthogonalised twice: accurate to the
 /// round-off times the condition of `C`, not its square); a second direction whose `R₂₂` is
-/// below [`RANK_TOLERANCE`] of `R₁₁` is dropped. Returns `e` and the rank kept.
-fn least_norm<const NB: usize>(c: &SMatrix<f64, NB, 2>, q: &SVector<f64, NB>) -> (SVector<f64, 2>, usize) {
+/// below [`RANK_TOLERANCE`] of `R₁₁` is dropped, and so is the first where `R₁₁` is below
+/// [`RANK_TOLERANCE`] of `unit` (the torque scale of a unit strain): round-off. Returns `e` and
+/// the rank kept.
+fn least_norm<const NB: usize>(c: &SMatrix<f64, NB, 2>, q: &SVector<f64, NB>, unit: f64) -> (SVector<f64, 2>, usize) {
     let cols = [c.column(0).into_owned(), c.column(1).into_owned()];
     let norms = [cols[0].norm(), cols[1].norm()];
     let (p0, p1) = if norms[0] >= norms[1] { (0, 1) } else { (1, 0) };
     let r11 = norms[p0];
     let mut e = SVector::<f64, 2>::zeros();
-    if !(r11 > 0.0 && r11.is_finite()) {
+    if !(r11 > RANK_TOLERANCE * unit && r11.is_finite()) {
         return (e, 0);
     }
     let q1 = cols[p0] / r11;
