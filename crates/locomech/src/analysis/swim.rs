@@ -27,12 +27,17 @@
 //!   orbit of an infinitely slender rod, whatever its drag), a bent one at
 //!   `θ̇ = −γ/2 + (γ/2)(B₁ cos 2θ + B₂ sin 2θ)` with constants of its drag tensor.
 //!
+//! [`average`] gives the representative system over a range of headings, as the paper does
+//! for the platform: the heading-averaged connection `⟨Rot θ⟩ A(b)`, its exterior derivative,
+//! the averaged drift and the mean heading rate.
+//!
 //! [`swim`] integrates the world pose `(x, y, θ)` with the project's integrator; right-hand
 //! sides do not allocate.
 
 // Indexing cannot panic here: the fixed three-component state.
 #![allow(clippy::indexing_slicing)]
 
+pub mod average;
 pub mod elastic;
 
 use crate::Scalar;
@@ -148,6 +153,9 @@ pub enum SwimError {
     /// The integration failed.
     #[error("the swimmer's motion could not be integrated")]
     Integration(#[from] OdeError<ConnectionError>),
+    /// A heading range is not usable ([`average::HeadingRange`]).
+    #[error(transparent)]
+    Range(#[from] average::HeadingRangeError),
 }
 
 /// One sample of a swim.

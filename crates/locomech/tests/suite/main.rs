@@ -20,5 +20,6 @@ mod probes;
 mod properties;
 mod reduced_dynamics;
 mod snake_connection;
+mod swim_average;
 mod swim_inverse;
 mod swimmer;
