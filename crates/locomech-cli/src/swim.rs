@@ -2,7 +2,8 @@
 //! `swim simulate` integrates the world pose of a swimmer running a gait in still fluid, a
 //! uniform flow, a shear `u = (γ y, 0)` or any linear flow; `swim inverse` finds the
 //! least-norm incompressible linear flow that makes a passive swimmer with elastic joints
-//! perform a gait.
+//! perform a gait; `swim average` gives the representative system over a range of headings
+//! (the heading-averaged connection, its exterior derivative, drift and heading rate).
 
 use crate::common::{self, Format, Numbers, exactly, print_csv, print_json};
 use crate::output::{fmt, num};
@@ -10,6 +11,7 @@ use crate::robot::load;
 use crate::snake::{lags, read_gait, values};
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand, ValueEnum};
+use locomech::analysis::swim::average::{HEADING_NODES, HeadingRange, heading_average};
 use locomech::analysis::swim::elastic::{ElasticSwimmer, InverseFlow, inverse_flow};
 use locomech::analysis::swim::{LinearFlow, RigidShape, Swim, swim};
 use locomech::gait::{FourierGait, Gait};
@@ -103,6 +105,40 @@ enum SwimCommand {
         /// Relative tolerance of the integration.
         #[arg(long, default_value = "1e-10", allow_hyphen_values = true, value_parser = common::finite)]
         rtol: f64,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// The representative system over a range of headings, as the paper does for the
+    /// platform: the heading-averaged world-frame connection Ā(b) = (⟨Rot θ⟩ A_xy, A_θ), its
+    /// exterior derivative, the averaged flow drift at a position and the mean heading rate.
+    Average {
+        /// A robot file of kind viscous-chain (see docs/robot-files.md).
+        #[arg(long, value_name = "FILE.toml")]
+        robot: PathBuf,
+        /// The background flow.
+        #[arg(long, value_enum, default_value_t)]
+        flow: FlowArg,
+        /// Shear rate γ of --flow shear (1/time).
+        #[arg(long, value_name = "γ", allow_hyphen_values = true, value_parser = common::finite)]
+        rate: Option<f64>,
+        /// Flow velocity Ux,Uy at the origin: --flow uniform, or added to shear and linear flows.
+        #[arg(long, value_name = "UX,UY", allow_hyphen_values = true, value_parser = common::list)]
+        velocity: Option<Numbers>,
+        /// Velocity gradient G11,G12,G21,G22 (G_rc = ∂u_r/∂X_c) of --flow linear.
+        #[arg(long, value_name = "G11,G12,G21,G22", allow_hyphen_values = true, value_parser = common::list)]
+        gradient: Option<Numbers>,
+        /// The heading range θ0,θ1 (radians, 0 ≤ θ1 − θ0 ≤ 2π; θ1 = θ0 gives the pointwise
+        /// values).
+        #[arg(long, value_name = "T0,T1", allow_hyphen_values = true, value_parser = common::list)]
+        heading_range: Numbers,
+        /// The shape α1,α2,… (one per joint).
+        #[arg(long, value_name = "A1,A2,…", allow_hyphen_values = true, value_parser = common::list)]
+        shape: Numbers,
+        /// The world position X,Y of the body frame at which the drift is averaged (a shear's
+        /// drift depends on Y).
+        #[arg(long, value_name = "X,Y", allow_hyphen_values = true, value_parser = common::list)]
+        position: Option<Numbers>,
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
         format: Format,
@@ -272,6 +308,32 @@ pub fn run(args: SwimArgs, ui: &common::Ui) -> Result<ExitCode> {
             })?;
             ui.detail(format!("swum in {:.3} s", started.elapsed().as_secs_f64()));
             Ok(code)
+        }
+        SwimCommand::Average {
+            robot,
+            flow,
+            rate,
+            velocity,
+            gradient,
+            heading_range,
+            shape,
+            position,
+            format,
+        } => {
+            let flow = flow_of(flow, rate, velocity.as_deref(), gradient.as_deref())?;
+            let [lo, hi] = exactly::<2>(&heading_range, "--heading-range T0,T1")?;
+            let range = HeadingRange::new(lo, hi).map_err(|e| anyhow!("--heading-range: {e}"))?;
+            let position = match position.as_deref() {
+                Some(p) => exactly::<2>(p, "--position X,Y")?,
+                None => [0.0; 2],
+            };
+            let chain = swimmer_file(&robot)?;
+            with_chain!(chain, c => {
+                let sw = c
+                    .as_viscous()
+                    .ok_or_else(|| anyhow!("{}: not a swimmer", robot.display()))?;
+                average(sw, &flow, range, &shape, position, format)
+            })
         }
         SwimCommand::Inverse {
             robot,
@@ -456,6 +518,108 @@ fn print_inverse<const NB: usize>(s: &InverseFlow<NB>, format: Format) -> Result
             Ok(())
         }
     }
+}
+
+/// `swim average` for a swimmer with `NB` joints.
+fn average<const NB: usize>(
+    chain: &ViscousChain<NB>,
+    flow: &LinearFlow,
+    range: HeadingRange,
+    shape: &[f64],
+    position: [f64; 2],
+    format: Format,
+) -> Result<ExitCode> {
+    let b = values::<NB>(shape, "--shape", "A")?;
+    let avg = heading_average(chain, flow, position, b, range)?;
+    let a_rows: Vec<Vec<f64>> = (0..3)
+        .map(|i| (0..NB).map(|k| avg.connection[(i, k)]).collect())
+        .collect();
+    let d_a: Vec<[f64; 3]> = avg.neg_d_connection.iter().map(|(_, d)| (-d).into()).collect();
+    let pairs: Vec<(usize, usize)> = avg.neg_d_connection.iter().map(|(p, _)| *p).collect();
+    let m = avg.mean_rotation;
+    let drift: [f64; 3] = avg.drift.into();
+    match format {
+        Format::Json => {
+            let mut v = json!({
+                "shape": b.to_vec(),
+                "heading_range": [range.lo(), range.hi()],
+                "position": position,
+                "mean_rotation": [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]],
+                "A": a_rows,
+                "drift": drift,
+                "heading_rate": avg.heading_rate,
+                "nodes": HEADING_NODES,
+            });
+            if NB == 2 {
+                v["dA"] = json!(d_a.first());
+            } else {
+                v["pairs"] = json!(pairs.iter().map(|(i, j)| [i + 1, j + 1]).collect::<Vec<_>>());
+                v["dA"] = json!(d_a);
+            }
+            print_json(&v)?;
+        }
+        Format::Csv => {
+            let mut header: Vec<String> = (1..=NB).map(|k| format!("alpha{k}")).collect();
+            header.extend(["theta0", "theta1", "x", "y"].iter().map(|c| c.to_string()));
+            for c in ["x", "y", "theta"] {
+                header.extend((1..=NB).map(|k| format!("A_{c}{k}")));
+            }
+            for (i, j) in &pairs {
+                for c in ["x", "y", "theta"] {
+                    header.push(if NB == 2 {
+                        format!("dA_{c}")
+                    } else {
+                        format!("dA_{c}_{}{}", i + 1, j + 1)
+                    });
+                }
+            }
+            header.extend(["drift_x", "drift_y", "drift_theta"].iter().map(|c| c.to_string()));
+            let mut row: Vec<f64> = b.to_vec();
+            row.extend([range.lo(), range.hi(), position[0], position[1]]);
+            row.extend(a_rows.iter().flatten());
+            row.extend(d_a.iter().flatten());
+            row.extend(drift);
+            let header: Vec<&str> = header.iter().map(String::as_str).collect();
+            print_csv(&header, &[row.iter().map(|v| num(*v)).collect()])?;
+        }
+        Format::Table => {
+            outln!(
+                "headings [{}, {}]   ⟨Rot θ⟩ = [[{}, {}], [{}, {}]]",
+                fmt(range.lo()),
+                fmt(range.hi()),
+                fmt(m[(0, 0)]),
+                fmt(m[(0, 1)]),
+                fmt(m[(1, 0)]),
+                fmt(m[(1, 1)])
+            );
+            let columns: String = (1..=NB).map(|k| format!("{:>15}", format!("column α{k}"))).collect();
+            outln!("Ā (mean ġ = −Ā ḃ + drift):{columns}");
+            for (name, row) in ["x", "y", "θ"].iter().zip(&a_rows) {
+                let cells: String = row.iter().map(|v| format!("{:>15}", fmt(*v))).collect();
+                outln!("  {name}                        {cells}");
+            }
+            for ((i, j), d) in pairs.iter().zip(&d_a) {
+                outln!(
+                    "dĀ ({}, {})   x {}   y {}   θ {}",
+                    i + 1,
+                    j + 1,
+                    fmt(d[0]),
+                    fmt(d[1]),
+                    fmt(d[2])
+                );
+            }
+            outln!(
+                "drift at ({}, {})   x {}   y {}   θ {}",
+                fmt(position[0]),
+                fmt(position[1]),
+                fmt(drift[0]),
+                fmt(drift[1]),
+                fmt(drift[2])
+            );
+            outln!("mean heading rate   {}", fmt(avg.heading_rate));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// `swim simulate` for a swimmer with `NB` joints.

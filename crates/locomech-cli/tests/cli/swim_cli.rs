@@ -591,3 +591,198 @@ fn bad_swim_inverse_requests_get_one_line_errors() {
         assert!(err.contains(words), "{extra:?}: {err}");
     }
 }
+
+fn average(extra: &[&str]) -> Value {
+    let path = purcell();
+    let mut args = vec!["swim", "average", "--robot", &path, "--format", "json"];
+    args.extend(extra);
+    json(&args)
+}
+
+/// `swim average`: the heading-averaged connection is `snake connection`'s `A` with its
+/// translation rows turned by the mean rotation `⟨Rot θ⟩` (computed here from
+/// `(sin θ1 − sin θ0)/w` and `(cos θ0 − cos θ1)/w`), and so is its `dA`; a straight rigid
+/// swimmer's mean heading rate is the averaged Jeffery rate, its drift `(γ y, 0)`; a full turn
+/// cancels the translation rows and gives `−γ/2`; a zero width gives the pointwise rate.
+#[test]
+fn swim_average_prints_the_heading_averaged_connection_drift_and_rate() {
+    let path = purcell();
+    let (t0, t1, gamma) = (0.4f64, 2.1f64, 0.3f64);
+    let range = format!("{t0},{t1}");
+    let v = average(&[
+        "--flow",
+        "shear",
+        "--rate",
+        "0.3",
+        "--heading-range",
+        &range,
+        "--shape",
+        "0.5,-0.3",
+    ]);
+    let mut k = keys(&v);
+    k.sort();
+    assert_eq!(
+        k,
+        [
+            "A",
+            "dA",
+            "drift",
+            "heading_range",
+            "heading_rate",
+            "mean_rotation",
+            "nodes",
+            "position",
+            "shape"
+        ]
+    );
+    let snake = json(&[
+        "snake",
+        "connection",
+        "--robot",
+        &path,
+        "--shape",
+        "0.5,-0.3",
+        "--format",
+        "json",
+    ]);
+    let w = t1 - t0;
+    let (c, s) = ((t1.sin() - t0.sin()) / w, (t0.cos() - t1.cos()) / w);
+    let a: Vec<Vec<f64>> = snake["A"].as_array().unwrap().iter().map(nums).collect();
+    let got: Vec<Vec<f64>> = v["A"].as_array().unwrap().iter().map(nums).collect();
+    let want_x: Vec<f64> = (0..2).map(|k| c * a[0][k] - s * a[1][k]).collect();
+    let want_y: Vec<f64> = (0..2).map(|k| s * a[0][k] + c * a[1][k]).collect();
+    assert!(close(&got[0], &want_x, 1e-13), "{:?} vs {want_x:?}", got[0]);
+    assert!(close(&got[1], &want_y, 1e-13), "{:?} vs {want_y:?}", got[1]);
+    assert!(close(&got[2], &a[2], 1e-15));
+    let da = nums(&snake["dA"]);
+    let d = nums(&v["dA"]);
+    let want_d = [c * da[0] - s * da[1], s * da[0] + c * da[1], da[2]];
+    assert!(close(&d, &want_d, 1e-13), "{d:?} vs {want_d:?}");
+    assert!(close(&nums(&v["mean_rotation"][0]), &[c, -s], 1e-15));
+    // a straight rigid swimmer at height y = 2
+    let straight = |range: &str| {
+        average(&[
+            "--flow",
+            "shear",
+            "--rate",
+            "0.3",
+            "--heading-range",
+            range,
+            "--shape",
+            "0,0",
+            "--position",
+            "1,2",
+        ])
+    };
+    let r = straight(&range);
+    let jeffery = -gamma / 2.0 * (1.0 - ((2.0 * t1).sin() - (2.0 * t0).sin()) / (2.0 * w));
+    assert!(
+        (f(&r["heading_rate"]) - jeffery).abs() < 1e-15,
+        "{} vs {jeffery}",
+        r["heading_rate"]
+    );
+    let drift = nums(&r["drift"]);
+    assert!(
+        (drift[0] - gamma * 2.0).abs() < 1e-14 && drift[1].abs() < 1e-14,
+        "{drift:?}"
+    );
+    assert_eq!(f(&r["drift"][2]), f(&r["heading_rate"]));
+    let turn = straight("-1,5.283185307179586");
+    assert!((f(&turn["heading_rate"]) + gamma / 2.0).abs() < 1e-15);
+    for row in 0..2 {
+        assert!(nums(&turn["A"][row]).iter().all(|x| x.abs() < 1e-15), "{}", turn["A"]);
+    }
+    let point = straight("0.9,0.9");
+    let want = -gamma * 0.9f64.sin().powi(2);
+    assert!((f(&point["heading_rate"]) - want).abs() < 1e-15);
+    // the CSV and the table print the same numbers
+    let out = locomech(&[
+        "swim",
+        "average",
+        "--robot",
+        &path,
+        "--flow",
+        "shear",
+        "--rate",
+        "0.3",
+        "--heading-range",
+        &range,
+        "--shape",
+        "0.5,-0.3",
+        "--format",
+        "csv",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<f64> = lines.next().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(header.len(), row.len());
+    let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(col("A_x1"), got[0][0]);
+    assert_eq!(col("dA_theta"), d[2]);
+    assert_eq!(col("drift_theta"), f(&v["heading_rate"]));
+    let table = locomech(&[
+        "swim",
+        "average",
+        "--robot",
+        &path,
+        "--flow",
+        "shear",
+        "--rate",
+        "0.3",
+        "--heading-range",
+        &range,
+        "--shape",
+        "0.5,-0.3",
+    ]);
+    assert!(table.status.success());
+    assert!(String::from_utf8_lossy(&table.stdout).contains("mean heading rate"));
+}
+
+#[test]
+fn bad_swim_average_requests_get_one_line_errors() {
+    let path = purcell();
+    let snake = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/three-link-snake.toml");
+    let snake = snake.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--heading-range", "1,0.5", "--shape", "0,0"],
+            "θ1 must not be below θ0",
+        ),
+        (vec!["--heading-range", "0,7", "--shape", "0,0"], "full turn"),
+        (vec!["--heading-range", "0,nan", "--shape", "0,0"], "finite"),
+        (vec!["--heading-range", "0", "--shape", "0,0"], "--heading-range"),
+        (vec!["--heading-range", "0,1", "--shape", "0"], "--shape"),
+        (
+            vec!["--heading-range", "0,1", "--shape", "0,0", "--position", "1"],
+            "--position",
+        ),
+        (
+            vec!["--heading-range", "0,1", "--shape", "0,0", "--flow", "shear"],
+            "--rate",
+        ),
+    ];
+    for (extra, words) in cases {
+        let mut args = vec!["swim", "average", "--robot", &path];
+        args.extend(extra.iter());
+        let out = locomech(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && out.stdout.is_empty(), "{extra:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+        assert!(err.contains(words), "{extra:?}: {err}");
+    }
+    let out = locomech(&[
+        "swim",
+        "average",
+        "--robot",
+        snake,
+        "--heading-range",
+        "0,1",
+        "--shape",
+        "0,0",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("viscous-chain"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+}
