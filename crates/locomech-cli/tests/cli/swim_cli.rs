@@ -786,3 +786,51 @@ fn bad_swim_average_requests_get_one_line_errors() {
     assert!(!out.status.success() && err.contains("viscous-chain"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }
+
+/// With five joints `swim average` lists the joint pairs as `snake connection` does, and each
+/// pair's `dA` is `snake connection`'s turned by the mean rotation.
+#[test]
+fn swim_average_of_a_six_link_swimmer_lists_every_joint_pair() {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/six-link-swimmer.toml");
+    let path = p.to_str().unwrap();
+    let shape = "0.1,0.2,0.3,-0.2,0.4";
+    let v = json(&[
+        "swim",
+        "average",
+        "--robot",
+        path,
+        "--flow",
+        "linear",
+        "--gradient",
+        "0.1,0.5,-0.3,-0.1",
+        "--heading-range",
+        "-0.5,1.0",
+        "--shape",
+        shape,
+        "--format",
+        "json",
+    ]);
+    let snake = json(&[
+        "snake",
+        "connection",
+        "--robot",
+        path,
+        "--shape",
+        shape,
+        "--format",
+        "json",
+    ]);
+    assert_eq!(v["pairs"], snake["pairs"]);
+    let (t0, t1) = (-0.5f64, 1.0f64);
+    let (c, s) = ((t1.sin() - t0.sin()) / (t1 - t0), (t0.cos() - t1.cos()) / (t1 - t0));
+    let got = v["dA"].as_array().unwrap();
+    let want = snake["dA"].as_array().unwrap();
+    assert_eq!(got.len(), 10);
+    for (g, w) in got.iter().zip(want) {
+        let (g, w) = (nums(g), nums(w));
+        let turned = [c * w[0] - s * w[1], s * w[0] + c * w[1], w[2]];
+        assert!(close(&g, &turned, 1e-13), "{g:?} vs {turned:?}");
+    }
+    assert_eq!(v["A"].as_array().unwrap().len(), 3);
+    assert_eq!(nums(&v["A"][0]).len(), 5);
+}
