@@ -323,3 +323,44 @@ fn bad_swim_heading_ranges_are_typed_errors() {
         Err(SwimError::Connection(_))
     ));
 }
+
+/// The accuracy argument: in a linear flow the world-frame drift is a trigonometric polynomial
+/// of degree ≤ 3 in `θ` (the heading rate of degree ≤ 2), so the harmonics `k ≥ 4` of 16
+/// equally spaced samples are round-off, for bent shapes, two body frames and a general flow.
+#[test]
+fn the_swim_world_drift_has_no_harmonic_above_three() {
+    let flow = LinearFlow::new([0.2, -0.1], [[0.1, 0.5], [-0.3, -0.1]]).unwrap();
+    let n = 16;
+    let (mut high, mut low, mut rate_high) = (0.0f64, 0.0f64, 0.0f64);
+    for chain in [purcell(), ViscousChain::purcell(3.0, BodyFrame::Link1).unwrap()] {
+        for b in [[0.7, -0.4], [1.1, 0.9]] {
+            let samples: Vec<SVector<f64, 3>> = (0..n)
+                .map(|j| {
+                    let th = TAU * j as f64 / n as f64;
+                    world_drift(&chain, &flow, &Pose::new(0.5, 1.5, th), b).unwrap()
+                })
+                .collect();
+            for k in 0..=n / 2 {
+                for comp in 0..3 {
+                    let (c, s) = samples.iter().enumerate().fold((0.0, 0.0), |(c, s), (j, v)| {
+                        let a = TAU * (k * j) as f64 / n as f64;
+                        (c + v[comp] * a.cos(), s + v[comp] * a.sin())
+                    });
+                    let amp = c.hypot(s) / n as f64;
+                    if k >= 4 {
+                        high = high.max(amp);
+                    } else {
+                        low = low.max(amp);
+                    }
+                    if comp == 2 && k >= 3 {
+                        rate_high = rate_high.max(amp);
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("drift harmonics: largest k ≤ 3 {low:e}, largest k ≥ 4 {high:e}; heading rate k ≥ 3 {rate_high:e}");
+    assert!(low > 1e-2, "{low}");
+    assert!(high < 4e-15 * low.max(1.0), "{high}");
+    assert!(rate_high < 4e-15 * low.max(1.0), "{rate_high}");
+}
