@@ -22,7 +22,10 @@
 //!   direction uniformly has no mean world-frame velocity from its shape changes.
 //!   `AveragedConnection` is a [`LocalConnection`], so its exterior derivative `d(−Ā)` and
 //!   its brackets come exactly (dual numbers) from the same engine as `d(−A)`; since
-//!   `⟨Rot θ⟩` is constant in the shape, `dĀ = (⟨Rot θ⟩ dA_xy, dA_θ)`.
+//!   `⟨Rot θ⟩` is constant in the shape, `dĀ = (⟨Rot θ⟩ dA_xy, dA_θ)`. So, unlike the
+//!   platform's (where the heading follows the shape and the edges of the plots deform first),
+//!   a swimmer's uniformly averaged connection is the one at the midpoint heading shrunk by
+//!   `sinc(w/2)`: by 1.1 % over the paper's ranges of width `π/6`, by 10 % over `π/2`.
 //! * the **drift column**, `⟨(Rot θ ξ_flow,xy, ξ_flow,θ)⟩` at a given body-frame position
 //!   `(x, y)` ([`averaged_drift`]): a linear flow's velocity depends on the position (a shear
 //!   `u = (γ y, 0)` on `y` only), so the average is taken at a fixed `(x, y)` and the result
