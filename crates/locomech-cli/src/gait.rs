@@ -28,7 +28,7 @@ pub struct GaitArgs {
 /// The shape metric of the cost (`--metric`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
 pub(crate) enum MetricArg {
-    /// The robot file's [metric] (the identity without one).
+    /// The robot file's `[metric]` table (the identity without one).
     #[default]
     File,
     /// The identity.
@@ -46,7 +46,7 @@ pub(crate) enum ObjectiveArg {
     Y,
     /// Net rotation θ(T) per period.
     Theta,
-    /// x(T) per unit path length in the shape metric (the robot file's [metric], else identity).
+    /// x(T) per unit path length in the shape metric (the robot file's `[metric]` table, else identity).
     Efficiency,
     /// The least path length in the shape metric among the gaits with g(T) = --target.
     Target,

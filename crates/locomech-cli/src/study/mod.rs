@@ -2,9 +2,9 @@
 //! locally with rayon and a journal, in deterministic shards, or as a Slurm job array, and
 //! merged into one results file that does not depend on how the study was split.
 //!
-//! The engine: [`file`] reads and checks the study file, [`axes`] turns it into points,
+//! The engine: [`file`](mod@file) reads and checks the study file, [`axes`] turns it into points,
 //! [`eval`] computes a point with the library, [`results`] formats rows and writes the result
-//! files (CSV, the manifest, Parquet with the `parquet` feature), [`run`] runs, merges and
+//! files (CSV, the manifest, Parquet with the `parquet` feature), [`run`](mod@run) runs, merges and
 //! inspects results folders (durably, through [`crate::journal`]), and [`slurm`] writes and
 //! submits the batch scripts.
 

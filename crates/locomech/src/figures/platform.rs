@@ -46,7 +46,7 @@ impl PlatformParams {
     /// The system these parameters describe.
     ///
     /// # Errors
-    /// [`InvalidParameter`] for non-positive lengths or masses or a negative inertia.
+    /// [`InvalidParameter`](crate::param::InvalidParameter) for non-positive lengths or masses or a negative inertia.
     pub fn system(&self) -> Result<OnPlatform<WheeledChain, 3>, FigureError> {
         let chain = WheeledChain::three_link(self.r, BodyFrame::Link1)?;
         Ok(OnPlatform::wheeled_chain(chain, self.ml, self.j, self.mp)?)

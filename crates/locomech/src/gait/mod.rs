@@ -12,8 +12,8 @@
 //!   [`Reversed`].
 //! * [`velocity`]: the fiber velocity per unit phase `−A(b(s)) b'(s)` along a gait, with
 //!   removable singular-set crossings evaluated exactly and non-removable ones reported.
-//! * [`reconstruct`]: `dg/ds = T_eL_g ξ` over one cycle from `g(0) = e`, and `−∮A`.
-//! * [`stokes`]: `∬(−dA)` and `∬(−dA + [A1, A2])` over the enclosed region.
+//! * [`reconstruct()`]: `dg/ds = T_eL_g ξ` over one cycle from `g(0) = e`, and `−∮A`.
+//! * [`stokes()`]: `∬(−dA)` and `∬(−dA + [A1, A2])` over the enclosed region.
 
 // Indexing cannot panic here: shape vectors indexed below their const dimension NB.
 #![allow(clippy::indexing_slicing)]

@@ -5,7 +5,7 @@
 //! with every joint bounded and the whole gait kept clear of the singular set.
 //!
 //! * **Exact objective.** The displacement is the reconstruction's `g(T)` (the same
-//!   integration as [`reconstruct`]), not a Stokes estimate.
+//!   integration as [`reconstruct()`](crate::gait::reconstruct())), not a Stokes estimate.
 //! * **Exact gradient.** With `ġ = g ξ` and `ξ = −A(b) b'`, the first variation of the
 //!   reconstruction is `δg(T) g(T)⁻¹ = ∫₀^{2π} Ad_{g(s)} δξ(s) ds`, with
 //!   `δξ = −(∂_i A b') δb_i − A_i δb'_i` from the exact connection Jacobian (dual numbers),
@@ -679,7 +679,7 @@ pub type Monitor = Box<dyn FnMut(&Progress) + Send>;
 pub struct Optimum<const NB: usize> {
     /// The gait (ω = 1).
     pub gait: FourierGait<NB>,
-    /// `g(T)` by [`reconstruct`] at the problem's tolerance.
+    /// `g(T)` by [`reconstruct()`](crate::gait::reconstruct()) at the problem's tolerance.
     pub displacement: [f64; 3],
     /// The path length in the shape metric.
     pub cost: f64,

@@ -283,7 +283,7 @@ impl<const NB: usize> PfaffianSystem<NB> for WheeledChain<NB> {
     /// `n = perp(e)`, i.e. `n · (ξ_lin + ξθ perp(P) + ∂P/∂b ḃ) = 0`, which is
     /// `[−e_y, e_x, e · P | n · ∂P/∂b]` (since `n · perp(v) = e · v`). Written in the link-1 frame
     /// and moved to the chosen body frame by
-    /// [`change_frame`](crate::connection::pfaffian::change_frame).
+    /// [`crate::connection::pfaffian::change_frame`].
     #[inline]
     fn pfaffian<T: Scalar>(&self, b: &SVector<T, NB>) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, NB>) {
         if self.geometry.is_link1_frame() {
