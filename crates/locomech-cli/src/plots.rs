@@ -88,7 +88,10 @@ pub fn curvature_map(
         panels.push(Panel::Heatmap(h));
     }
     let mut fig = Figure::grid(panels, 1);
-    fig.share_color_scale();
+    // one colour bar at the right, so the panels are narrower by its width
+    fig.panel_size = (530, 500);
+    fig.share_colorbar("d(−A)");
+    fig.share_legend();
     fig
 }
 
@@ -156,7 +159,9 @@ pub fn platform_curv(f: &PlatformCurv) -> Figure {
         &[antidiagonal(lo, hi), gait],
     );
     let mut fig = Figure::grid(panels, 1);
-    fig.share_color_scale();
+    fig.panel_size = (530, 500);
+    fig.share_colorbar("d(−A_{ext})");
+    fig.share_legend();
     fig
 }
 
@@ -340,8 +345,9 @@ pub fn rotation_platform_curv(f: &RotationPlatformCurv) -> Figure {
     }
     let [a, b] = rows;
     let mut fig = Figure::grid(a.into_iter().chain(b).collect(), 3);
-    fig.panel_size = (540, 430);
-    fig.share_color_scale();
+    fig.panel_size = (470, 430);
+    fig.share_colorbar("d(−Rot(θ) A_{ext})");
+    fig.share_legend();
     fig
 }
 
@@ -373,8 +379,9 @@ pub fn average_platform_curv(f: &AveragePlatformCurv) -> Figure {
         ));
     }
     let mut fig = Figure::grid(panels, 3);
-    fig.panel_size = (540, 430);
-    fig.share_color_scale();
+    fig.panel_size = (500, 430);
+    fig.share_colorbar("d(−A_{rep})");
+    fig.share_legend();
     fig
 }
 
@@ -504,6 +511,7 @@ fn frequency_responses(f: &FrequencyResponses) -> Figure {
     if f.responses.len() > 1 {
         fig.panel_size = (640, 360);
     }
+    fig.share_legend();
     fig
 }
 
@@ -897,6 +905,8 @@ pub fn above_modal(f: &AboveModal) -> Figure {
 /// Fig. fourLinkStokes.
 pub fn four_link_stokes(f: &FourLinkStokes) -> Figure {
     let mut panels = Vec::new();
+    // the slices' shared legend (their gait)
+    let mut legend = Vec::new();
     for s in &f.slices {
         let (i, j) = (s.axes[0], s.axes[1]);
         let gait = Curve::new(f.path.iter().map(|b| (b[i], b[j])).collect())
@@ -909,6 +919,11 @@ pub fn four_link_stokes(f: &FourLinkStokes) -> Figure {
         let sub = format!("α_{} = {}", s.fixed.0 + 1, s.fixed.1);
         let fig = curvature_map(&s.field, &[gait], &sub, [&axes[0], &axes[1]], false);
         panels.extend(fig.panels);
+        for e in fig.legend {
+            if !legend.contains(&e) {
+                legend.push(e);
+            }
+        }
     }
     let mut chart = Chart::new(
         "relative error of the plain Stokes estimate ∬(−dA)",
@@ -934,8 +949,10 @@ pub fn four_link_stokes(f: &FourLinkStokes) -> Figure {
     chart.y_range = Some((0.0, f.errors.iter().map(|e| e.link1).fold(0.0, f64::max) * 1.4));
     panels.push(Panel::Chart(chart));
     let mut fig = Figure::grid(panels, 2);
-    fig.panel_size = (560, 440);
-    fig.share_color_scale();
+    fig.panel_size = (500, 440);
+    fig.share_colorbar("d(−A)");
+    fig.legend = legend;
+    fig.share_legend();
     fig
 }
 
@@ -1069,6 +1086,7 @@ pub fn purcell_stokes(f: &PurcellStokes) -> Figure {
     e.y_range = Some((0.0, top * 1.35));
     let mut fig = Figure::grid(vec![Panel::Chart(x), Panel::Chart(e)], 2);
     fig.panel_size = (600, 460);
+    fig.share_legend();
     fig
 }
 

@@ -123,7 +123,7 @@ fn time_color(k: usize, n: usize) -> RGBColor {
 }
 
 /// Line pieces in backend pixels (a legend swatch, an arrowhead's outline).
-struct Strokes {
+pub(crate) struct Strokes {
     /// Endpoints, two per piece.
     points: Vec<BackendCoord>,
     /// Colour and width of each piece.
@@ -156,7 +156,7 @@ impl<DB: DrawingBackend> Drawable<DB> for Strokes {
 }
 
 /// A legend swatch `[x, x + 24]` drawn in the curve's style (dashes, dots, time colours).
-fn swatch(c: &Curve, (x, y): BackendCoord) -> Strokes {
+pub(crate) fn swatch(c: &Curve, (x, y): BackendCoord) -> Strokes {
     let color = c.color.rgb();
     let width = c.width.max(1);
     let mut parts: Vec<(i32, i32, RGBColor)> = Vec::new();
@@ -365,8 +365,10 @@ pub(crate) fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart)
         let ann = chart
             .draw_series(std::iter::once(Rectangle::new([(b.x0, y0), (b.x1, y1)], fill.filled())))
             .map_err(backend)?;
-        ann.label(b.label.clone())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 24, y + 5)], fill.filled()));
+        if !b.label.is_empty() {
+            ann.label(b.label.clone())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 24, y + 5)], fill.filled()));
+        }
     }
     for curve in &c.curves {
         draw_curve(&mut chart, curve)?;
@@ -384,7 +386,10 @@ pub(crate) fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart)
             .label(label.clone())
             .legend(move |(x, y)| Circle::new((x + 12, y), 4, col.filled()));
     }
-    if c.curves.iter().any(|k| k.label.is_some()) || !c.bands.is_empty() || !c.marker_labels.is_empty() {
+    if c.curves.iter().any(|k| k.label.is_some())
+        || c.bands.iter().any(|b| !b.label.is_empty())
+        || !c.marker_labels.is_empty()
+    {
         chart
             .configure_series_labels()
             .label_font((FONT, 13))
@@ -396,4 +401,30 @@ pub(crate) fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart)
             .map_err(backend)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn swatches_are_in_the_line_style() {
+        let pieces = |c: Curve| swatch(&c, (0, 0)).styles.len();
+        assert_eq!(pieces(Curve::new(Vec::new())), 1, "solid: one stroke");
+        for width in [1, 2, 3] {
+            assert!(
+                pieces(Curve::new(Vec::new()).dashed().width(width)) >= 2,
+                "dashed, width {width}"
+            );
+            assert!(
+                pieces(Curve::new(Vec::new()).dotted().width(width)) >= 2,
+                "dotted, width {width}"
+            );
+        }
+        let s = swatch(&Curve::new(Vec::new()).time_colored(), (0, 0));
+        assert!(
+            s.styles.windows(2).all(|w| w[0].0 != w[1].0),
+            "time colours change along it"
+        );
+    }
 }

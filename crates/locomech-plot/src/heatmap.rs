@@ -395,21 +395,25 @@ impl Heatmap {
         raster
     }
 
-    pub(crate) fn color(&self, v: f64, (lo, hi): (f64, f64)) -> [u8; 3] {
-        let t = (v - lo) / (hi - lo);
-        match self.scale {
-            ColorScale::Diverging => diverging(t),
-            ColorScale::Sequential => sequential(t),
-        }
+    pub(crate) fn color(&self, v: f64, limits: (f64, f64)) -> [u8; 3] {
+        color(self.scale, v, limits)
     }
 }
 
-pub(crate) fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, h: &Heatmap) -> Result<(), PlotError> {
+/// Width in pixels of a colour bar with its ticks and label.
+pub(crate) const BAR_WIDTH: u32 = 110;
+
+/// Draws a heat map panel, with its own colour bar at its right when `own_bar`.
+pub(crate) fn draw<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    h: &Heatmap,
+    own_bar: bool,
+) -> Result<(), PlotError> {
     h.validate()?;
     let limits = h.color_limits();
     let tvals = h.transformed();
     let (w, _) = area.dim_in_pixel();
-    let (main, bar) = area.split_horizontally(w.saturating_sub(110));
+    let (main, bar) = area.split_horizontally(w.saturating_sub(if own_bar { BAR_WIDTH } else { 0 }));
     let (x0, x1) = (h.x[0], h.x[h.x.len() - 1]);
     let (y0, y1) = (h.y[0], h.y[h.y.len() - 1]);
     let mut chart = ChartBuilder::on(&main)
@@ -455,7 +459,10 @@ pub(crate) fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, h: &Heatma
             .draw()
             .map_err(backend)?;
     }
-    draw_colorbar(&bar, h, limits)
+    if own_bar {
+        draw_colorbar(&bar, h.scale, h.transform, &h.value_label, limits)?;
+    }
+    Ok(())
 }
 
 fn draw_contours<DB: DrawingBackend>(
@@ -598,15 +605,28 @@ pub(crate) fn contour_lines(
     Ok(out)
 }
 
-fn draw_colorbar<DB: DrawingBackend>(
+/// The colour of the transformed value `v` between the transformed limits.
+fn color(scale: ColorScale, v: f64, (lo, hi): (f64, f64)) -> [u8; 3] {
+    let t = (v - lo) / (hi - lo);
+    match scale {
+        ColorScale::Diverging => diverging(t),
+        ColorScale::Sequential => sequential(t),
+    }
+}
+
+/// A colour bar filling `area`: the map between the transformed limits, ticks at round
+/// values, and `label` with the scale's note.
+pub(crate) fn draw_colorbar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    h: &Heatmap,
+    scale: ColorScale,
+    transform: Transform,
+    label: &str,
     (lo, hi): (f64, f64),
 ) -> Result<(), PlotError> {
-    let desc = match scale_note(h.transform) {
-        Some(n) if h.value_label.is_empty() => n,
-        Some(n) => format!("{} ({n})", h.value_label),
-        None => h.value_label.clone(),
+    let desc = match scale_note(transform) {
+        Some(n) if label.is_empty() => n,
+        Some(n) => format!("{label} ({n})"),
+        None => label.to_string(),
     };
     let mut bar = ChartBuilder::on(area)
         .margin_top(40)
@@ -630,7 +650,7 @@ fn draw_colorbar<DB: DrawingBackend>(
     let mut raster = vec![0u8; (pw * ph * 3) as usize];
     for j in 0..ph {
         let v = hi - (j as f64 + 0.5) / ph as f64 * (hi - lo);
-        let rgb = h.color(v, (lo, hi));
+        let rgb = color(scale, v, (lo, hi));
         for i in 0..pw {
             let k = ((j * pw + i) * 3) as usize;
             raster[k..k + 3].copy_from_slice(&rgb);
@@ -642,8 +662,8 @@ fn draw_colorbar<DB: DrawingBackend>(
     // ticks, at the transformed positions of round values
     let (bx, by) = area.get_base_pixel();
     let style = TextStyle::from((FONT, 13).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
-    for v in colorbar_ticks(h.transform, (lo, hi)) {
-        let Some(u) = h.transform.forward(v) else { continue };
+    for v in colorbar_ticks(transform, (lo, hi)) {
+        let Some(u) = transform.forward(v) else { continue };
         let (x, y) = bar.backend_coord(&(1.0, u));
         let (x, y) = (x - bx, y - by);
         area.draw(&PathElement::new(vec![(x, y), (x + 5, y)], BLACK.stroke_width(1)))

@@ -26,6 +26,7 @@ pub mod animation;
 mod chart;
 mod colors;
 mod heatmap;
+mod legend;
 mod markup;
 pub mod pgf;
 mod raster;
@@ -189,6 +190,112 @@ pub enum Panel {
     Chart(Chart),
 }
 
+/// An entry of a figure's shared legend: what its swatch is drawn from and its text.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LegendEntry {
+    /// A line in a curve's style (colour, dashes, width, time colouring; the curve has no
+    /// points).
+    Line(Curve),
+    /// A band's translucent fill.
+    Band {
+        /// The text.
+        label: String,
+        /// The fill colour.
+        color: Color,
+    },
+    /// A marker.
+    Marker {
+        /// The text.
+        label: String,
+        /// The marker colour.
+        color: Color,
+    },
+}
+
+impl LegendEntry {
+    /// The entry of a labelled curve (its style without its points).
+    fn of_curve(c: &Curve) -> Option<Self> {
+        c.label.as_ref()?;
+        Some(Self::Line(Curve {
+            points: Vec::new(),
+            arrows: 0,
+            start_marker: false,
+            ..c.clone()
+        }))
+    }
+
+    /// The text of the entry.
+    pub fn label(&self) -> &str {
+        match self {
+            Self::Line(c) => c.label.as_deref().unwrap_or(""),
+            Self::Band { label, .. } | Self::Marker { label, .. } => label,
+        }
+    }
+}
+
+impl Panel {
+    /// The panel's own legend entries, in order, without repeats.
+    pub fn legend_entries(&self) -> Vec<LegendEntry> {
+        let mut out: Vec<LegendEntry> = Vec::new();
+        let mut push = |e: LegendEntry| {
+            if !out.contains(&e) {
+                out.push(e);
+            }
+        };
+        match self {
+            Panel::Heatmap(h) => h.curves.iter().filter_map(LegendEntry::of_curve).for_each(&mut push),
+            Panel::Chart(c) => {
+                c.bands.iter().filter(|b| !b.label.is_empty()).for_each(|b| {
+                    push(LegendEntry::Band {
+                        label: b.label.clone(),
+                        color: b.color,
+                    });
+                });
+                c.curves.iter().filter_map(LegendEntry::of_curve).for_each(&mut push);
+                c.marker_labels.iter().for_each(|(color, label)| {
+                    push(LegendEntry::Marker {
+                        label: label.clone(),
+                        color: *color,
+                    });
+                });
+            }
+        }
+        out
+    }
+
+    /// Removes the legend entries in `shared` from the panel (the curves stay, unlabelled).
+    fn drop_entries(&mut self, shared: &[LegendEntry]) {
+        let drop_curves = |curves: &mut Vec<Curve>| {
+            for c in curves {
+                if LegendEntry::of_curve(c).is_some_and(|e| shared.contains(&e)) {
+                    c.label = None;
+                }
+            }
+        };
+        match self {
+            Panel::Heatmap(h) => drop_curves(&mut h.curves),
+            Panel::Chart(c) => {
+                drop_curves(&mut c.curves);
+                for b in &mut c.bands {
+                    let e = LegendEntry::Band {
+                        label: b.label.clone(),
+                        color: b.color,
+                    };
+                    if shared.contains(&e) {
+                        b.label.clear();
+                    }
+                }
+                c.marker_labels.retain(|(color, label)| {
+                    !shared.contains(&LegendEntry::Marker {
+                        label: label.clone(),
+                        color: *color,
+                    })
+                });
+            }
+        }
+    }
+}
+
 /// Panels on a grid, filled row by row.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
@@ -198,6 +305,13 @@ pub struct Figure {
     pub columns: usize,
     /// Size of one panel in pixels.
     pub panel_size: (u32, u32),
+    /// The figure's own legend, drawn once in a strip above the panels (entries the panels
+    /// share; see [`Figure::share_legend`]).
+    pub legend: Vec<LegendEntry>,
+    /// The label of one colour bar for all heat maps, drawn at the right of the figure when
+    /// they all use the same colour map, transform and limits (see
+    /// [`Figure::share_colorbar`]); otherwise each heat map draws its own.
+    pub colorbar: Option<String>,
 }
 
 impl Figure {
@@ -212,7 +326,76 @@ impl Figure {
             panels,
             columns: columns.max(1),
             panel_size: (640, 500),
+            legend: Vec::new(),
+            colorbar: None,
         }
+    }
+
+    /// Moves every legend entry that appears in more than one panel (same text and same
+    /// swatch) into the figure's legend, drawn once above the panels; entries of a single
+    /// panel stay in its own legend. Returns how many entries moved.
+    pub fn share_legend(&mut self) -> usize {
+        let per: Vec<Vec<LegendEntry>> = self.panels.iter().map(Panel::legend_entries).collect();
+        let mut shared: Vec<LegendEntry> = Vec::new();
+        for (i, entries) in per.iter().enumerate() {
+            for e in entries {
+                if !shared.contains(e) && per.iter().enumerate().any(|(j, o)| j != i && o.contains(e)) {
+                    shared.push(e.clone());
+                }
+            }
+        }
+        for p in &mut self.panels {
+            p.drop_entries(&shared);
+        }
+        let n = shared.len();
+        for e in shared {
+            if !self.legend.contains(&e) {
+                self.legend.push(e);
+            }
+        }
+        n
+    }
+
+    /// Shares one colour scale between the heat maps ([`Figure::share_color_scale`]) and
+    /// draws it as one colour bar labelled `label` at the right of the figure.
+    pub fn share_colorbar(&mut self, label: impl Into<String>) {
+        self.share_color_scale();
+        self.colorbar = Some(label.into());
+    }
+
+    /// The colour map, transform and transformed limits of the figure's one colour bar: when
+    /// [`Figure::colorbar`] is set and every heat map has the same ones.
+    pub fn shared_colorbar(&self) -> Option<(ColorScale, Transform, (f64, f64), &str)> {
+        let label = self.colorbar.as_deref()?;
+        let mut maps = self.panels.iter().filter_map(|p| match p {
+            Panel::Heatmap(h) => Some(h),
+            Panel::Chart(_) => None,
+        });
+        let first = maps.next()?;
+        let key = (first.scale, first.transform, first.color_limits());
+        maps.all(|h| (h.scale, h.transform, h.color_limits()) == key)
+            .then_some((key.0, key.1, key.2, label))
+    }
+
+    /// The height of the figure's legend strip in pixels (0 without one).
+    fn legend_height(&self) -> u32 {
+        if self.legend.is_empty() {
+            return 0;
+        }
+        register_font();
+        let rows = legend::layout(&self.legend, self.size_without_legend().0).len() as u32;
+        legend::ROW * rows + 2 * legend::PAD
+    }
+
+    fn size_without_legend(&self) -> (u32, u32) {
+        let rows = self.panels.len().div_ceil(self.columns).max(1) as u32;
+        let cols = self.columns.min(self.panels.len()).max(1) as u32;
+        let bar = if self.shared_colorbar().is_some() {
+            heatmap::BAR_WIDTH
+        } else {
+            0
+        };
+        (self.panel_size.0 * cols + bar, self.panel_size.1 * rows)
     }
 
     /// Gives every heat map the same colour map, transform and limits (computed over all of
@@ -238,11 +421,11 @@ impl Figure {
         }
     }
 
-    /// The figure's size in SVG pixels (96 to the inch).
+    /// The figure's size in SVG pixels (96 to the inch): the panels, the shared colour bar
+    /// and the legend strip.
     pub fn size(&self) -> (u32, u32) {
-        let rows = self.panels.len().div_ceil(self.columns).max(1) as u32;
-        let cols = self.columns.min(self.panels.len()).max(1) as u32;
-        (self.panel_size.0 * cols, self.panel_size.1 * rows)
+        let (w, h) = self.size_without_legend();
+        (w, h + self.legend_height())
     }
 }
 
@@ -269,13 +452,40 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
         return Err(PlotError::data("figure", "it has no panels"));
     }
     root.fill(&WHITE).map_err(backend)?;
+    let strip = fig.legend_height();
+    let (top, rest) = root.split_vertically(strip);
+    if strip > 0 {
+        legend::draw(&top, &fig.legend)?;
+    }
     let rows = fig.panels.len().div_ceil(fig.columns);
-    let areas = root.split_evenly((rows, fig.columns));
+    let bar = fig.shared_colorbar();
+    let (w, _) = rest.dim_in_pixel();
+    let (grid, bar_area) = rest.split_horizontally(w - if bar.is_some() { heatmap::BAR_WIDTH } else { 0 });
+    let cols = fig.columns.min(fig.panels.len()).max(1);
+    let areas = grid.split_evenly((rows, cols));
     for (panel, area) in fig.panels.iter().zip(areas) {
         match panel {
-            Panel::Heatmap(h) => heatmap::draw(&area, h)?,
+            Panel::Heatmap(h) => heatmap::draw(&area, h, bar.is_none())?,
             Panel::Chart(c) => chart::draw(&area, c)?,
         }
+    }
+    if let Some((scale, transform, limits, label)) = bar {
+        // the bar spans the rows that hold heat maps
+        let map_rows: Vec<usize> = fig
+            .panels
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| matches!(p, Panel::Heatmap(_)))
+            .map(|(k, _)| k / cols)
+            .collect();
+        let (r0, r1) = (
+            map_rows.iter().copied().min().unwrap_or(0) as u32,
+            map_rows.iter().copied().max().unwrap_or(0) as u32 + 1,
+        );
+        let (_, h) = bar_area.dim_in_pixel();
+        let ph = fig.panel_size.1;
+        let area = bar_area.shrink((0, r0 * ph), (heatmap::BAR_WIDTH, (r1 * ph).min(h) - r0 * ph));
+        heatmap::draw_colorbar(&area, scale, transform, label, limits)?;
     }
     root.present().map_err(backend)?;
     Ok(())
@@ -316,5 +526,105 @@ pub(crate) fn padded(lo: f64, hi: f64, frac: f64) -> (f64, f64) {
         let c = if lo.is_finite() { lo } else { 0.0 };
         let p = c.abs().max(1.0) * 0.5;
         (c - p, c + p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map(title: &str, scale: f64) -> Heatmap {
+        let x: Vec<f64> = (0..9).map(|i| i as f64 / 8.0 - 0.5).collect();
+        let values = x
+            .iter()
+            .flat_map(|y| x.iter().map(move |x| Some(scale * (x - y))))
+            .collect();
+        let mut h = Heatmap::new(title, x.clone(), x, values);
+        h.value_label = format!("{title} value");
+        h.curves.push(
+            Curve::new(vec![(-0.5, -0.5), (0.5, 0.5)])
+                .dashed()
+                .width(1)
+                .label("singular line α_1 = α_2"),
+        );
+        h
+    }
+
+    /// The trimmed contents of the `<text>` elements.
+    fn texts(svg: &str) -> Vec<String> {
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| {
+                let body = &t[t.find('>')? + 1..];
+                Some(body[..body.find("</text>")?].trim().to_string())
+            })
+            .collect()
+    }
+
+    /// Count of `<image` elements (each heat map's raster, each colour bar's).
+    fn images(svg: &str) -> usize {
+        svg.matches("<image ").count()
+    }
+
+    #[test]
+    fn a_legend_the_panels_share_is_drawn_once() {
+        let mut fig = Figure::grid(vec![Panel::Heatmap(map("a", 1.0)), Panel::Heatmap(map("b", 2.0))], 1);
+        let own = render_svg(&fig).unwrap();
+        assert_eq!(own.matches("singular line").count(), 2);
+        let (w, h) = fig.size();
+        assert_eq!(fig.share_legend(), 1);
+        let shared = render_svg(&fig).unwrap();
+        assert_eq!(
+            shared.matches("singular line").count(),
+            1,
+            "one legend entry for the figure"
+        );
+        // the strip sits above the panels, which keep their size
+        assert_eq!(fig.size().0, w);
+        assert!(fig.size().1 > h);
+        let Some(LegendEntry::Line(c)) = fig.legend.first() else {
+            panic!("{:?}", fig.legend)
+        };
+        assert_eq!(c.style, LineStyle::Dashed, "the swatch keeps the curve's style");
+        // an entry of one panel only stays in that panel
+        let mut fig = Figure::grid(vec![Panel::Heatmap(map("a", 1.0)), Panel::Heatmap(map("b", 2.0))], 1);
+        if let Panel::Heatmap(h) = &mut fig.panels[1] {
+            h.curves
+                .push(Curve::new(vec![(0.0, 0.0), (0.1, 0.2)]).label("only here"));
+        }
+        assert_eq!(fig.share_legend(), 1);
+        assert_eq!(fig.panels[1].legend_entries().len(), 1);
+        assert!(fig.panels[0].legend_entries().is_empty());
+        // and the TeX has the entry once, in the shared legend
+        let tex = pgf::render_pgf(&fig, "f").unwrap().tex;
+        assert_eq!(tex.matches("singular line").count(), 1, "{tex}");
+        assert!(tex.contains("name=lmsharedlegend, hide axis"), "{tex}");
+    }
+
+    #[test]
+    fn a_shared_scale_gets_one_colour_bar() {
+        let panels = || vec![Panel::Heatmap(map("a", 1.0)), Panel::Heatmap(map("b", 2.0))];
+        // two maps with their own scales: a map and a bar each
+        let fig = Figure::grid(panels(), 2);
+        assert_eq!(images(&render_svg(&fig).unwrap()), 4);
+        // one shared scale: two maps and one bar, at the right of the figure
+        let mut fig = Figure::grid(panels(), 2);
+        fig.share_colorbar("value");
+        assert!(fig.shared_colorbar().is_some());
+        let svg = render_svg(&fig).unwrap();
+        assert_eq!(images(&svg), 3);
+        let t = texts(&svg);
+        assert!(t.iter().any(|t| t == "value"), "the shared bar's label");
+        assert!(!t.iter().any(|t| t == "a value"), "no panel's own bar label");
+        // the TeX: one bar for the row
+        let tex = pgf::render_pgf(&fig, "f").unwrap().tex;
+        assert_eq!(tex.matches(", colorbar,").count(), 1, "{tex}");
+        let own = pgf::render_pgf(&Figure::grid(panels(), 2), "f").unwrap().tex;
+        assert_eq!(own.matches(", colorbar,").count(), 2);
+        // scales that differ after all keep their own bars
+        let mut fig = Figure::grid(panels(), 2);
+        fig.colorbar = Some("value".into());
+        assert!(fig.shared_colorbar().is_none());
+        assert_eq!(images(&render_svg(&fig).unwrap()), 4);
     }
 }

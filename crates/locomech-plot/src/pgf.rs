@@ -217,7 +217,8 @@ impl Writer<'_> {
             let col = color_name(b.color, &mut self.colors);
             let _ = writeln!(
                 self.body,
-                "\\addplot[fill={col}, fill opacity=0.18, draw=none, area legend] coordinates {{({}, {}) ({}, {}) ({}, {}) ({}, {})}} \\closedcycle;\n\\addlegendentry{{{}}}",
+                "\\addplot[fill={col}, fill opacity=0.18, draw=none, area legend{}] coordinates {{({}, {}) ({}, {}) ({}, {}) ({}, {})}} \\closedcycle;",
+                if b.label.is_empty() { ", forget plot" } else { "" },
                 n(b.x0),
                 n(y0),
                 n(b.x0),
@@ -226,8 +227,10 @@ impl Writer<'_> {
                 n(y1),
                 n(b.x1),
                 n(y0),
-                tex_label(&b.label)
             );
+            if !b.label.is_empty() {
+                let _ = writeln!(self.body, "\\addlegendentry{{{}}}", tex_label(&b.label));
+            }
         }
         for (k, curve) in c.curves.iter().enumerate() {
             self.curve(panel, k, curve);
@@ -259,7 +262,9 @@ impl Writer<'_> {
         Ok(())
     }
 
-    fn heatmap(&mut self, panel: usize, h: &Heatmap) -> Result<(), PlotError> {
+    /// A heat map; `bar`: its colour bar's label (none: no bar, the figure's shared bar is
+    /// drawn by another panel of the row).
+    fn heatmap(&mut self, panel: usize, h: &Heatmap, bar: Option<&str>) -> Result<(), PlotError> {
         h.validate()?;
         let limits = h.color_limits();
         let tvals = h.transformed();
@@ -293,9 +298,18 @@ impl Writer<'_> {
             crate::Transform::Log => " (log scale)".into(),
             crate::Transform::SymLog(c) => format!(" (asinh scale, linear for |v| < {})", tick_label(c)),
         };
+        let colorbar = match bar {
+            Some(label) => format!(
+                ", colorbar, colorbar style={{ytick={{{}}}, yticklabels={{{}}}, ylabel={{{}}}, font=\\scriptsize}}",
+                tick_pos.join(","),
+                tick_labels.join(","),
+                tex_label(&format!("{label}{note}")),
+            ),
+            None => String::new(),
+        };
         let _ = writeln!(
             self.body,
-            "\\nextgroupplot[title={{{}}}, xlabel={{{}}}, ylabel={{{}}}, xmin={}, xmax={}, ymin={}, ymax={}, axis on top, enlargelimits=false, colorbar, colormap={{lm{panel}}}{{{}}}, point meta min={}, point meta max={}, colorbar style={{ytick={{{}}}, yticklabels={{{}}}, ylabel={{{}}}, font=\\scriptsize}}, legend pos={}, legend style={{font=\\scriptsize}}]",
+            "\\nextgroupplot[title={{{}}}, xlabel={{{}}}, ylabel={{{}}}, xmin={}, xmax={}, ymin={}, ymax={}, axis on top, enlargelimits=false{colorbar}, colormap={{lm{panel}}}{{{}}}, point meta min={}, point meta max={}, legend pos={}, legend style={{font=\\scriptsize}}]",
             tex_label(&h.title),
             tex_label(&h.x_label),
             tex_label(&h.y_label),
@@ -306,9 +320,6 @@ impl Writer<'_> {
             stops.join(" "),
             n(limits.0),
             n(limits.1),
-            tick_pos.join(","),
-            tick_labels.join(","),
-            tex_label(&format!("{}{note}", h.value_label)),
             h.legend.tex()
         );
         let _ = writeln!(
@@ -341,6 +352,53 @@ impl Writer<'_> {
     }
 }
 
+/// The figure's shared legend: the legend of a hidden axis set centred above the panels (one
+/// pass of pdflatex, no reference to resolve).
+fn shared_legend(fig: &Figure, colors: &mut Vec<(String, (u8, u8, u8))>) -> String {
+    if fig.legend.is_empty() {
+        return String::new();
+    }
+    let columns = crate::legend::layout(&fig.legend, fig.size().0)
+        .iter()
+        .map(|r| r.0.len())
+        .max()
+        .unwrap_or(1);
+    let mut out = format!(
+        "\\begin{{axis}}[name=lmsharedlegend, hide axis, scale only axis, width=1pt, height=1pt, xmin=0, xmax=1, ymin=0, ymax=1, at={{(current bounding box.north)}}, anchor=south, legend columns={columns}, legend style={{at={{(0.5,0)}}, anchor=south, draw=none, font=\\small, /tikz/every even column/.append style={{column sep=0.4cm}}}}]\n"
+    );
+    for e in &fig.legend {
+        let image = match e {
+            crate::LegendEntry::Line(c) => {
+                let c = Curve {
+                    time_colored: false,
+                    color: if c.time_colored { Color::Purple } else { c.color },
+                    ..c.clone()
+                };
+                style_options(&c, colors)
+            }
+            crate::LegendEntry::Band { color, .. } => {
+                format!(
+                    "area legend, fill={}, fill opacity=0.18, draw=none",
+                    color_name(*color, colors)
+                )
+            }
+            crate::LegendEntry::Marker { color, .. } => {
+                format!(
+                    "only marks, mark=*, mark size=1.5pt, color={}",
+                    color_name(*color, colors)
+                )
+            }
+        };
+        let _ = writeln!(
+            out,
+            "\\addlegendimage{{{image}}}\n\\addlegendentry{{{}}}",
+            tex_label(e.label())
+        );
+    }
+    out.push_str("\\end{axis}\n");
+    out
+}
+
 /// A figure as a standalone PGFPlots document; `stem` names the files it reads
 /// (`<stem>-p1.png`, `<stem>-p1-c1.dat`, …).
 ///
@@ -356,19 +414,34 @@ pub fn render_pgf(fig: &Figure, stem: &str) -> Result<PgfOutput, PlotError> {
         colors: Vec::new(),
         body: String::new(),
     };
+    let cols = fig.columns.min(fig.panels.len()).max(1);
+    // a shared colour bar: drawn by the last heat map of each row, at the right of the row
+    let shared = fig.shared_colorbar();
+    let last_of_row = |k: usize| {
+        let row_end = ((k / cols + 1) * cols).min(fig.panels.len());
+        !fig.panels[k + 1..row_end]
+            .iter()
+            .any(|p| matches!(p, Panel::Heatmap(_)))
+    };
     for (k, p) in fig.panels.iter().enumerate() {
         match p {
-            Panel::Heatmap(h) => w.heatmap(k + 1, h)?,
+            Panel::Heatmap(h) => {
+                let bar = match shared {
+                    None => Some(h.value_label.as_str()),
+                    Some((.., label)) => last_of_row(k).then_some(label),
+                };
+                w.heatmap(k + 1, h, bar)?;
+            }
             Panel::Chart(c) => w.chart(k + 1, c)?,
         }
     }
-    let cols = fig.columns.min(fig.panels.len()).max(1);
     let rows = fig.panels.len().div_ceil(cols);
     // the panel's physical size (96 SVG pixels to the inch), less room for labels
     let (pw, ph) = (
         fig.panel_size.0 as f64 / 96.0 * 2.54,
         fig.panel_size.1 as f64 / 96.0 * 2.54,
     );
+    let legend = shared_legend(fig, &mut w.colors);
     let mut tex = String::from(
         "% Generated by locomech; compile with pdflatex (needs the pgfplots package).\n\\documentclass{standalone}\n\\usepackage[utf8]{inputenc}\n\\usepackage[T1]{fontenc}\n\\usepackage{pgfplots}\n\\pgfplotsset{compat=1.16}\n\\usepgfplotslibrary{groupplots}\n",
     );
@@ -377,7 +450,7 @@ pub fn render_pgf(fig: &Figure, stem: &str) -> Result<PgfOutput, PlotError> {
     }
     let _ = write!(
         tex,
-        "\\begin{{document}}\n\\begin{{tikzpicture}}\n\\begin{{groupplot}}[group style={{group size={cols} by {rows}, horizontal sep=3.2cm, vertical sep=2.4cm}}, width={:.2}cm, height={:.2}cm, scale only axis=false, tick label style={{font=\\footnotesize}}, label style={{font=\\small}}, title style={{font=\\small}}]\n{}\\end{{groupplot}}\n\\end{{tikzpicture}}\n\\end{{document}}\n",
+        "\\begin{{document}}\n\\begin{{tikzpicture}}\n\\begin{{groupplot}}[group style={{group size={cols} by {rows}, horizontal sep=3.2cm, vertical sep=2.4cm}}, width={:.2}cm, height={:.2}cm, scale only axis=false, tick label style={{font=\\footnotesize}}, label style={{font=\\small}}, title style={{font=\\small}}]\n{}\\end{{groupplot}}\n{legend}\\end{{tikzpicture}}\n\\end{{document}}\n",
         pw * 0.8,
         ph * 0.8,
         w.body
