@@ -213,9 +213,15 @@ pub fn run(args: ReproduceArgs, ui: &Ui) -> Result<ExitCode> {
 fn write_figure(out: &Path, label: &str, r: &Rendered) -> Result<()> {
     // the folder's files appear together, or (on a failure) none of them
     let mut dir = Staging::new(&out.join(label))?;
-    // the raster, and the TeX and the animation, drawn side by side
-    let (png, (pgf, gif)) = rayon::join(
-        || locomech_plot::render_png(&r.figure),
+    let svg = locomech_plot::render_svg(&r.figure)?;
+    // the rasters (print and web resolution), and the TeX and the animation, drawn side by side
+    let ((png, web), (pgf, gif)) = rayon::join(
+        || {
+            rayon::join(
+                || locomech_plot::rasterize(&svg, locomech_plot::DPI),
+                || locomech_plot::rasterize(&svg, locomech_plot::WEB_DPI),
+            )
+        },
         || {
             (
                 locomech_plot::pgf::render_pgf(&r.figure, label),
@@ -227,10 +233,8 @@ fn write_figure(out: &Path, label: &str, r: &Rendered) -> Result<()> {
         },
     );
     dir.write(&format!("{label}.png"), &png?)?;
-    dir.write(
-        &format!("{label}.svg"),
-        locomech_plot::render_svg(&r.figure)?.as_bytes(),
-    )?;
+    dir.write(&format!("{label}-web.png"), &web?)?;
+    dir.write(&format!("{label}.svg"), svg.as_bytes())?;
     for t in &r.tables {
         dir.write(&format!("{}.csv", t.name), &table_csv(t)?)?;
     }
@@ -311,7 +315,7 @@ fn figure_html(out: &Path, label: &str, caption: &Caption) -> Result<String> {
         })
         .collect();
     Ok(format!(
-        "<figure id=\"{l}\"><h3>Fig. {l} {verdict}</h3><img src=\"{l}/{l}.png\" alt=\"{t}\">{animation}\n<figcaption><p><b>{t}.</b></p><p class=\"claim\"><b>Paper:</b> {c}</p><p><b>Computed:</b> {f}</p><table class=\"checks\"><tr><th></th><th>about</th><th>check</th><th>statement</th><th>values</th></tr>{rows}</table><p>Data: {links} · <a href=\"{l}/{l}.svg\">SVG</a> · <a href=\"{l}/{l}.tex\">PGFPlots (.tex)</a> · <a href=\"{l}/caption.json\">caption.json</a></p></figcaption></figure>\n",
+        "<figure id=\"{l}\"><h3>Fig. {l} {verdict}</h3><a href=\"{l}/{l}.png\"><img src=\"{l}/{l}-web.png\" alt=\"{t}\"></a>{animation}\n<figcaption><p><b>{t}.</b></p><p class=\"claim\"><b>Paper:</b> {c}</p><p><b>Computed:</b> {f}</p><table class=\"checks\"><tr><th></th><th>about</th><th>check</th><th>statement</th><th>values</th></tr>{rows}</table><p>Data: {links} · <a href=\"{l}/{l}.svg\">SVG</a> · <a href=\"{l}/{l}.tex\">PGFPlots (.tex)</a> · <a href=\"{l}/caption.json\">caption.json</a></p></figcaption></figure>\n",
         t = escape(&caption.title),
         c = escape(&caption.claim),
         f = escape(&caption.finding),
@@ -455,6 +459,35 @@ mod tests {
             assert!(!name.is_empty());
         }
         assert_eq!(VERDICTS.len(), FIGURES.len());
+    }
+
+    /// Width and height of a PNG, from its header.
+    fn png_size(png: &[u8]) -> (u32, u32) {
+        assert_eq!(&png[1..4], b"PNG");
+        let be = |k: usize| u32::from_be_bytes([png[k], png[k + 1], png[k + 2], png[k + 3]]);
+        (be(16), be(20))
+    }
+
+    #[test]
+    fn the_readme_hero_image_is_the_web_rendering_of_tl_ed() {
+        // README.md shows docs/tl-ed.png, a copy of out/TL-ED/TL-ED-web.png
+        let hero = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/tl-ed.png")).unwrap();
+        assert!(hero.len() < 500_000, "docs/tl-ed.png has {} bytes", hero.len());
+        let tl_ed = FIGURES.iter().find(|f| f.label() == "TL-ED").unwrap();
+        let r = tl_ed.render(Detail::Reduced).unwrap();
+        let web = locomech_plot::render_png_at(&r.figure, locomech_plot::WEB_DPI).unwrap();
+        // the current layout (a stale copy has another size); the print PNG is 300 dpi
+        assert_eq!(
+            png_size(&hero),
+            png_size(&web),
+            "docs/tl-ed.png is not the current TL-ED-web.png"
+        );
+        let print = locomech_plot::render_png(&r.figure).unwrap();
+        let (w, _) = r.figure.size();
+        assert_eq!(
+            png_size(&print).0,
+            (f64::from(w) * locomech_plot::DPI / 96.0).ceil() as u32
+        );
     }
 
     #[test]

@@ -36,7 +36,7 @@ pub use chart::{Band, Chart};
 pub use colors::Color;
 pub use heatmap::{ColorScale, Corner, Heatmap, Transform, colorbar_ticks, tick_label};
 pub use markup::{Piece, parse_markup};
-pub use raster::{DPI, SVG_PX_PER_INCH};
+pub use raster::{DPI, SVG_PX_PER_INCH, WEB_DPI};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -497,7 +497,25 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
 /// # Errors
 /// [`PlotError`] when the data cannot be drawn or the rasteriser fails.
 pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
-    raster::svg_to_png(&render_svg(fig)?, DPI)
+    render_png_at(fig, DPI)
+}
+
+/// Renders a figure as PNG bytes at `dpi` dots per inch of its physical size (e.g.
+/// [`WEB_DPI`] for a web page).
+///
+/// # Errors
+/// [`PlotError`] when the data cannot be drawn or the rasteriser fails.
+pub fn render_png_at(fig: &Figure, dpi: f64) -> Result<Vec<u8>, PlotError> {
+    raster::svg_to_png(&render_svg(fig)?, dpi)
+}
+
+/// Rasterises an SVG document from [`render_svg`] at `dpi` dots per inch of its physical
+/// size, as PNG bytes (so one drawing gives the SVG and PNGs at several resolutions).
+///
+/// # Errors
+/// [`PlotError`] when the document cannot be parsed or the rasteriser fails.
+pub fn rasterize(svg: &str, dpi: f64) -> Result<Vec<u8>, PlotError> {
+    raster::svg_to_png(svg, dpi)
 }
 
 /// Renders a figure as an SVG document (heat-map rasters are embedded as PNG images; label

@@ -7,6 +7,10 @@ use std::sync::{Arc, OnceLock};
 /// Print resolution of the PNGs.
 pub const DPI: f64 = 300.0;
 
+/// Resolution of the web-size PNGs: 1.25 image pixels per CSS pixel (a page's figure stays
+/// sharp when shown a little enlarged; about a sixth of the print PNG's pixels).
+pub const WEB_DPI: f64 = 120.0;
+
 /// SVG pixels per inch of the figure's physical size (the CSS convention).
 pub const SVG_PX_PER_INCH: f64 = 96.0;
 
@@ -61,7 +65,10 @@ pub(crate) fn encode_png(rgb: &[u8], w: u32, h: u32, dpi: f64) -> Result<Vec<u8>
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::Fast);
+        // zlib level 3 with a filter chosen per row: on the heat maps' smooth gradients 31 %
+        // smaller than `Fast` (fdeflate) in 3× its time; level 6 saves 6 % more in 3× again
+        enc.set_deflate_compression(png::DeflateCompression::Level(3));
+        enc.set_filter(png::Filter::Adaptive);
         let per_metre = (dpi / 0.0254).round() as u32;
         enc.set_pixel_dims(Some(png::PixelDimensions {
             xppu: per_metre,
