@@ -65,10 +65,16 @@ pub(crate) fn encode_png(rgb: &[u8], w: u32, h: u32, dpi: f64) -> Result<Vec<u8>
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        // zlib level 3 with a filter chosen per row: on the heat maps' smooth gradients 31 %
-        // smaller than `Fast` (fdeflate) in 3× its time; level 6 saves 6 % more in 3× again
-        enc.set_deflate_compression(png::DeflateCompression::Level(3));
-        enc.set_filter(png::Filter::Adaptive);
+        // Screen-size images (web pages, rasters embedded in an SVG) are downloaded: zlib
+        // level 3 with adaptive filters, 31 % smaller on the heat maps' gradients than `Fast`
+        // (fdeflate). Print-size ones are six times the pixels, and there its 3× time is more
+        // than `reproduce`'s time budget can spare.
+        if dpi <= WEB_DPI {
+            enc.set_deflate_compression(png::DeflateCompression::Level(3));
+            enc.set_filter(png::Filter::Adaptive);
+        } else {
+            enc.set_compression(png::Compression::Fast);
+        }
         let per_metre = (dpi / 0.0254).round() as u32;
         enc.set_pixel_dims(Some(png::PixelDimensions {
             xppu: per_metre,
