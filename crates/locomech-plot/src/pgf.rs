@@ -60,7 +60,8 @@ fn symbol(c: char) -> Option<&'static str> {
         '·' => "\\cdot",
         '√' => "\\surd",
         '∬' => "\\int\\!\\!\\int",
-        '→' => "\\to",
+        // `\to` breaks inside a legend entry (PGFPlots expands it); `\rightarrow` does not
+        '→' => "\\rightarrow",
         '°' => "^\\circ",
         '≈' => "\\approx",
         '∓' => "\\mp",
@@ -142,7 +143,11 @@ fn style_options(c: &Curve, defs: &mut Vec<(String, (u8, u8, u8))>) -> String {
     };
     let width = 0.4 * c.width.max(1) as f64;
     if c.time_colored {
-        format!("mesh, colormap/viridis, point meta=explicit, {dash}, line width={width}pt, no markers")
+        // a mesh's own legend image needs point meta, which a legend does not have: a swatch
+        // shaded from viridis' first colour to its last instead
+        format!(
+            "mesh, colormap/viridis, point meta=explicit, {dash}, line width={width}pt, no markers, legend image code/.code={{\\shade[left color={{rgb,255:red,68;green,1;blue,84}}, right color={{rgb,255:red,253;green,231;blue,37}}] (0cm,-0.06cm) rectangle (0.6cm,0.06cm);}}"
+        )
     } else {
         format!(
             "color={}, {dash}, line width={width}pt, no markers",
@@ -150,6 +155,105 @@ fn style_options(c: &Curve, defs: &mut Vec<(String, (u8, u8, u8))>) -> String {
         )
     }
 }
+
+/// The largest deviation, as a fraction of the axis box, that thinning a curve's table may
+/// introduce: 1e-4 of a 13 cm axis is 13 µm, far below a printed line's width.
+const THIN_TOLERANCE: f64 = 1e-4;
+
+/// `points` in the unit axis box `ranges`, non-finite points kept as they are.
+fn in_box(points: &[(f64, f64)], [(x0, x1), (y0, y1)]: [(f64, f64); 2]) -> Vec<(f64, f64)> {
+    let sx = if x1 > x0 { 1.0 / (x1 - x0) } else { 1.0 };
+    let sy = if y1 > y0 { 1.0 / (y1 - y0) } else { 1.0 };
+    points.iter().map(|&(x, y)| ((x - x0) * sx, (y - y0) * sy)).collect()
+}
+
+/// The indices of `points` a `.tex` table keeps: Ramer–Douglas–Peucker on each finite piece
+/// in the unit axis box (no point moves the drawn line by more than [`THIN_TOLERANCE`] of the
+/// box), with every break (a non-finite point) kept.
+fn thinned(points: &[(f64, f64)], ranges: [(f64, f64); 2]) -> Vec<usize> {
+    let b = in_box(points, ranges);
+    let finite = |i: usize| b[i].0.is_finite() && b[i].1.is_finite();
+    let mut keep = vec![false; b.len()];
+    let mut i = 0;
+    while i < b.len() {
+        if !finite(i) {
+            keep[i] = true;
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < b.len() && finite(i) {
+            i += 1;
+        }
+        // the piece start..i
+        keep[start] = true;
+        keep[i - 1] = true;
+        let mut stack = vec![(start, i - 1)];
+        while let Some((lo, hi)) = stack.pop() {
+            if hi <= lo + 1 {
+                continue;
+            }
+            let (p, q) = (b[lo], b[hi]);
+            let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+            let len = dx.hypot(dy);
+            let dist = |r: (f64, f64)| {
+                if len > 0.0 {
+                    ((r.0 - p.0) * dy - (r.1 - p.1) * dx).abs() / len
+                } else {
+                    (r.0 - p.0).hypot(r.1 - p.1)
+                }
+            };
+            let (far, d) = (lo + 1..hi)
+                .map(|j| (j, dist(b[j])))
+                .fold((lo, -1.0), |a, x| if x.1 > a.1 { x } else { a });
+            if d > THIN_TOLERANCE {
+                keep[far] = true;
+                stack.push((lo, far));
+                stack.push((far, hi));
+            }
+        }
+    }
+    (0..b.len()).filter(|&j| keep[j]).collect()
+}
+
+/// `n` arrowheads evenly spaced by arc length in the unit axis box, at `(k + ½)/n` of it:
+/// each as `(tip, back)` in data coordinates, `back` a short step behind the tip along the
+/// curve's direction there.
+fn arrow_tips(points: &[(f64, f64)], ranges: [(f64, f64); 2], n: usize) -> Vec<((f64, f64), (f64, f64))> {
+    let b = in_box(points, ranges);
+    let seg = |w: &[(f64, f64)]| {
+        let l = (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
+        if l.is_finite() { l } else { 0.0 }
+    };
+    let full: f64 = b.windows(2).map(seg).sum();
+    if n == 0 || !full.is_finite() || full <= 0.0 {
+        return Vec::new();
+    }
+    let [(x0, x1), (y0, y1)] = ranges;
+    let (wx, wy) = (if x1 > x0 { x1 - x0 } else { 1.0 }, if y1 > y0 { y1 - y0 } else { 1.0 });
+    let mut out = Vec::with_capacity(n);
+    let mut acc = 0.0;
+    let mut a = 0;
+    for (i, w) in b.windows(2).enumerate() {
+        let l = seg(w);
+        while a < n && l > 0.0 && acc + l >= (a as f64 + 0.5) / n as f64 * full {
+            let t = ((a as f64 + 0.5) / n as f64 * full - acc) / l;
+            let (p, q) = (points[i], points[i + 1]);
+            let tip = (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1));
+            // a step of 1e-3 of the box back along the segment
+            let (ux, uy) = ((w[1].0 - w[0].0) / l, (w[1].1 - w[0].1) / l);
+            let back = (tip.0 - 1e-3 * ux * wx, tip.1 - 1e-3 * uy * wy);
+            out.push((tip, back));
+            a += 1;
+        }
+        acc += l;
+    }
+    out
+}
+
+/// The most points of a time-coloured curve in the `.tex` output: a 10⁴-point mesh exhausts
+/// pdflatex's default main memory (5 000 000 words), 2 000 points compile with room to spare.
+const MAX_MESH_POINTS: usize = 2000;
 
 struct Writer<'a> {
     stem: &'a str,
@@ -165,14 +269,31 @@ impl Writer<'_> {
         name
     }
 
-    fn curve(&mut self, panel: usize, k: usize, c: &Curve) {
+    fn curve(&mut self, panel: usize, k: usize, c: &Curve, ranges: [(f64, f64); 2]) {
         let mut dat = String::from(if c.time_colored { "x y t\n" } else { "x y\n" });
         let count = c.points.len().max(2) - 1;
-        for (i, (x, y)) in c.points.iter().enumerate() {
+        let mut kept = thinned(&c.points, ranges);
+        // a time-coloured curve is a PGFPlots mesh, whose memory grows with its points: at
+        // most MAX_MESH_POINTS of them (every stride-th kept one, the last, and every break)
+        if c.time_colored && kept.len() > MAX_MESH_POINTS {
+            let stride = kept.len().div_ceil(MAX_MESH_POINTS);
+            let last = kept.len() - 1;
+            kept = kept
+                .iter()
+                .enumerate()
+                .filter(|&(j, &i)| {
+                    let (x, y) = c.points[i];
+                    j % stride == 0 || j == last || !(x.is_finite() && y.is_finite())
+                })
+                .map(|(_, &i)| i)
+                .collect();
+        }
+        for &i in &kept {
+            let (x, y) = c.points[i];
             if c.time_colored {
-                let _ = writeln!(dat, "{} {} {}", n(*x), n(*y), i as f64 / count as f64);
+                let _ = writeln!(dat, "{} {} {}", n(x), n(y), i as f64 / count as f64);
             } else {
-                let _ = writeln!(dat, "{} {}", n(*x), n(*y));
+                let _ = writeln!(dat, "{} {}", n(x), n(y));
             }
         }
         let name = self.file(&format!("p{panel}-c{k}.dat"), dat.into_bytes());
@@ -187,19 +308,23 @@ impl Writer<'_> {
             let _ = writeln!(self.body, "\\addlegendentry{{{}}}", tex_label(l));
         }
         if c.arrows > 0 {
-            // direction arrows evenly spaced by arc length, as in the SVG: the same table as
-            // an undrawn path decorated with arrowheads
+            // direction arrows evenly spaced by arc length in the axis box, as in the SVG: a
+            // tiny segment along the curve ending in an arrowhead at each (a decoration along
+            // the whole path would measure its length in TeX points, which overflow)
             let col = color_name(if c.time_colored { Color::Black } else { c.color }, &mut self.colors);
-            let step = 1.0 / c.arrows as f64;
             let size = 0.4 * c.width.max(1) as f64;
-            let _ = writeln!(
-                self.body,
-                "\\addplot[draw=none, no markers, forget plot, unbounded coords=jump, postaction={{decorate}}, decoration={{markings, mark=between positions {} and 1 step {} with {{\\arrow[color={col}, line width={size}pt]{{Stealth[length={}pt, width={}pt]}}}}}}] table[x=x, y=y] {{{name}}};",
-                n(0.5 * step),
-                n(step),
-                n(5.0 + 3.0 * size),
-                n(4.0 + 2.4 * size),
-            );
+            for (tip, back) in arrow_tips(&c.points, ranges, c.arrows) {
+                let _ = writeln!(
+                    self.body,
+                    "\\addplot[-{{Stealth[length={}pt, width={}pt]}}, color={col}, line width={size}pt, no markers, forget plot] coordinates {{({}, {}) ({}, {})}};",
+                    n(5.0 + 3.0 * size),
+                    n(4.0 + 2.4 * size),
+                    n(back.0),
+                    n(back.1),
+                    n(tip.0),
+                    n(tip.1),
+                );
+            }
         }
         if c.start_marker
             && let Some((x, y)) = c.points.iter().find(|p| p.0.is_finite() && p.1.is_finite())
@@ -248,7 +373,7 @@ impl Writer<'_> {
             }
         }
         for (k, curve) in c.curves.iter().enumerate() {
-            self.curve(panel, k, curve);
+            self.curve(panel, k, curve, [(x0, x1), (y0, y1)]);
         }
         let mut groups: Vec<(Color, Vec<(f64, f64)>)> = Vec::new();
         for &(x, y, col) in &c.markers {
@@ -361,7 +486,7 @@ impl Writer<'_> {
             );
         }
         for (k, c) in h.curves.iter().enumerate() {
-            self.curve(panel, k, c);
+            self.curve(panel, k, c, [(x0, x1), (y0, y1)]);
         }
         Ok(())
     }
@@ -458,7 +583,7 @@ pub fn render_pgf(fig: &Figure, stem: &str) -> Result<PgfOutput, PlotError> {
     );
     let legend = shared_legend(fig, &mut w.colors);
     let mut tex = String::from(
-        "% Generated by locomech; compile with pdflatex (needs the pgfplots package).\n\\documentclass{standalone}\n\\usepackage[utf8]{inputenc}\n\\usepackage[T1]{fontenc}\n\\usepackage{pgfplots}\n\\pgfplotsset{compat=1.16}\n\\usepgfplotslibrary{groupplots}\n\\usetikzlibrary{decorations.markings, arrows.meta}\n",
+        "% Generated by locomech; compile with pdflatex (needs the pgfplots package).\n\\documentclass{standalone}\n\\usepackage[utf8]{inputenc}\n\\usepackage[T1]{fontenc}\n\\usepackage{pgfplots}\n\\pgfplotsset{compat=1.16}\n\\usepgfplotslibrary{groupplots}\n\\usetikzlibrary{arrows.meta}\n",
     );
     for (name, (r, g, b)) in &w.colors {
         let _ = writeln!(tex, "\\definecolor{{{name}}}{{RGB}}{{{r},{g},{b}}}");
@@ -505,25 +630,93 @@ mod tests {
         assert_eq!(String::from_utf8_lossy(dat), "x y\n0 1\n1 nan\n2 3\n");
     }
 
+    /// The rows of a `.dat` table.
+    fn rows(dat: &[u8]) -> Vec<Vec<f64>> {
+        String::from_utf8_lossy(dat)
+            .lines()
+            .skip(1)
+            .map(|l| l.split(' ').map(|v| v.parse().unwrap()).collect())
+            .collect()
+    }
+
     #[test]
-    fn direction_arrows_are_markings_along_the_curve() {
-        let curve = Curve::new((0..20).map(|i| (f64::from(i), f64::from(i % 5))).collect());
+    fn thinning_keeps_ends_and_breaks_and_moves_no_point_beyond_the_tolerance() {
+        let n = 10_001;
+        let mut points: Vec<(f64, f64)> = (0..n).map(|i| (f64::from(i), (f64::from(i) * 0.01).sin())).collect();
+        points[4_001] = (f64::NAN, f64::NAN);
+        let ranges = [(0.0, 10_000.0), (-1.0, 1.0)];
+        let kept = thinned(&points, ranges);
+        assert!(kept.len() < n as usize / 10, "{} of {n} kept", kept.len());
+        for must in [0, 4_000, 4_001, 4_002, 10_000] {
+            assert!(kept.contains(&must), "{must} is kept");
+        }
+        // every dropped point lies within the tolerance of the chord that replaces it
+        let b = in_box(&points, ranges);
+        for w in kept.windows(2) {
+            let (lo, hi) = (w[0], w[1]);
+            if !(b[lo].0.is_finite() && b[hi].0.is_finite()) {
+                continue;
+            }
+            let (p, q) = (b[lo], b[hi]);
+            let len = (q.0 - p.0).hypot(q.1 - p.1);
+            for r in &b[lo + 1..hi] {
+                let d = ((r.0 - p.0) * (q.1 - p.1) - (r.1 - p.1) * (q.0 - p.0)).abs() / len;
+                assert!(d <= THIN_TOLERANCE, "{d}");
+            }
+        }
+        // and the curve is not reduced to its breaks and ends
+        assert!(kept.len() > 20);
+    }
+
+    #[test]
+    fn long_time_coloured_curves_keep_their_times_within_the_mesh_limit() {
+        // a curve that thinning cannot shorten: every point is a corner
+        let points: Vec<(f64, f64)> = (0..10_001).map(|i| (f64::from(i), f64::from(i % 2))).collect();
+        let fig = Figure::single(Panel::Chart(
+            Chart::new("t", "x", "y").with_curve(Curve::new(points).time_colored()),
+        ));
+        let out = render_pgf(&fig, "fig").unwrap();
+        let table = rows(&out.files[0].1);
+        assert!(table.len() <= MAX_MESH_POINTS + 2, "{} rows", table.len());
+        assert!(table.len() >= MAX_MESH_POINTS / 2, "{} rows", table.len());
+        assert_eq!(table[0], vec![0.0, 0.0, 0.0]);
+        assert_eq!(table.last().unwrap()[0], 10_000.0);
+        for r in &table {
+            assert_eq!(r[2], r[0] / 10_000.0, "each point keeps its own time");
+        }
+        // a short one is written whole
+        let short = Figure::single(Panel::Chart(Chart::new("t", "x", "y").with_curve(
+            Curve::new((0..50).map(|i| (f64::from(i), f64::from(i % 2))).collect()).time_colored(),
+        )));
+        assert_eq!(rows(&render_pgf(&short, "s").unwrap().files[0].1).len(), 50);
+    }
+
+    #[test]
+    fn direction_arrows_sit_on_the_curve_evenly_by_arc_length() {
+        // a straight line from (0, 0) to (10, 0): arrows at 1.25, 3.75, 6.25, 8.75
+        let curve = Curve::new((0..=10).map(|i| (f64::from(i), 0.0)).collect());
         let fig = Figure::single(Panel::Chart(
             Chart::new("t", "x", "y").with_curve(curve.clone().arrows(4)),
         ));
         let tex = render_pgf(&fig, "fig").unwrap().tex;
-        assert!(
-            tex.contains("\\usetikzlibrary{decorations.markings, arrows.meta}"),
-            "{tex}"
-        );
-        assert_eq!(tex.matches("postaction={decorate}").count(), 1, "{tex}");
-        assert!(tex.contains("mark=between positions 0.125 and 1 step 0.25"), "{tex}");
-        assert!(tex.contains("{Stealth["), "{tex}");
-        // on a heat map too, and for a time-coloured curve (whose mesh cannot be decorated)
+        assert!(tex.contains("\\usetikzlibrary{arrows.meta}"), "{tex}");
+        let tips = arrow_tips(&curve.points, [(0.0, 10.0), (-1.0, 1.0)], 4);
+        assert_eq!(tips.len(), 4);
+        for (k, (tip, back)) in tips.iter().enumerate() {
+            assert!(
+                (tip.0 - (k as f64 + 0.5) * 2.5).abs() < 1e-12 && tip.1 == 0.0,
+                "{tip:?}"
+            );
+            // pointing forward, a short step behind
+            assert!(back.0 < tip.0 && tip.0 - back.0 < 0.1, "{back:?}");
+        }
+        assert_eq!(tex.matches("-{Stealth[").count(), 4, "{tex}");
+        // on a heat map too, and for a time-coloured curve, in black
         let x: Vec<f64> = vec![0.0, 1.0, 2.0];
         let mut h = Heatmap::new("h", x.clone(), x, vec![Some(1.0); 9]);
         h.curves.push(curve.time_colored().arrows(2));
         let tex = render_pgf(&Figure::single(Panel::Heatmap(h)), "fig").unwrap().tex;
-        assert!(tex.contains("mark=between positions 0.25 and 1 step 0.5"), "{tex}");
+        assert_eq!(tex.matches("-{Stealth[").count(), 2, "{tex}");
+        assert!(tex.contains("color=lm000000, line width"), "{tex}");
     }
 }

@@ -1,5 +1,6 @@
-//! The PGFPlots output of `locomech reproduce` compiles with `pdflatex`: one heat-map figure
-//! and one line figure, each to a PDF with pages.
+//! The PGFPlots output of `locomech reproduce` compiles with `pdflatex`: a heat-map figure, a
+//! line figure and a 10⁴-point time-coloured trajectory with its legend and arrows, each to a
+//! PDF with pages.
 //!
 //! Runs where `pdflatex` is installed; with `LOCOMECH_FULL_TESTS=1` (scripts/test, which
 //! installs TeX Live) a missing `pdflatex` fails the test.
@@ -35,7 +36,7 @@ fn compile(dir: &Path, label: &str) -> usize {
 }
 
 #[test]
-fn the_pgf_output_of_a_heat_map_and_a_line_figure_compiles_to_pages() {
+fn the_pgf_output_of_heat_map_line_and_trajectory_figures_compiles_to_pages() {
     if !pdflatex_available() {
         if std::env::var("LOCOMECH_FULL_TESTS").as_deref() == Ok("1") {
             panic!(
@@ -48,7 +49,7 @@ fn the_pgf_output_of_a_heat_map_and_a_line_figure_compiles_to_pages() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    for label in ["TL-ED", "momentumplot"] {
+    for label in ["TL-ED", "momentumplot", "trajectoryabovemodal"] {
         let o = locomech(&["reproduce", "--only", label, "--out", dir.path().to_str().unwrap()]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let folder = dir.path().join(label);
