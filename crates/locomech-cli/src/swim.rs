@@ -45,6 +45,23 @@ enum FlowArg {
     Linear,
 }
 
+/// The background-flow flags of `swim simulate` and `swim average`.
+#[derive(Args)]
+struct FlowArgs {
+    /// The background flow.
+    #[arg(long, value_enum, default_value_t)]
+    flow: FlowArg,
+    /// Shear rate γ of --flow shear (1/time).
+    #[arg(long, value_name = "γ", allow_hyphen_values = true, value_parser = common::finite)]
+    rate: Option<f64>,
+    /// Flow velocity Ux,Uy at the origin: --flow uniform, or added to shear and linear flows.
+    #[arg(long, value_name = "UX,UY", allow_hyphen_values = true, value_parser = common::list)]
+    velocity: Option<Numbers>,
+    /// Velocity gradient G11,G12,G21,G22 (G_rc = ∂u_r/∂X_c) of --flow linear.
+    #[arg(long, value_name = "G11,G12,G21,G22", allow_hyphen_values = true, value_parser = common::list)]
+    gradient: Option<Numbers>,
+}
+
 #[derive(Subcommand)]
 enum SwimCommand {
     /// The motion of a swimmer running a gait in a background flow: world pose and shape at
@@ -53,18 +70,8 @@ enum SwimCommand {
         /// A robot file of kind viscous-chain (see docs/robot-files.md).
         #[arg(long, value_name = "FILE.toml")]
         robot: PathBuf,
-        /// The background flow.
-        #[arg(long, value_enum, default_value_t)]
-        flow: FlowArg,
-        /// Shear rate γ of --flow shear (1/time).
-        #[arg(long, value_name = "γ", allow_hyphen_values = true, value_parser = common::finite)]
-        rate: Option<f64>,
-        /// Flow velocity Ux,Uy at the origin: --flow uniform, or added to shear and linear flows.
-        #[arg(long, value_name = "UX,UY", allow_hyphen_values = true, value_parser = common::list)]
-        velocity: Option<Numbers>,
-        /// Velocity gradient G11,G12,G21,G22 (G_rc = ∂u_r/∂X_c) of --flow linear.
-        #[arg(long, value_name = "G11,G12,G21,G22", allow_hyphen_values = true, value_parser = common::list)]
-        gradient: Option<Numbers>,
+        #[command(flatten)]
+        flow: FlowArgs,
         /// Amplitudes B1,B2,… (one per joint; all zero: the shape is held at --center).
         #[arg(
             long,
@@ -116,18 +123,8 @@ enum SwimCommand {
         /// A robot file of kind viscous-chain (see docs/robot-files.md).
         #[arg(long, value_name = "FILE.toml")]
         robot: PathBuf,
-        /// The background flow.
-        #[arg(long, value_enum, default_value_t)]
-        flow: FlowArg,
-        /// Shear rate γ of --flow shear (1/time).
-        #[arg(long, value_name = "γ", allow_hyphen_values = true, value_parser = common::finite)]
-        rate: Option<f64>,
-        /// Flow velocity Ux,Uy at the origin: --flow uniform, or added to shear and linear flows.
-        #[arg(long, value_name = "UX,UY", allow_hyphen_values = true, value_parser = common::list)]
-        velocity: Option<Numbers>,
-        /// Velocity gradient G11,G12,G21,G22 (G_rc = ∂u_r/∂X_c) of --flow linear.
-        #[arg(long, value_name = "G11,G12,G21,G22", allow_hyphen_values = true, value_parser = common::list)]
-        gradient: Option<Numbers>,
+        #[command(flatten)]
+        flow: FlowArgs,
         /// The heading range θ0,θ1 (radians, 0 ≤ θ1 − θ0 ≤ 2π; θ1 = θ0 gives the pointwise
         /// values).
         #[arg(long, value_name = "T0,T1", allow_hyphen_values = true, value_parser = common::list)]
@@ -201,50 +198,59 @@ struct Request<'a> {
     format: Format,
 }
 
-/// The flow of the flags, each flag allowed only where it means something.
-fn flow_of(flow: FlowArg, rate: Option<f64>, velocity: Option<&[f64]>, gradient: Option<&[f64]>) -> Result<LinearFlow> {
-    let velocity = velocity.map(|v| exactly::<2>(v, "--velocity UX,UY")).transpose()?;
-    let gradient = gradient
-        .map(|g| exactly::<4>(g, "--gradient G11,G12,G21,G22"))
-        .transpose()?;
-    let only = |ok: bool, flag: &str, what: &str| -> Result<()> {
-        if ok {
-            Ok(())
-        } else {
-            bail!("{flag} is {what}, not of --flow {}", flow_name(flow))
-        }
-    };
-    only(
-        rate.is_none() || flow == FlowArg::Shear,
-        "--rate",
-        "the rate of --flow shear",
-    )?;
-    only(
-        gradient.is_none() || flow == FlowArg::Linear,
-        "--gradient",
-        "the gradient of --flow linear",
-    )?;
-    only(
-        velocity.is_none() || flow != FlowArg::None,
-        "--velocity",
-        "the velocity of a moving fluid (--flow uniform, shear or linear)",
-    )?;
-    let u = velocity.unwrap_or([0.0; 2]);
-    Ok(match flow {
-        FlowArg::None => LinearFlow::STILL,
-        FlowArg::Uniform => {
-            let u = velocity.ok_or_else(|| anyhow!("--flow uniform needs --velocity UX,UY"))?;
-            LinearFlow::uniform(u)?
-        }
-        FlowArg::Shear => {
-            let g = rate.ok_or_else(|| anyhow!("--flow shear needs --rate γ"))?;
-            LinearFlow::new(u, [[0.0, g], [0.0, 0.0]])?
-        }
-        FlowArg::Linear => {
-            let g = gradient.ok_or_else(|| anyhow!("--flow linear needs --gradient G11,G12,G21,G22"))?;
-            LinearFlow::new(u, [[g[0], g[1]], [g[2], g[3]]])?
-        }
-    })
+impl FlowArgs {
+    /// The flow of the flags, each flag allowed only where it means something.
+    fn flow(&self) -> Result<LinearFlow> {
+        let (flow, rate) = (self.flow, self.rate);
+        let velocity = self
+            .velocity
+            .as_deref()
+            .map(|v| exactly::<2>(v, "--velocity UX,UY"))
+            .transpose()?;
+        let gradient = self
+            .gradient
+            .as_deref()
+            .map(|g| exactly::<4>(g, "--gradient G11,G12,G21,G22"))
+            .transpose()?;
+        let only = |ok: bool, flag: &str, what: &str| -> Result<()> {
+            if ok {
+                Ok(())
+            } else {
+                bail!("{flag} is {what}, not of --flow {}", flow_name(flow))
+            }
+        };
+        only(
+            rate.is_none() || flow == FlowArg::Shear,
+            "--rate",
+            "the rate of --flow shear",
+        )?;
+        only(
+            gradient.is_none() || flow == FlowArg::Linear,
+            "--gradient",
+            "the gradient of --flow linear",
+        )?;
+        only(
+            velocity.is_none() || flow != FlowArg::None,
+            "--velocity",
+            "the velocity of a moving fluid (--flow uniform, shear or linear)",
+        )?;
+        let u = velocity.unwrap_or([0.0; 2]);
+        Ok(match flow {
+            FlowArg::None => LinearFlow::STILL,
+            FlowArg::Uniform => {
+                let u = velocity.ok_or_else(|| anyhow!("--flow uniform needs --velocity UX,UY"))?;
+                LinearFlow::uniform(u)?
+            }
+            FlowArg::Shear => {
+                let g = rate.ok_or_else(|| anyhow!("--flow shear needs --rate γ"))?;
+                LinearFlow::new(u, [[0.0, g], [0.0, 0.0]])?
+            }
+            FlowArg::Linear => {
+                let g = gradient.ok_or_else(|| anyhow!("--flow linear needs --gradient G11,G12,G21,G22"))?;
+                LinearFlow::new(u, [[g[0], g[1]], [g[2], g[3]]])?
+            }
+        })
+    }
 }
 
 fn flow_name(f: FlowArg) -> &'static str {
@@ -262,9 +268,6 @@ pub fn run(args: SwimArgs, ui: &common::Ui) -> Result<ExitCode> {
         SwimCommand::Simulate {
             robot,
             flow,
-            rate,
-            velocity,
-            gradient,
             amplitude,
             phase,
             center,
@@ -276,7 +279,7 @@ pub fn run(args: SwimArgs, ui: &common::Ui) -> Result<ExitCode> {
             rtol,
             format,
         } => {
-            let flow = flow_of(flow, rate, velocity.as_deref(), gradient.as_deref())?;
+            let flow = flow.flow()?;
             if t_end <= 0.0 {
                 bail!("invalid --t-end {}: the final time must be positive", num(t_end));
             }
@@ -312,15 +315,12 @@ pub fn run(args: SwimArgs, ui: &common::Ui) -> Result<ExitCode> {
         SwimCommand::Average {
             robot,
             flow,
-            rate,
-            velocity,
-            gradient,
             heading_range,
             shape,
             position,
             format,
         } => {
-            let flow = flow_of(flow, rate, velocity.as_deref(), gradient.as_deref())?;
+            let flow = flow.flow()?;
             let [lo, hi] = exactly::<2>(&heading_range, "--heading-range T0,T1")?;
             let range = HeadingRange::new(lo, hi).map_err(|e| anyhow!("--heading-range: {e}"))?;
             let position = match position.as_deref() {
