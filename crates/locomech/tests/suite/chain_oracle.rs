@@ -5,6 +5,7 @@
 //! `chain_reference.json`; errors are normwise relative (the largest deviation over the largest
 //! reference entry of the quantity).
 
+use crate::oracle_json::{array, case, flat, nums, rel_err};
 use locomech::connection::{LocalConnection, Slice, joint_pairs};
 use locomech::gait::{FourierGait, reconstruct};
 use locomech::model::{Robot, parse};
@@ -19,36 +20,6 @@ const GAIT_TOL: f64 = 1e-10;
 
 fn reference() -> Value {
     serde_json::from_str(include_str!("../oracle/chain_reference.json")).unwrap()
-}
-
-fn nums(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-}
-
-fn array<const N: usize>(v: &Value) -> [f64; N] {
-    nums(v).try_into().unwrap()
-}
-
-/// The rows of a JSON matrix, flattened.
-fn flat(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().flat_map(nums).collect()
-}
-
-/// `max |got − want| / max |want|`.
-fn rel_err(got: &[f64], want: &[f64]) -> f64 {
-    assert_eq!(got.len(), want.len());
-    let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let dev = got.iter().zip(want).fold(0.0f64, |m, (g, w)| m.max((g - w).abs()));
-    if scale == 0.0 { dev } else { dev / scale }
-}
-
-fn case<'a>(data: &'a Value, name: &str) -> &'a Value {
-    data["cases"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == name)
-        .unwrap_or_else(|| panic!("the oracle has no case {name}"))
 }
 
 fn frame_of(v: &Value) -> BodyFrame {

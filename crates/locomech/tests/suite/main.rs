@@ -15,6 +15,7 @@ mod mechanical;
 mod ode;
 mod optimal_frames;
 mod optimize;
+mod oracle_json;
 mod platform;
 mod probes;
 mod properties;

@@ -4,6 +4,7 @@
 //! explicit world-frame chain); symmetries of the connection and of gaits; the small-amplitude
 //! law; bad input.
 
+use crate::oracle_json::{array, case, flat, nums, rel_err};
 use locomech::connection::{ConnectionError, LocalConnection, joint_pairs};
 use locomech::gait::{FourierGait, Gait, Reversed, reconstruct, stokes};
 use locomech::lie::Pose;
@@ -19,34 +20,6 @@ const GAIT_TOL: f64 = 1e-10;
 
 fn reference() -> Value {
     serde_json::from_str(include_str!("../oracle/swimmer_reference.json")).unwrap()
-}
-
-fn nums(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-}
-
-fn array<const N: usize>(v: &Value) -> [f64; N] {
-    nums(v).try_into().unwrap()
-}
-
-fn flat(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().flat_map(nums).collect()
-}
-
-fn rel_err(got: &[f64], want: &[f64]) -> f64 {
-    assert_eq!(got.len(), want.len());
-    let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let dev = got.iter().zip(want).fold(0.0f64, |m, (g, w)| m.max((g - w).abs()));
-    if scale == 0.0 { dev } else { dev / scale }
-}
-
-fn case<'a>(data: &'a Value, name: &str) -> &'a Value {
-    data["cases"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == name)
-        .unwrap_or_else(|| panic!("the oracle has no case {name}"))
 }
 
 fn swimmer_of<const NB: usize>(case: &Value) -> ViscousChain<NB> {
