@@ -238,10 +238,18 @@ mod tests {
             assert_eq!(header.width.to_string(), attr(im, "width"));
             assert_eq!(header.height.to_string(), attr(im, "height"));
         }
-        // drawn before the contours and curves: the first image comes before the first path
-        // of its panel's contour lines
+        // in its place in the drawing order, not appended: the first map is followed by its
+        // contour lines, and the last colour bar by its tick labels
         let first_image = svg.find("<image ").unwrap();
-        assert!(svg[first_image..].contains("<polyline") || svg[first_image..].contains("<path"));
+        assert!(
+            svg[first_image..].contains("<polyline"),
+            "no contours after the first map"
+        );
+        let last_image = svg.rfind("<image ").unwrap();
+        assert!(
+            svg[last_image..].contains("<text"),
+            "no tick labels after the last colour bar"
+        );
         // and the rasteriser shows them: the centre of the first map is coloured, not white
         let png = render_png(&fig).unwrap();
         let mut reader = png::Decoder::new(std::io::Cursor::new(png)).read_info().unwrap();

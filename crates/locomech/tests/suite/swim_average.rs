@@ -307,6 +307,13 @@ fn bad_swim_heading_ranges_are_typed_errors() {
         Err(HeadingRangeError::WiderThanTurn { .. })
     ));
     assert!(HeadingRange::new(-PI, PI).is_ok());
+    // extreme ends are named briefly: 1e300, not its 301 digits
+    let huge = HeadingRange::new(-1e300, 1e300).unwrap_err().to_string();
+    assert!(matches!(
+        HeadingRange::new(-1e300, 1e300),
+        Err(HeadingRangeError::WiderThanTurn { .. })
+    ));
+    assert!(huge.len() < 120 && huge.contains("1e300"), "{huge}");
     assert!(HeadingRange::full_turn(f64::NAN).is_err());
     let e: SwimError = HeadingRange::new(2.0, 1.0).unwrap_err().into();
     let msg = e.to_string();

@@ -64,7 +64,7 @@ pub const HEADING_NODES: usize = 24;
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum HeadingRangeError {
     /// An end is NaN or infinite.
-    #[error("invalid heading range [{lo}, {hi}]: both ends must be finite")]
+    #[error("invalid heading range [{lo:?}, {hi:?}]: both ends must be finite")]
     NotFinite {
         /// `θ0`.
         lo: f64,
@@ -72,7 +72,7 @@ pub enum HeadingRangeError {
         hi: f64,
     },
     /// `θ1 < θ0`.
-    #[error("invalid heading range [{lo}, {hi}]: θ1 must not be below θ0")]
+    #[error("invalid heading range [{lo:?}, {hi:?}]: θ1 must not be below θ0")]
     Reversed {
         /// `θ0`.
         lo: f64,
@@ -80,7 +80,7 @@ pub enum HeadingRangeError {
         hi: f64,
     },
     /// `θ1 − θ0 > 2π`.
-    #[error("invalid heading range [{lo}, {hi}]: its width {width} exceeds a full turn 2π")]
+    #[error("invalid heading range [{lo:?}, {hi:?}]: its width {width:?} exceeds a full turn 2π")]
     WiderThanTurn {
         /// `θ0`.
         lo: f64,
