@@ -584,6 +584,28 @@ mod tests {
         svg.matches("<image ").count()
     }
 
+    /// The filter each raster image of a parsed tree is scaled with, in drawing order.
+    fn image_filters(group: &resvg::usvg::Group, out: &mut Vec<resvg::usvg::ImageRendering>) {
+        for node in group.children() {
+            match node {
+                resvg::usvg::Node::Group(g) => image_filters(g, out),
+                resvg::usvg::Node::Image(i) => out.push(i.rendering_mode()),
+                _ => {}
+            }
+        }
+    }
+
+    #[test]
+    fn heat_map_rasters_are_scaled_bilinearly_when_rasterised() {
+        let fig = Figure::grid(vec![Panel::Heatmap(map("a", 1.0))], 1);
+        let tree = raster::parse(&render_svg(&fig).unwrap()).unwrap();
+        let mut filters = Vec::new();
+        image_filters(tree.root(), &mut filters);
+        // the map's raster and its colour bar's, both smooth (bilinear): the default,
+        // bicubic, took half of a small figure's rendering time
+        assert_eq!(filters, vec![resvg::usvg::ImageRendering::Smooth; 2]);
+    }
+
     #[test]
     fn a_legend_the_panels_share_is_drawn_once() {
         let mut fig = Figure::grid(vec![Panel::Heatmap(map("a", 1.0)), Panel::Heatmap(map("b", 2.0))], 1);

@@ -93,8 +93,9 @@ pub(crate) fn svg_text(svg: &str) -> String {
     }
     out.push_str(rest);
     // heat-map rasters are scaled up at print resolution: bilinear, not bicubic (as smooth
-    // and much faster)
-    out.replace("<image ", "<image image-rendering=\"smooth\" ")
+    // and several times faster). resvg takes the CSS value only from a style, not from the
+    // presentation attribute.
+    out.replace("<image ", "<image style=\"image-rendering:smooth\" ")
 }
 
 #[cfg(test)]

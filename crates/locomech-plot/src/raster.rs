@@ -27,9 +27,8 @@ fn fonts() -> &'static usvg::FontdbResolver {
     })
 }
 
-/// Rasterises an SVG document at `dpi` (white background), as PNG bytes with the resolution
-/// recorded in the file.
-pub(crate) fn svg_to_png(svg: &str, dpi: f64) -> Result<Vec<u8>, PlotError> {
+/// The SVG document as resvg renders it, its fonts resolved to the bundled one.
+pub(crate) fn parse(svg: &str) -> Result<usvg::Tree, PlotError> {
     let options = usvg::Options {
         font_family: "DejaVu Sans".into(),
         ..usvg::Options::default()
@@ -38,7 +37,13 @@ pub(crate) fn svg_to_png(svg: &str, dpi: f64) -> Result<Vec<u8>, PlotError> {
         font: fonts(),
         ..usvg::Resolvers::default()
     };
-    let tree = usvg::Tree::from_str(svg, &options, &resolvers).map_err(crate::backend)?;
+    usvg::Tree::from_str(svg, &options, &resolvers).map_err(crate::backend)
+}
+
+/// Rasterises an SVG document at `dpi` (white background), as PNG bytes with the resolution
+/// recorded in the file.
+pub(crate) fn svg_to_png(svg: &str, dpi: f64) -> Result<Vec<u8>, PlotError> {
+    let tree = parse(svg)?;
     let scale = (dpi / SVG_PX_PER_INCH) as f32;
     let size = tree.size();
     let (w, h) = (
