@@ -407,8 +407,11 @@ mod tests {
 
     #[test]
     fn every_figure_computes_its_checks_at_reduced_resolution() {
+        // last registered first: the slowest figure to compute (purcellOptimal) is among the
+        // last, and started first it does not leave one thread working alone at the end
         let results: Vec<(&str, Result<Rendered>)> = FIGURES
             .par_iter()
+            .rev()
             .map(|f| (f.label(), f.render(Detail::Reduced)))
             .collect();
         let mut failures = Vec::new();
@@ -428,8 +431,10 @@ mod tests {
             let want = VERDICTS.iter().find(|v| v.0 == label).map(|v| v.1);
             assert_eq!(c.verdict, want, "{label}");
             assert!(!r.tables.is_empty(), "{label} has no data");
-            // the figure draws, and the trajectory figures move
-            let png = locomech_plot::render_png(&r.figure).unwrap_or_else(|e| panic!("{label}: {e}"));
+            // the figure draws (at screen resolution: the print PNG is the same drawing at a
+            // larger scale, tested below for TL-ED), and the trajectory figures move
+            let png = locomech_plot::render_png_at(&r.figure, locomech_plot::WEB_DPI)
+                .unwrap_or_else(|e| panic!("{label}: {e}"));
             assert_eq!(&png[1..4], b"PNG", "{label}");
             locomech_plot::pgf::render_pgf(&r.figure, label).unwrap_or_else(|e| panic!("{label}: {e}"));
             let animated = [

@@ -293,31 +293,46 @@ impl<const NB: usize> ViscousChain<NB> {
             let l = 2.0 * halves[i];
             let (u, p) = (st.u, st.p);
             let n = perp(&u);
-            // the link's resistance about its centre: ℓ (c_t u uᵀ + c_n n nᵀ) and c_n ℓ³/12
-            let mut k = SMatrix::<T, 3, 3>::zeros();
+            // the link's resistance about its centre: K = diag(K₂, k₃) with
+            // K₂ = ℓ (c_t u uᵀ + c_n n nᵀ) and k₃ = c_n ℓ³/12
+            let mut k2 = [[T::zero(); 2]; 2];
             for r in 0..2 {
                 for c in 0..2 {
-                    k[(r, c)] = u[r] * u[c] * (l * ct) + n[r] * n[c] * (l * cn);
+                    k2[r][c] = u[r] * u[c] * (l * ct) + n[r] * n[c] * (l * cn);
                 }
             }
-            k[(2, 2)] = T::cst(cn * l * l * l / 12.0);
-            // the body twist at the link's centre, and the link's own motion with the shape
-            let mut jx = SMatrix::<T, 3, 3>::identity();
-            jx[(0, 2)] = -p[1];
-            jx[(1, 2)] = p[0];
-            let mut jb = SMatrix::<T, 3, NB>::zeros();
+            let k3 = T::cst(cn * l * l * l / 12.0);
+            // The link centre's twist is J_x ξ + J_b ḃ with J_x = [I r; 0 1], r = (−p_y, p_x),
+            // and J_b = [∂p/∂b; e], e_j = 1 for the joints before link i. The sums
+            // J_xᵀ K J_x, J_xᵀ K J_b and J_bᵀ K J_b, written out block by block (most entries
+            // of J_x and K are 0 or 1):
+            let rv = [-p[1], p[0]];
+            let q = [k2[0][0] * rv[0] + k2[0][1] * rv[1], k2[1][0] * rv[0] + k2[1][1] * rv[1]];
+            for r in 0..2 {
+                for c in 0..2 {
+                    wx[(r, c)] += k2[r][c];
+                }
+                wx[(r, 2)] += q[r];
+                wx[(2, r)] += q[r];
+            }
+            wx[(2, 2)] += rv[0] * q[0] + rv[1] * q[1] + k3;
+            // K₂ ∂p/∂b, column by column
+            let mut kdp = [[T::zero(); NB]; 2];
             for j in 0..NB {
-                jb[(0, j)] = st.dp[(0, j)];
-                jb[(1, j)] = st.dp[(1, j)];
-                if j < i {
-                    jb[(2, j)] = T::one();
+                let (d0, d1) = (st.dp[(0, j)], st.dp[(1, j)]);
+                kdp[0][j] = k2[0][0] * d0 + k2[0][1] * d1;
+                kdp[1][j] = k2[1][0] * d0 + k2[1][1] * d1;
+                let e_j = if j < i { k3 } else { T::zero() };
+                wb[(0, j)] += kdp[0][j];
+                wb[(1, j)] += kdp[1][j];
+                wb[(2, j)] += q[0] * d0 + q[1] * d1 + e_j;
+            }
+            for a in 0..NB {
+                for j in 0..NB {
+                    let e = if a < i && j < i { k3 } else { T::zero() };
+                    kbb[(a, j)] += st.dp[(0, a)] * kdp[0][j] + st.dp[(1, a)] * kdp[1][j] + e;
                 }
             }
-            let kjx = k * jx;
-            let kjb = k * jb;
-            wx += jx.transpose() * kjx;
-            wb += jx.transpose() * kjb;
-            kbb += jb.transpose() * kjb;
         });
         Balance { wx, wb, kbb, frame }
     }
