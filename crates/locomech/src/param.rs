@@ -60,24 +60,3 @@ pub fn non_negative(name: &str, value: f64) -> Result<f64, InvalidParameter> {
         Err(InvalidParameter::new(name, value, "must not be negative"))
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rejects_what_it_should() {
-        assert_eq!(positive("R", 1.0), Ok(1.0));
-        assert_eq!(positive("R", 0.0).unwrap_err().reason, "must be positive");
-        assert_eq!(positive("R", -1.0).unwrap_err().reason, "must be positive");
-        assert_eq!(positive("R", f64::NAN).unwrap_err().reason, "must be a finite number");
-        assert_eq!(
-            positive("R", f64::INFINITY).unwrap_err().reason,
-            "must be a finite number"
-        );
-        assert_eq!(non_negative("J", 0.0), Ok(0.0));
-        assert_eq!(non_negative("J", -0.1).unwrap_err().reason, "must not be negative");
-        let e = positive("Ml", -2.0).unwrap_err();
-        assert_eq!(e.to_string(), "invalid parameter Ml = -2.0: must be positive");
-    }
-}

@@ -21,7 +21,7 @@ const PIVOT_TOLERANCE: f64 = 1e-13;
 /// clamped to `2^±1000` so that the factor and its inverse stay finite. Read off the bits of
 /// `x` (its exponent, plus one when the mantissa is at least √2), without `log₂` or `powi`.
 #[inline(always)]
-fn pow2_near(x: f64) -> f64 {
+pub fn pow2_near(x: f64) -> f64 {
     // the mantissa bits of √2 = 1.6A09E667F3BCC9…₁₆: a mantissa at or above them rounds up
     const SQRT2_MANTISSA: u64 = 0x6_A09E_667F_3BCD;
     const MANTISSA: u64 = (1 << 52) - 1;
@@ -166,72 +166,4 @@ pub fn solve<const D: usize>(
 ) -> Option<nalgebra::SVector<f64, D>> {
     let rows: [[f64; D]; D] = std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)]));
     solve_rows(rows, b.into()).map(nalgebra::SVector::from)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{pow2_near, solve_rows, solve3};
-    use nalgebra::{SMatrix, SVector};
-
-    /// The closed form agrees with the elimination on well-conditioned systems of any scale,
-    /// and both refuse singular ones.
-    #[test]
-    fn solve3_is_the_elimination() {
-        for k in 0..200 {
-            let f = |i: usize| ((k * 13 + i) as f64 * 0.7311).sin();
-            let scale = 10f64.powi((k % 17) as i32 - 8);
-            let a = SMatrix::<f64, 3, 3>::from_fn(|r, c| scale * (f(3 * r + c) + if r == c { 2.5 } else { 0.0 }));
-            let b = SVector::<f64, 3>::from_fn(|r, _| f(20 + r));
-            let x = solve3(&a, &b).unwrap();
-            let rows: [[f64; 3]; 3] = std::array::from_fn(|r| std::array::from_fn(|c| a[(r, c)]));
-            let y = solve_rows(rows, [b[0], b[1], b[2]]).unwrap();
-            let y = SVector::<f64, 3>::from(y);
-            assert!((x - y).amax() <= 1e-13 * y.amax(), "{k}: {x} vs {y}");
-            // a residual at round-off
-            assert!((a * x - b).amax() < 1e-13);
-        }
-        let singular = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0);
-        assert!(solve3(&singular, &SVector::from([1.0, 2.0, 3.0])).is_none());
-        assert!(solve3(&(singular * 1e150), &SVector::from([1.0, 2.0, 3.0])).is_none());
-        let mut nan = SMatrix::<f64, 3, 3>::identity();
-        nan[(1, 2)] = f64::NAN;
-        assert!(solve3(&nan, &SVector::from([1.0, 2.0, 3.0])).is_none());
-    }
-
-    /// The definition: `2^round(log₂ x)` clamped to `2^±1000`, for normal and subnormal `x`,
-    /// across the whole exponent range and on both sides of every `√2 · 2^k` boundary.
-    #[test]
-    fn pow2_near_is_the_nearest_power_of_two() {
-        let reference = |x: f64| 2f64.powi(x.log2().round().clamp(-1000.0, 1000.0) as i32);
-        let mut xs = vec![
-            f64::MIN_POSITIVE,
-            f64::MIN_POSITIVE / 3.0,
-            5e-324,
-            f64::MAX,
-            1.0,
-            1.5,
-            0.75,
-        ];
-        for k in -1074..=1023 {
-            let b = std::f64::consts::SQRT_2 * 2f64.powi(k);
-            if b.is_finite() && b > 0.0 {
-                xs.extend([
-                    b,
-                    b.next_up(),
-                    b.next_down(),
-                    2f64.powi(k),
-                    1.2 * 2f64.powi(k),
-                    1.9 * 2f64.powi(k),
-                ]);
-            }
-        }
-        for x in xs.into_iter().filter(|x| x.is_finite() && *x > 0.0) {
-            let (p, r) = (pow2_near(x), reference(x));
-            // log₂ may round an argument within an ulp of √2 · 2^k either way
-            let boundary = (x / (std::f64::consts::SQRT_2 * r)).ln().abs() < 1e-15
-                || (x / (std::f64::consts::SQRT_2 * r / 2.0)).ln().abs() < 1e-15;
-            assert!(p == r || boundary, "{x:e}: {p:e} vs {r:e}");
-            assert!(p.is_finite() && p > 0.0 && (1.0 / p).is_finite());
-        }
-    }
 }
