@@ -7,7 +7,7 @@ use crate::common::{Format, exactly, number, print_csv, print_json};
 use crate::output::{self, Staging, fmt, num};
 use crate::plots;
 use anyhow::{Result, bail};
-use locomech::connection::grid::{ShapeGrid, evaluate_rows};
+use locomech::connection::grid::{GridField, ShapeGrid, evaluate_rows};
 use locomech::connection::{LocalConnection, Slice, joint_pairs};
 use locomech::figures::curvature_field;
 use locomech::system::kinematic::KinematicChain;
@@ -145,6 +145,20 @@ struct Map<'a> {
 /// grid of this size over the same range; its CSV holds every point).
 const FIGURE_GRID: usize = 801;
 
+/// The step through the CSV grid's points that gives the figure's grid: every point up to
+/// [`FIGURE_GRID`] points a side; for a finer grid, the smallest step `s` dividing `n − 1` that
+/// leaves at most [`FIGURE_GRID`] (and at least half as many) points a side, so that the figure
+/// reuses values already evaluated. `None`: no such step (a uniform grid of [`FIGURE_GRID`]
+/// points is evaluated for the figure).
+fn figure_stride(n: usize) -> Option<usize> {
+    if n <= FIGURE_GRID {
+        return Some(1);
+    }
+    (2..n)
+        .find(|s| (n - 1) % s == 0 && (n - 1) / s < FIGURE_GRID)
+        .filter(|s| (n - 1) / s + 1 >= FIGURE_GRID / 2)
+}
+
 /// Rows of the grid evaluated and written at a time.
 const ROW_BLOCK: usize = 64;
 
@@ -180,33 +194,47 @@ impl Extremes {
     }
 }
 
-/// Formats rows of a curvature grid as CSV lines (`alpha_i,alpha_j,neg_dA_x,neg_dA_y,neg_dA_theta`,
-/// masked components empty), in parallel.
-/// The CSV lines of a block of grid rows, one buffer per row (formatted in parallel, written
-/// in order without being joined first).
-fn curvature_csv_block(grid: &ShapeGrid, rows: std::ops::Range<usize>, values: &[Option<[f64; 3]>]) -> Vec<Vec<u8>> {
+/// Formats a block of grid rows as CSV lines (`alpha_i,alpha_j,neg_dA_x,neg_dA_y,neg_dA_theta`,
+/// masked components empty) in parallel, one buffer per row: the caller's buffers, cleared and
+/// reused from block to block (no allocation, page faults or regrowth per row).
+fn curvature_csv_block(
+    grid: &ShapeGrid,
+    rows: std::ops::Range<usize>,
+    values: &[Option<[f64; 3]>],
+    bufs: &mut Vec<Vec<u8>>,
+) {
     let n = grid.n();
-    let axis = grid.axis();
-    rows.clone()
-        .into_par_iter()
+    // the axis values formatted once
+    let axis: Vec<Vec<u8>> = grid
+        .axis()
+        .into_iter()
+        .map(|a| {
+            let mut t = Vec::new();
+            output::push_num(&mut t, a);
+            t
+        })
+        .collect();
+    // five numbers of at most 24 characters and their separators per line
+    bufs.resize_with(rows.len(), || Vec::with_capacity(n * 128));
+    bufs.truncate(rows.len());
+    bufs.par_iter_mut()
+        .zip(rows.into_par_iter())
         .zip(values.par_chunks(n))
-        .map(|(i2, row)| {
-            let mut b = Vec::with_capacity(n * 64);
+        .for_each(|((b, i2), row)| {
+            b.clear();
             for (i1, v) in row.iter().enumerate() {
-                output::push_num(&mut b, axis[i1]);
+                b.extend_from_slice(&axis[i1]);
                 b.push(b',');
-                output::push_num(&mut b, axis[i2]);
+                b.extend_from_slice(&axis[i2]);
                 for k in 0..3 {
                     b.push(b',');
                     if let Some(v) = v {
-                        output::push_num(&mut b, v[k]);
+                        output::push_num(b, v[k]);
                     }
                 }
                 b.push(b'\n');
             }
-            b
-        })
-        .collect()
+        });
 }
 
 fn draw<C: LocalConnection<3, 2>>(
@@ -228,6 +256,9 @@ fn draw<C: LocalConnection<3, 2>>(
     // Without --out the grid goes to stdout (through a spill file, so that a failure prints
     // nothing); with --out to curvature.csv in a staged folder.
     let mut staging = out.map(Staging::new).transpose()?;
+    // the figure's values, picked from the grid's as they are evaluated (with --out)
+    let stride = figure_stride(n);
+    let mut coarse = Vec::new();
     let mut spill = match (&staging, format) {
         (None, _) => Some(output::Spill::new()?),
         _ => None,
@@ -253,10 +284,18 @@ fn draw<C: LocalConnection<3, 2>>(
         }
         let axis = grid.axis();
         let mut first = true;
+        let mut bufs = Vec::new();
         for start in (0..n).step_by(ROW_BLOCK) {
             let rows = start..(start + ROW_BLOCK).min(n);
             let values = evaluate_rows(&grid, rows.clone(), neg_da);
             values.iter().for_each(|v| ext.add(v));
+            if let (Some(s), true) = (stride, out.is_some()) {
+                for (r, row) in rows.clone().zip(values.chunks(n)) {
+                    if r % s == 0 {
+                        coarse.extend(row.iter().step_by(s));
+                    }
+                }
+            }
             if table || json {
                 for (k, v) in values.iter().enumerate() {
                     let (a1, a2) = (axis[k % n], axis[rows.start + k / n]);
@@ -284,8 +323,9 @@ fn draw<C: LocalConnection<3, 2>>(
                     }
                 }
             } else {
-                for line in curvature_csv_block(&grid, rows, &values) {
-                    sink.write_all(&line)?;
+                curvature_csv_block(&grid, rows, &values, &mut bufs);
+                for line in &bufs {
+                    sink.write_all(line)?;
                 }
             }
         }
@@ -305,10 +345,12 @@ fn draw<C: LocalConnection<3, 2>>(
         unreachable!("a staging folder without a spill")
     };
     phase.set_message("drawing the figure");
-    let coarse = if n <= FIGURE_GRID {
-        curvature_field(conn, &grid)
-    } else {
-        curvature_field(conn, &ShapeGrid::new(lo, hi, FIGURE_GRID)?)
+    let coarse = match stride {
+        Some(s) => GridField {
+            grid: ShapeGrid::new(lo, hi, (n - 1) / s + 1)?,
+            values: coarse,
+        },
+        None => curvature_field(conn, &ShapeGrid::new(lo, hi, FIGURE_GRID)?),
     };
     let labels = map
         .labels
@@ -316,8 +358,10 @@ fn draw<C: LocalConnection<3, 2>>(
         .map(|l| format!("{} (rad)", l.replacen('α', "α_", 1)));
     let labels = [labels[0].as_str(), labels[1].as_str()];
     let fig = plots::curvature_map(&coarse, &[], &map.title, labels, diagonal_is_singular(conn));
-    staging.write("curvature.png", &locomech_plot::render_png(&fig)?)?;
-    staging.write("curvature.svg", locomech_plot::render_svg(&fig)?.as_bytes())?;
+    // one drawing for both files
+    let svg = locomech_plot::render_svg(&fig)?;
+    staging.write("curvature.png", &locomech_plot::rasterize(&svg, locomech_plot::DPI)?)?;
+    staging.write("curvature.svg", svg.as_bytes())?;
     let dir = staging.dir().to_path_buf();
     staging.commit()?;
     phase.finish_and_clear();
@@ -404,4 +448,33 @@ fn summary_json(grid: &ShapeGrid, ext: &Extremes, map: &Map<'_>, files: &[&str])
         });
     }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The step is the smallest that divides the grid into at most `FIGURE_GRID` points a
+    /// side, and leaves at least half as many; otherwise there is none.
+    #[test]
+    fn the_figure_grid_is_every_step_th_point_of_the_csv_grid() {
+        for n in 2..5000 {
+            let ok = |s: usize| (n - 1) % s == 0 && (n - 1) / s + 1 <= FIGURE_GRID;
+            match figure_stride(n) {
+                Some(s) => {
+                    assert!(ok(s) && (n - 1) / s + 1 >= FIGURE_GRID.min(n) / 2, "{n}: {s}");
+                    assert!((1..s).all(|t| !ok(t)), "{n}: {s} is not the smallest step");
+                }
+                None => assert!(
+                    (1..n).filter(|&s| ok(s)).all(|s| (n - 1) / s + 1 < FIGURE_GRID / 2),
+                    "{n}"
+                ),
+            }
+        }
+        assert_eq!(figure_stride(801), Some(1));
+        assert_eq!(figure_stride(1501), Some(2));
+        assert_eq!(figure_stride(4001), Some(5));
+        // 1502 − 1 = 19 · 79: the best step leaves 80 points, too coarse
+        assert_eq!(figure_stride(1502), None);
+    }
 }

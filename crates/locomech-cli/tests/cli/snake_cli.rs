@@ -159,6 +159,44 @@ fn curvature_writes_data_and_figure() {
     assert_eq!(csv.lines().count(), 41 * 41 + 1);
 }
 
+/// A grid finer than the figure's draws every second of its own points: the same figure,
+/// byte for byte, as the grid of those points (a long test in a debug build: 3.6 s).
+#[test]
+fn a_fine_grids_figure_is_drawn_from_its_own_values() {
+    if std::env::var("LOCOMECH_FULL_TESTS").as_deref() != Ok("1") {
+        eprintln!("fine-grid figure test skipped: set LOCOMECH_FULL_TESTS=1 (the README's test command does)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let run = |n: &str| {
+        let out = dir.path().join(n);
+        let o = locomech(&[
+            "snake",
+            "curvature",
+            "--grid",
+            n,
+            "--range",
+            "-0.5,0.5",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let (fine, coarse) = (run("1601"), run("801"));
+    for name in ["curvature.svg", "curvature.png"] {
+        assert!(
+            std::fs::read(fine.join(name)).unwrap() == std::fs::read(coarse.join(name)).unwrap(),
+            "{name} differs"
+        );
+    }
+    let rows = std::fs::read_to_string(fine.join("curvature.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 1601 * 1601 + 1);
+}
+
 #[test]
 fn reproduce_writes_a_folder_per_figure_and_an_index() {
     let dir = tempfile::tempdir().unwrap();
