@@ -155,7 +155,7 @@ fn figure_stride(n: usize) -> Option<usize> {
         return Some(1);
     }
     (2..n)
-        .find(|s| (n - 1) % s == 0 && (n - 1) / s < FIGURE_GRID)
+        .find(|&s| (n - 1).is_multiple_of(s) && (n - 1) / s < FIGURE_GRID)
         .filter(|s| (n - 1) / s + 1 >= FIGURE_GRID / 2)
 }
 
@@ -458,8 +458,8 @@ mod tests {
     /// side, and leaves at least half as many; otherwise there is none.
     #[test]
     fn the_figure_grid_is_every_step_th_point_of_the_csv_grid() {
-        for n in 2..5000 {
-            let ok = |s: usize| (n - 1) % s == 0 && (n - 1) / s + 1 <= FIGURE_GRID;
+        for n in 2..5000usize {
+            let ok = |s: usize| (n - 1).is_multiple_of(s) && (n - 1) / s < FIGURE_GRID;
             match figure_stride(n) {
                 Some(s) => {
                     assert!(ok(s) && (n - 1) / s + 1 >= FIGURE_GRID.min(n) / 2, "{n}: {s}");
