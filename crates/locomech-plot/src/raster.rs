@@ -59,12 +59,7 @@ pub(crate) fn svg_to_png(svg: &str, dpi: f64) -> Result<Vec<u8>, PlotError> {
         &mut pixmap.as_mut(),
     );
     // opaque (white background): drop the alpha channel
-    // (a plain loop: the iterator chain of `flat_map` over arrays is several times slower in
-    // the opt-level-1 builds the tests run)
-    let mut rgb = Vec::with_capacity(pixmap.data().len() / 4 * 3);
-    for p in pixmap.data().chunks_exact(4) {
-        rgb.extend_from_slice(&p[..3]);
-    }
+    let rgb: Vec<u8> = pixmap.data().chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     encode_png(&rgb, w, h, dpi)
 }
 
