@@ -196,24 +196,15 @@ impl Extremes {
 
 /// Formats a block of grid rows as CSV lines (`alpha_i,alpha_j,neg_dA_x,neg_dA_y,neg_dA_theta`,
 /// masked components empty) in parallel, one buffer per row: the caller's buffers, cleared and
-/// reused from block to block (no allocation, page faults or regrowth per row).
+/// reused from block to block (no allocation, page faults or regrowth per row). `axis` holds
+/// the axis values already formatted.
 fn curvature_csv_block(
-    grid: &ShapeGrid,
+    axis: &[Vec<u8>],
     rows: std::ops::Range<usize>,
     values: &[Option<[f64; 3]>],
     bufs: &mut Vec<Vec<u8>>,
 ) {
-    let n = grid.n();
-    // the axis values formatted once
-    let axis: Vec<Vec<u8>> = grid
-        .axis()
-        .into_iter()
-        .map(|a| {
-            let mut t = Vec::new();
-            output::push_num(&mut t, a);
-            t
-        })
-        .collect();
+    let n = axis.len();
     // five numbers of at most 24 characters and their separators per line
     bufs.resize_with(rows.len(), || Vec::with_capacity(n * 128));
     bufs.truncate(rows.len());
@@ -285,6 +276,15 @@ fn draw<C: LocalConnection<3, 2>>(
         let axis = grid.axis();
         let mut first = true;
         let mut bufs = Vec::new();
+        // the axis values formatted once, for every CSV row
+        let axis_csv: Vec<Vec<u8>> = axis
+            .iter()
+            .map(|&a| {
+                let mut t = Vec::new();
+                output::push_num(&mut t, a);
+                t
+            })
+            .collect();
         for start in (0..n).step_by(ROW_BLOCK) {
             let rows = start..(start + ROW_BLOCK).min(n);
             let values = evaluate_rows(&grid, rows.clone(), neg_da);
@@ -323,7 +323,7 @@ fn draw<C: LocalConnection<3, 2>>(
                     }
                 }
             } else {
-                curvature_csv_block(&grid, rows, &values, &mut bufs);
+                curvature_csv_block(&axis_csv, rows, &values, &mut bufs);
                 for line in &bufs {
                     sink.write_all(line)?;
                 }

@@ -904,8 +904,7 @@ fn measure(args: &[&str], timeout: Duration) -> Measured {
 
 #[test]
 fn memory_stays_bounded_on_huge_inputs_and_outputs() {
-    if std::env::var("LOCOMECH_FULL_TESTS").as_deref() != Ok("1") {
-        eprintln!("memory test skipped: set LOCOMECH_FULL_TESTS=1 (the README's test command does)");
+    if !crate::common::full_tests("memory test") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -43,3 +43,13 @@ pub fn entry(list: &Value, pred: impl Fn(&Value) -> bool) -> &Value {
         .find(|c| pred(c))
         .expect("the oracle has this case")
 }
+
+/// Whether the long tests and those that need an external tool run (`LOCOMECH_FULL_TESTS=1`,
+/// set by scripts/test); when not, says which test is skipped and why.
+pub fn full_tests(test: &str) -> bool {
+    let on = std::env::var("LOCOMECH_FULL_TESTS").as_deref() == Ok("1");
+    if !on {
+        eprintln!("{test} skipped: set LOCOMECH_FULL_TESTS=1 (the README's test command does)");
+    }
+    on
+}

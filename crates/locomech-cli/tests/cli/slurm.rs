@@ -116,10 +116,8 @@ fn read(p: &Path) -> Vec<u8> {
 
 #[test]
 fn a_study_runs_as_a_slurm_job_array_and_merges_to_the_bytes_of_a_local_run() {
-    if std::env::var("LOCOMECH_FULL_TESTS").as_deref() != Ok("1") {
-        eprintln!(
-            "Slurm test skipped: set LOCOMECH_FULL_TESTS=1 (the README's test command does, and starts a single-node Slurm cluster)"
-        );
+    // scripts/test also starts a single-node Slurm cluster for it
+    if !crate::common::full_tests("Slurm test") {
         return;
     }
     if let Err(why) = slurm_available() {

@@ -1,6 +1,6 @@
 //! The `locomech snake` and `locomech reproduce` commands, run as real processes.
 
-use crate::common::{entry, f, json, locomech, oracle};
+use crate::common::{entry, f, full_tests, json, locomech, oracle};
 use serde_json::Value;
 use std::path::Path;
 
@@ -163,8 +163,7 @@ fn curvature_writes_data_and_figure() {
 /// byte for byte, as the grid of those points (a long test in a debug build: 3.6 s).
 #[test]
 fn a_fine_grids_figure_is_drawn_from_its_own_values() {
-    if std::env::var("LOCOMECH_FULL_TESTS").as_deref() != Ok("1") {
-        eprintln!("fine-grid figure test skipped: set LOCOMECH_FULL_TESTS=1 (the README's test command does)");
+    if !full_tests("fine-grid figure test") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

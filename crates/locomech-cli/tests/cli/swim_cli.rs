@@ -609,7 +609,7 @@ fn swim_average_prints_the_heading_averaged_connection_drift_and_rate() {
     let path = purcell();
     let (t0, t1, gamma) = (0.4f64, 2.1f64, 0.3f64);
     let range = format!("{t0},{t1}");
-    let v = average(&[
+    let request = [
         "--flow",
         "shear",
         "--rate",
@@ -618,7 +618,8 @@ fn swim_average_prints_the_heading_averaged_connection_drift_and_rate() {
         &range,
         "--shape",
         "0.5,-0.3",
-    ]);
+    ];
+    let v = average(&request);
     let mut k = keys(&v);
     k.sort();
     assert_eq!(
@@ -696,22 +697,13 @@ fn swim_average_prints_the_heading_averaged_connection_drift_and_rate() {
     let want = -gamma * 0.9f64.sin().powi(2);
     assert!((f(&point["heading_rate"]) - want).abs() < 1e-15);
     // the CSV and the table print the same numbers
-    let out = locomech(&[
-        "swim",
-        "average",
-        "--robot",
-        &path,
-        "--flow",
-        "shear",
-        "--rate",
-        "0.3",
-        "--heading-range",
-        &range,
-        "--shape",
-        "0.5,-0.3",
-        "--format",
-        "csv",
-    ]);
+    let run = |format: &[&str]| {
+        let mut args = vec!["swim", "average", "--robot", &path];
+        args.extend(request);
+        args.extend(format);
+        locomech(&args)
+    };
+    let out = run(&["--format", "csv"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     let mut lines = text.lines();
@@ -722,20 +714,7 @@ fn swim_average_prints_the_heading_averaged_connection_drift_and_rate() {
     assert_eq!(col("A_x1"), got[0][0]);
     assert_eq!(col("dA_theta"), d[2]);
     assert_eq!(col("drift_theta"), f(&v["heading_rate"]));
-    let table = locomech(&[
-        "swim",
-        "average",
-        "--robot",
-        &path,
-        "--flow",
-        "shear",
-        "--rate",
-        "0.3",
-        "--heading-range",
-        &range,
-        "--shape",
-        "0.5,-0.3",
-    ]);
+    let table = run(&[]);
     assert!(table.status.success());
     assert!(String::from_utf8_lossy(&table.stdout).contains("mean heading rate"));
 }
