@@ -9,8 +9,8 @@
 
 use crate::ode::OdeOptions;
 use crate::system::beanie::{
-    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, Simulation, SimulationError, simulate_one,
-    simulate_one_reduced,
+    BeanieParams, Beanies, DriveLaw, PlatformDrive, PlatformLaw, Request, SimulationError, forward_momentum,
+    simulate_one,
 };
 use crate::system::mechanical::{self, Mechanical};
 use nalgebra::SVector;
@@ -94,18 +94,25 @@ pub fn mean_forward_momentum(s: &Sweep, omega: f64) -> Result<SweepPoint, Simula
     let q0 = SVector::<f64, 6>::new(0.0, 0.0, s.initial.0, s.initial.1, 0.0, 0.0);
     let req = window_request(q0, s.t_end, omega, s.ode)?;
     let drive = PlatformDrive::<1>::new(drive_law(s.velocity_law), s.amplitude, omega, 0)?;
-    let law = PlatformLaw::Driven(drive);
     // The reduced equations carry products such as m a² that the KKT form keeps apart, so at
-    // extreme scales (beyond ~1e150) they overflow first: where they fail as singular, the
-    // reference path decides.
-    let sim = match simulate_one_reduced(&sys, &law, &req) {
-        Err(SimulationError::Integration(crate::ode::OdeError::System {
-            source: crate::dynamics::DynamicsError::Singular { .. },
-            ..
-        })) => simulate_one(&sys, &law, &req)?,
-        other => other?,
+    // extreme scales (beyond ~1e150) they lose their digits or overflow first: where their
+    // integration fails, the reference path decides (and reports its own error, if any).
+    let (j, stats): (Vec<f64>, _) = match forward_momentum(&sys, &drive, &req) {
+        Err(SimulationError::Integration(_)) => {
+            let sim = simulate_one(&sys, &PlatformLaw::Driven(drive), &req)?;
+            let j = sim
+                .samples
+                .iter()
+                .map(|x| x.momenta.first().map_or(f64::NAN, |m| m.j_lt))
+                .collect();
+            (j, sim.stats)
+        }
+        other => {
+            let f = other?;
+            (f.samples.iter().map(|&(_, j)| j).collect(), f.stats)
+        }
     };
-    window_mean(&sim, 0, omega, s.t_end)
+    window_mean(&j, stats.rhs_evals, omega, s.t_end)
 }
 
 /// The position law, or its velocity reading.
@@ -145,16 +152,15 @@ fn window_request<const N: usize>(
     })
 }
 
-/// The mean of momentum `k`'s `J_LT` over the samples of a [`window_request`] (Simpson's rule on
-/// the `n` (even) intervals of the `n + 1` samples).
-fn window_mean(sim: &Simulation, k: usize, omega: f64, t_end: f64) -> Result<SweepPoint, SimulationError> {
+/// The mean of the `J_LT` samples of a [`window_request`] (Simpson's rule on the `n` (even)
+/// intervals of the `n + 1` samples).
+fn window_mean(j_lt: &[f64], rhs_evals: usize, omega: f64, t_end: f64) -> Result<SweepPoint, SimulationError> {
     let n = 3 * WINDOW_SAMPLES_PER_PERIOD;
     let window = 3.0 * (std::f64::consts::TAU / omega);
     let h = window / n as f64;
     let mut acc = 0.0;
     let mut count = 0;
-    for (i, x) in sim.samples.iter().enumerate() {
-        let j = x.momenta.get(k).map_or(f64::NAN, |m| m.j_lt);
+    for (i, &j) in j_lt.iter().enumerate() {
         let weight = if i == 0 || i == n {
             1.0
         } else if i % 2 == 1 {
@@ -174,7 +180,7 @@ fn window_mean(sim: &Simulation, k: usize, omega: f64, t_end: f64) -> Result<Swe
     Ok(SweepPoint {
         omega,
         mean_j_lt: acc * h / 3.0 / window,
-        rhs_evals: sim.stats.rhs_evals,
+        rhs_evals,
     })
 }
 
@@ -219,7 +225,12 @@ pub fn mechanical_forward_momentum<const N: usize, const K: usize, const DF: usi
     let req = window_request(s.q0, s.t_end, omega, s.ode)?;
     let drive = sys.drive(drive_law(s.velocity_law), s.amplitude, omega, s.leader)?;
     let sim = mechanical::simulate::<N, K, DF, DD, S>(sys, Some(&drive), &req, &mut |_| {})?;
-    window_mean(&sim, k, omega, s.t_end)
+    let j: Vec<f64> = sim
+        .samples
+        .iter()
+        .map(|x| x.momenta.get(k).map_or(f64::NAN, |m| m.j_lt))
+        .collect();
+    window_mean(&j, sim.stats.rhs_evals, omega, s.t_end)
 }
 
 /// A finished frequency: its index in the request and its result.

@@ -184,6 +184,105 @@ where
     }
 }
 
+/// A [`Reduced`] system whose equations do not depend on some of its coordinates (ignorable,
+/// or cyclic, coordinates: a robot's position and heading under a symmetry that the servo law
+/// respects, a driven platform's position), integrated on the others alone.
+///
+/// The state is `[q_r, ν]` (`S = NR + NV`), `q_r` the `NR` coordinates in `keep`; the ignored
+/// ones stay at their values in `base` (for a symmetry, the group's identity). Every
+/// evaluation is [`Reduced::evaluate`] at that configuration, so the equations are the
+/// engine's. That the ignored coordinates really are ignorable is the caller's claim, about
+/// the system and the law together; a test must check it, since a law that breaks the symmetry
+/// (e.g. a platform shaken along a fixed axis) makes the equations depend on the heading.
+pub struct Ignoring<'a, Sys, L, const N: usize, const K: usize, const NS: usize, const NV: usize, const NR: usize> {
+    reduced: Reduced<'a, Sys, L, N, K, NS, NV>,
+    base: SVector<f64, N>,
+    keep: [usize; NR],
+}
+
+impl<'a, Sys, L, const N: usize, const K: usize, const NS: usize, const NV: usize, const NR: usize>
+    Ignoring<'a, Sys, L, N, K, NS, NV, NR>
+where
+    Sys: QuasiVelocities<N, K, NV>,
+    L: ServoLaw<N, NS>,
+{
+    /// Integrates `reduced` on the coordinates `keep` (increasing, below `N`, no servo
+    /// coordinate), the others held at `base`; `None` for indices that break these rules.
+    pub fn new(reduced: Reduced<'a, Sys, L, N, K, NS, NV>, base: SVector<f64, N>, keep: [usize; NR]) -> Option<Self> {
+        let ordered = keep.windows(2).all(|w| w[0] < w[1]);
+        let free = keep.iter().all(|&i| i < N - NS);
+        (ordered && free && base.iter().all(|v| v.is_finite())).then_some(Self { reduced, base, keep })
+    }
+
+    /// The system in quasi-velocities.
+    pub fn reduced(&self) -> &Reduced<'a, Sys, L, N, K, NS, NV> {
+        &self.reduced
+    }
+
+    /// The full configuration of the reduced coordinates `q_r`: `base` with `q_r` in place.
+    pub fn configuration(&self, q_r: &[f64; NR]) -> SVector<f64, N> {
+        let mut q = self.base;
+        for (&i, &v) in self.keep.iter().zip(q_r) {
+            q[i] = v;
+        }
+        q
+    }
+
+    /// `(q̇, ν̇)` at the configuration of `q_r`: [`Reduced::evaluate`] there.
+    ///
+    /// # Errors
+    /// As [`Reduced::evaluate`].
+    pub fn evaluate(
+        &self,
+        t: f64,
+        q_r: &[f64; NR],
+        nu: &SVector<f64, NV>,
+    ) -> Result<(SVector<f64, N>, SVector<f64, NV>), DynamicsError> {
+        self.reduced.evaluate(t, &self.configuration(q_r), nu)
+    }
+
+    /// The state `[q_r, ν]` of a configuration and its quasi-velocities.
+    pub fn state<const S: usize>(&self, q: &SVector<f64, N>, nu: &SVector<f64, NV>) -> [f64; S] {
+        const { assert!(S == NR + NV, "the state is [q_r, ν]: S must be NR + NV") };
+        let mut y = [0.0; S];
+        for (r, &i) in self.keep.iter().enumerate() {
+            y[r] = q[i];
+        }
+        for i in 0..NV {
+            y[NR + i] = nu[i];
+        }
+        y
+    }
+
+    /// Splits a state `[q_r, ν]`.
+    pub fn split<const S: usize>(y: &[f64; S]) -> ([f64; NR], SVector<f64, NV>) {
+        const { assert!(S == NR + NV, "the state is [q_r, ν]: S must be NR + NV") };
+        (std::array::from_fn(|i| y[i]), SVector::from_fn(|i, _| y[NR + i]))
+    }
+}
+
+impl<Sys, L, const N: usize, const K: usize, const NS: usize, const NV: usize, const NR: usize, const S: usize>
+    OdeSystem<S> for Ignoring<'_, Sys, L, N, K, NS, NV, NR>
+where
+    Sys: QuasiVelocities<N, K, NV>,
+    L: ServoLaw<N, NS>,
+{
+    type Error = DynamicsError;
+
+    /// `d/dt [q_r, ν] = [(E ν)_r, ν̇]`.
+    fn rhs(&self, t: f64, y: &[f64; S], dy: &mut [f64; S]) -> Result<(), DynamicsError> {
+        let (q_r, nu) = Self::split(y);
+        let (v, nu_dot) = self.evaluate(t, &q_r, &nu)?;
+        for (r, &i) in self.keep.iter().enumerate() {
+            dy[r] = v[i];
+        }
+        for i in 0..NV {
+            dy[NR + i] = nu_dot[i];
+        }
+        Ok(())
+    }
+}
+
 /// Splits a reduced state `[q, ν]` of size `S = N + NV` (checked at compile time).
 pub fn split<const N: usize, const NV: usize, const S: usize>(y: &[f64; S]) -> (SVector<f64, N>, SVector<f64, NV>) {
     const { assert!(S == N + NV, "the reduced state is [q, ν]: S must be N + NV") };

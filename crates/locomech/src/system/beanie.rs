@@ -978,7 +978,7 @@ pub fn simulate_two(sys: &Beanies<2>, law: &PlatformLaw<2>, req: &Request<10>) -
 /// [`simulate`] in the beanies' quasi-velocities (forward speed, heading rate and rotor rate of
 /// each beanie in its own frame, plus the platform velocity when it is free; see
 /// [`crate::dynamics::reduced`]): the same motion without multipliers or projections, on the
-/// smaller state `[q, ν]`. The frequency sweeps use it; [`simulate`] is the reference it is
+/// smaller state `[q, ν]`. [`forward_momentum`] builds on it; [`simulate`] is the reference it is
 /// tested against. Sizes: `NVD = 3K`, `SD = N + NVD` (driven platform), `NVF = 3K + 2`,
 /// `SF = N + NVF` (free platform).
 ///
@@ -1081,6 +1081,77 @@ pub fn simulate_two_reduced(
     req: &Request<10>,
 ) -> Result<Simulation, SimulationError> {
     simulate_reduced::<2, 10, 6, 16, 8, 18>(sys, law, req)
+}
+
+/// The forward momentum of one beanie at the requested times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForwardMomentum {
+    /// `(t, J_LT)` at the request's times.
+    pub samples: Vec<(f64, f64)>,
+    /// Integrator counters.
+    pub stats: crate::ode::OdeStats,
+}
+
+/// The forward momentum `J_LT` of one beanie on a driven platform at the request's times,
+/// from the smallest system that determines it.
+///
+/// Under the rotated laws the platform turns with the beanie, so the equations in
+/// quasi-velocities depend neither on the beanie's position and heading nor on the platform's
+/// position: they are integrated on `[φ, u, θ̇, φ̇]` alone ([`reduced::Ignoring`] at the
+/// identity pose), and `J_LT`, invariant too, is read there. Under the fixed-axis law the
+/// heading matters, and the run is [`simulate_one_reduced`]'s. The frequency sweeps use this;
+/// the tests hold it to [`simulate_one`].
+///
+/// # Errors
+/// As [`simulate`].
+pub fn forward_momentum(
+    sys: &Beanies<1>,
+    drive: &PlatformDrive<1>,
+    req: &Request<6>,
+) -> Result<ForwardMomentum, SimulationError> {
+    // the rotor angle φ is the one coordinate the equations see
+    let shape = reduced::Ignoring::<_, _, 6, 1, 2, 3, 1>::new(Reduced::new(sys, drive), SVector::zeros(), [3]);
+    let Some(shape) = shape.filter(|_| drive.law() != DriveLaw::FixedSine) else {
+        let sim = simulate_one_reduced(sys, &PlatformLaw::Driven(*drive), req)?;
+        let samples = sim
+            .samples
+            .iter()
+            .map(|s| (s.t, s.momenta.first().map_or(f64::NAN, |m| m.j_lt)))
+            .collect();
+        return Ok(ForwardMomentum {
+            samples,
+            stats: sim.stats,
+        });
+    };
+    let violation = |i: usize, residual| SimulationError::ConstraintViolation {
+        beanie: i + 1,
+        residual,
+    };
+    let (q0, qd0) = initial_state::<_, _, 1, 6>(sys, Some(drive), req, &violation)?;
+    let system_error = |t: f64| move |e| SimulationError::Integration(crate::ode::OdeError::System { t, source: e });
+    let nu0 = shape.reduced().quasi_velocities(&q0, &qd0).map_err(system_error(0.0))?;
+    let y0: [f64; 4] = shape.state(&q0, &nu0);
+    let mut sampler = crate::ode::Sampler::<4>::new(req.times.clone());
+    let stats = crate::ode::integrate(&shape, 0.0, y0, req.t_end, &req.ode, &mut sampler)?.stats;
+    let samples = sampler
+        .samples
+        .iter()
+        .map(|(t, y)| {
+            let (q_r, nu) = reduced::Ignoring::<Beanies<1>, PlatformDrive<1>, 6, 1, 2, 3, 1>::split(y);
+            let q = shape.configuration(&q_r);
+            let v = shape.reduced().velocities(*t, &q, &nu);
+            let j = sys.momenta(0, &q, &v).map_or(f64::NAN, |m| m.j_lt);
+            if j.is_finite() {
+                Ok((*t, j))
+            } else {
+                Err(SimulationError::NotRepresentable {
+                    quantity: "momentum",
+                    t: *t,
+                })
+            }
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(ForwardMomentum { samples, stats })
 }
 
 /// Rates of the nonholonomic momenta and of the rotor speed.

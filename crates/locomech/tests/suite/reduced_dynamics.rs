@@ -255,7 +255,67 @@ fn reduced_simulations_check_their_requests() {
     );
 }
 
-/// The sweep runs on the reduced path: its in-band mean `J_LT` is the full path's, computed
+/// The rotated laws turn the platform with the beanie, so the equations in quasi-velocities
+/// see neither its position and heading nor the platform's position: the rates of `[φ, ν]` at
+/// any pose are those at the identity. The fixed-axis law breaks the symmetry, and the same
+/// comparison catches it.
+#[test]
+fn the_rotated_laws_leave_the_pose_ignorable() {
+    let one = Beanies::new([params()], 2.3).unwrap();
+    for law in laws() {
+        let d = PlatformDrive::<1>::new(law, 0.8, 1.7, 0).unwrap();
+        let red = Reduced::<_, _, 6, 1, 2, 3>::new(&one, &d);
+        let mut worst = 0.0f64;
+        for k in 0..40 {
+            let t = 0.3 * k as f64;
+            let (q, nu) = state::<6, 3>(k);
+            let mut identity = SVector::<f64, 6>::zeros();
+            identity[3] = q[3];
+            let (v, nu_dot) = red.evaluate(t, &q, &nu).unwrap();
+            let (v0, nu_dot0) = red.evaluate(t, &identity, &nu).unwrap();
+            let scale = 1.0 + nu_dot.amax();
+            worst = worst.max((v[3] - v0[3]).abs() / (1.0 + v[3].abs()));
+            worst = worst.max((nu_dot - nu_dot0).amax() / scale);
+            // the invariant forward momentum too
+            let (j, j0) = (one.momenta(0, &q, &v).unwrap(), one.momenta(0, &identity, &v0).unwrap());
+            worst = worst.max((j.j_lt - j0.j_lt).abs() / (1.0 + j.j_lt.abs()));
+        }
+        if law == DriveLaw::FixedSine {
+            assert!(worst > 1e-3, "the fixed axis breaks the symmetry: {worst:e}");
+        } else {
+            assert!(worst <= 1e-14, "{law:?}: {worst:e}");
+        }
+    }
+}
+
+/// `J_LT` from `[φ, ν]` alone follows the full Lagrange–d'Alembert path (KKT solve, velocity
+/// projection, all six coordinates) on every platform law, for two beanies, to 1e-10.
+#[test]
+fn the_forward_momentum_on_the_shape_alone_is_the_full_paths() {
+    use locomech::system::beanie::forward_momentum;
+    let beanies = [params(), BeanieParams::new(0.6, 1.3, 0.4, 0.9, 1.7).unwrap()];
+    for (b, p) in beanies.into_iter().enumerate() {
+        let one = Beanies::new([p], 2.3).unwrap();
+        for dl in laws() {
+            let d = PlatformDrive::<1>::new(dl, 0.8, 1.3 + 0.2 * b as f64, 0).unwrap();
+            // a turned start, the rotor wound up: the heading is not the identity's
+            let q0 = SVector::<f64, 6>::new(0.5, -0.2, 0.7, 0.4, 0.0, 0.0);
+            let r = request(q0, SVector::zeros(), 30.0);
+            let full = simulate_one(&one, &PlatformLaw::Driven(d), &r).unwrap();
+            let fast = forward_momentum(&one, &d, &r).unwrap();
+            assert_eq!(full.samples.len(), fast.samples.len());
+            let mut moved = 0.0f64;
+            for (x, &(t, j)) in full.samples.iter().zip(&fast.samples) {
+                assert_eq!(x.t, t);
+                close(j, x.momenta[0].j_lt, 1e-10, &format!("beanie {b}, {dl:?}, t = {t}"));
+                moved = moved.max(j.abs());
+            }
+            assert!(moved > 1e-2, "the beanie moves: {moved}");
+        }
+    }
+}
+
+/// The sweep runs on the shape alone: its in-band mean `J_LT` is the full path's, computed
 /// here independently (full KKT simulation, Simpson's rule over the final three periods).
 #[test]
 fn the_sweep_metric_is_the_full_paths() {
@@ -330,8 +390,8 @@ fn scaling_every_mass_leaves_the_reduced_accelerations_unchanged() {
     }
 }
 
-/// At extreme scales the reduced equations overflow before the KKT form does (they carry
-/// products like `m a²`): the sweep then answers from the reference path, as before.
+/// At extreme scales the reduced equations overflow or lose their digits before the KKT form
+/// does (they carry products like `m a²`): the sweep then answers from the reference path.
 #[test]
 fn sweeps_at_extreme_scales_still_answer() {
     use locomech::analysis::frequency::{Sweep, mean_forward_momentum};
