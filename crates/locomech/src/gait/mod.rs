@@ -21,6 +21,7 @@
 pub mod optimize;
 pub mod push;
 pub mod reconstruct;
+pub mod spectral;
 pub mod stokes;
 pub mod velocity;
 
@@ -29,7 +30,7 @@ use nalgebra::SVector;
 use std::f64::consts::TAU;
 
 pub use push::{Pushed, push, push_each};
-pub use reconstruct::{GaitOutcome, reconstruct, trajectory};
+pub use reconstruct::{GaitOutcome, reconstruct, reconstruct_integrated, trajectory};
 pub use stokes::{StokesEstimate, StokesStatus, stokes};
 pub use velocity::{Crossing, GaitError, GaitVelocity};
 

@@ -84,9 +84,22 @@ where
     C: LocalConnection<3, NB>,
     G: Gait<NB>,
 {
-    let gait = velocity.gait();
+    let m = velocity.magnitude(velocity.gait().scan_samples())?;
+    let (scale, o) = tolerances(velocity.gait(), &[m[0], m[1], m[2]], opts);
+    Ok((
+        Reconstruction {
+            velocity,
+            last: Cell::new((f64::NAN, SVector::zeros())),
+            scale,
+        },
+        o,
+    ))
+}
+
+/// The per-component scales of `[x, y, cos θ, sin θ, ∫ξx, ∫ξy, ∫ξθ]` and the tightened
+/// tolerances of [`prepare`], from the largest `|ξ|` per component `m`.
+fn tolerances<G: Gait<NB>, const NB: usize>(gait: &G, m: &[f64; 3], opts: &OdeOptions) -> ([f64; 7], OdeOptions) {
     let samples = gait.scan_samples();
-    let m = velocity.magnitude(samples)?;
     // the loop's radius in shape space (sup norm about the sampled centroid)
     let shapes: Vec<_> = (0..samples)
         .map(|k| gait.shape_at_phase(TAU * k as f64 / samples as f64))
@@ -112,20 +125,20 @@ where
     let mut o = *opts;
     o.h_max = o.h_max.min(TAU / 8.0);
     o.rtol = (opts.rtol * delta).max(MIN_RTOL.min(opts.rtol));
-    Ok((
-        Reconstruction {
-            velocity,
-            last: Cell::new((f64::NAN, SVector::zeros())),
-            scale,
-        },
-        o,
-    ))
+    (scale, o)
 }
 
 /// The tightest relative tolerance the integrator accepts.
 const MIN_RTOL: f64 = 1e-15;
 
-/// Integrates `ġ = T_eL_g ξ`, `ξ = −A(b) ḃ`, over one period of `gait` from `g(0) = e`.
+/// `g(T)` over one period of `gait` from `g(0) = e`, where `ġ = T_eL_g ξ`, `ξ = −A(b) ḃ`.
+///
+/// By spectral quadrature on SE(2) ([`super::spectral`]): the velocity is sampled at 16, 32,
+/// 64, … equispaced phases until two successive results agree to the tolerances (scaled to the
+/// gait's motion as in [`reconstruct_integrated`]), typically 32 to 64 connection evaluations
+/// against some 250 for the integrator. A gait that needs more than
+/// [`super::spectral::MAX_NODES`] nodes, and any request for a fixed step, is integrated by
+/// [`reconstruct_integrated`], the reference the tests hold this to.
 ///
 /// ```
 /// use locomech::gait::{reconstruct, EllipseGait};
@@ -149,13 +162,64 @@ where
     G: Gait<NB>,
 {
     let velocity = GaitVelocity::new(conn, gait, gait.scan_samples())?;
-    let (sys, o) = prepare(&velocity, opts)?;
+    if opts.fixed_step.is_none() {
+        // the integrator's error test on [x, y, θ]: absolute by the scaled atol, relative to the result
+        let tolerance = |pose: &[f64; 3], m: &[f64; 3]| {
+            let (scale, o) = tolerances(gait, m, opts);
+            [
+                o.atol * scale[0] + o.rtol * pose[0].abs(),
+                o.atol * scale[1] + o.rtol * pose[1].abs(),
+                o.atol * scale[6] + o.rtol * pose[2].abs(),
+            ]
+        };
+        if let Some(c) = super::spectral::cycle(&velocity, super::spectral::MAX_NODES, &tolerance)? {
+            return Ok(GaitOutcome {
+                displacement: Pose::new(c.pose[0], c.pose[1], c.pose[2]),
+                loop_integral: c.loop_integral,
+                crossings: velocity.crossings,
+                stats: OdeStats {
+                    rhs_evals: c.evals,
+                    ..OdeStats::default()
+                },
+            });
+        }
+    }
+    integrated(&velocity, opts)
+}
+
+/// [`reconstruct`] by step-by-step integration (DOP853) of `ġ = T_eL_g ξ` on
+/// `[x, y, cos θ, sin θ, ∫ξ]`: the reference for the spectral path, and the path for fixed-step
+/// convergence studies.
+///
+/// # Errors
+/// [`GaitError`] when the gait cannot be executed or the integration fails.
+pub fn reconstruct_integrated<C, G, const NB: usize>(
+    conn: &C,
+    gait: &G,
+    opts: &OdeOptions,
+) -> Result<GaitOutcome, GaitError>
+where
+    C: LocalConnection<3, NB>,
+    G: Gait<NB>,
+{
+    integrated(&GaitVelocity::new(conn, gait, gait.scan_samples())?, opts)
+}
+
+fn integrated<C, G, const NB: usize>(
+    velocity: &GaitVelocity<'_, C, G, 3, NB>,
+    opts: &OdeOptions,
+) -> Result<GaitOutcome, GaitError>
+where
+    C: LocalConnection<3, NB>,
+    G: Gait<NB>,
+{
+    let (sys, o) = prepare(velocity, opts)?;
     let sol = integrate(&sys, 0.0, [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0], TAU, &o, &mut NoObserver)?;
     let y = sol.y;
     Ok(GaitOutcome {
         displacement: Pose::new(y[0], y[1], y[6]),
         loop_integral: [y[4], y[5], y[6]],
-        crossings: velocity.crossings,
+        crossings: velocity.crossings.clone(),
         stats: sol.stats,
     })
 }

@@ -7,7 +7,7 @@ use locomech::lie::Pose;
 use locomech::ode::OdeOptions;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
 use serde_json::Value;
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 fn snake() -> WheeledChain {
     WheeledChain::three_link(1.0, BodyFrame::Link1).unwrap()
@@ -253,4 +253,102 @@ fn a_net_displacement_is_a_pose() {
     let out = reconstruct(&snake(), &gait, &tight()).unwrap();
     let e = Pose::<f64>::identity();
     assert!((out.displacement.x - e.x).abs() < 1e-12 && (out.displacement.theta).abs() < 1e-12);
+}
+
+/// The spectral cycle (`reconstruct`) against the step-by-step integration it replaces
+/// (`reconstruct_integrated`), both at tight tolerances, on the gaits users run: ellipses on
+/// and off the singular line (removable crossings, net rotations), Fourier gaits, a reversed
+/// gait, a tiny loop, and a four-link chain. It must agree to 1e-10 of the motion's size and
+/// use at most 256 connection evaluations, fewer than half the integrator's.
+#[test]
+fn the_spectral_cycle_is_the_integrators_with_a_fraction_of_the_evaluations() {
+    use locomech::gait::{Gait, reconstruct_integrated};
+    use locomech::system::wheeled_chain::{Link, Wheel};
+    fn check<C, G, const NB: usize>(conn: &C, gait: &G, what: &str) -> f64
+    where
+        C: LocalConnection<3, NB>,
+        G: Gait<NB>,
+    {
+        let opts = OdeOptions::with_tolerances(1e-12, 1e-14);
+        let fast = reconstruct(conn, gait, &opts).unwrap();
+        let slow = reconstruct_integrated(conn, gait, &opts).unwrap();
+        let (a, b): ([f64; 3], [f64; 3]) = (fast.displacement.into(), slow.displacement.into());
+        let size = slow.loop_integral.iter().chain(&b).fold(0.0f64, |m, v| m.max(v.abs()));
+        // the net motion is what is left of excursions of about 2π|ξ|: round-off in their
+        // cancellation bounds the accuracy of a tiny loop's displacement
+        let excursion = TAU
+            * locomech::gait::GaitVelocity::new(conn, gait, 64)
+                .unwrap()
+                .magnitude(64)
+                .unwrap()
+                .amax();
+        let tol = 1e-10 * size + 1e-14 * excursion;
+        for k in 0..3 {
+            assert!((a[k] - b[k]).abs() <= tol, "{what}: {a:?} vs {b:?}");
+            let (l, m) = (fast.loop_integral[k], slow.loop_integral[k]);
+            assert!((l - m).abs() <= tol, "{what}: loop integral {l} vs {m}");
+        }
+        assert_eq!(fast.crossings, slow.crossings, "{what}");
+        assert!(
+            fast.stats.rhs_evals <= 256,
+            "{what}: {} evaluations",
+            fast.stats.rhs_evals
+        );
+        assert!(
+            slow.stats.rhs_evals > 2 * fast.stats.rhs_evals,
+            "{what}: {} evaluations",
+            slow.stats.rhs_evals
+        );
+        b[2].abs()
+    }
+    let s = snake();
+    let mut turned = 0.0f64;
+    for (k, &(c, b, phase)) in [
+        ([0.0, 0.0], [0.2, 0.2], FRAC_PI_2),
+        ([0.0, 0.0], [1.0, 1.0], PI / 3.0),
+        ([0.6, -0.6], [0.3, 0.2], 1.0),
+        ([0.5, -0.3], [0.2, 0.3], 2.0),
+        ([-0.7, 0.4], [0.2, 0.5], -0.7),
+        ([0.3, -0.3], [1e-6, 1e-6], FRAC_PI_2),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let gait = EllipseGait::new(c, b, phase, 1.0).unwrap();
+        turned = turned.max(check(&s, &gait, &format!("ellipse {k}")));
+        check(&s, &Reversed(gait), &format!("reversed ellipse {k}"));
+    }
+    assert!(turned > 0.02, "some gait turns the robot: {turned}");
+    let fourier = FourierGait::new(
+        [0.4, -0.3],
+        vec![[0.3, 0.1], [0.05, -0.08]],
+        vec![[0.0, 0.3], [0.06, 0.02]],
+        1.0,
+    )
+    .unwrap();
+    check(&s, &fourier, "Fourier gait of order 2");
+    let wheel = Some(Wheel::CENTRED);
+    let links = [1.0, 0.8, 0.6, 1.1].map(|length| Link { length, wheel });
+    let mut links = links.to_vec();
+    links[2].wheel = None;
+    let four = WheeledChain::<3>::from_links(links, BodyFrame::Link1).unwrap();
+    let gait = FourierGait::new([0.3, -0.6, 0.4], vec![[0.15, 0.1, -0.1]], vec![[0.0, 0.1, 0.1]], 1.0).unwrap();
+    check(&four, &gait, "four-link chain");
+}
+
+/// A loop that passes close to the singular line (without crossing it) puts a pole of the
+/// velocity near the real phase axis: no 1024-node quadrature reaches the tolerance, and the
+/// cycle is the integrator's.
+#[test]
+fn a_gait_the_quadrature_cannot_resolve_is_integrated() {
+    use locomech::gait::reconstruct_integrated;
+    // a circle about (0.3, −0.3): α1 − α2 = 0.6 − r√2 sin(s − π/4) comes within 1e-4 of the
+    // singular line α1 = α2
+    let r = (0.6 - 1e-4) / 2f64.sqrt();
+    let near = EllipseGait::new([0.3, -0.3], [r, r], FRAC_PI_2, 1.0).unwrap();
+    let opts = OdeOptions::with_tolerances(1e-9, 1e-11);
+    let out = reconstruct(&snake(), &near, &opts).unwrap();
+    let reference = reconstruct_integrated(&snake(), &near, &opts).unwrap();
+    assert_eq!(out, reference);
+    assert!(out.stats.rhs_evals > 1024, "{}", out.stats.rhs_evals);
 }
