@@ -4,8 +4,10 @@
 //! reaches a target displacement at the least path length,
 //! with every joint bounded and the whole gait kept clear of the singular set.
 //!
-//! * **Exact objective.** The displacement is the reconstruction's `g(T)` (the same
-//!   integration as [`reconstruct()`](crate::gait::reconstruct())), not a Stokes estimate.
+//! * **Exact objective.** The displacement is the reconstruction's `g(T)` (the integration of
+//!   [`reconstruct_integrated()`](crate::gait::reconstruct_integrated()), whose dense output
+//!   the gradient needs), not a Stokes estimate; the returned optimum's displacement is
+//!   [`reconstruct()`](crate::gait::reconstruct())'s.
 //! * **Exact gradient.** With `ġ = g ξ` and `ξ = −A(b) b'`, the first variation of the
 //!   reconstruction is `δg(T) g(T)⁻¹ = ∫₀^{2π} Ad_{g(s)} δξ(s) ds`, with
 //!   `δξ = −(∂_i A b') δb_i − A_i δb'_i` from the exact connection Jacobian (dual numbers),
