@@ -19,6 +19,11 @@ impl Ui {
         Self { quiet, verbose }
     }
 
+    /// Whether `--verbose` was given.
+    pub fn verbose(&self) -> bool {
+        self.verbose
+    }
+
     /// A progress bar over `len` items; drawn only on a terminal and never with `--quiet`.
     pub fn progress(&self, len: usize, what: &str) -> indicatif::ProgressBar {
         if self.quiet {

@@ -32,6 +32,7 @@ mod platform;
 mod plots;
 mod reproduce;
 mod robot;
+mod serve;
 mod snake;
 mod study;
 mod swim;
@@ -99,6 +100,9 @@ enum Command {
     Swim(swim::SwimArgs),
     /// Parameter studies from a TOML file: plan, run (resumably, in shards), merge, Slurm job arrays.
     Study(study::StudyArgs),
+    /// The explorer in the browser: a local web server with the snake's curvature maps and
+    /// gaits, and the beanie's simulations and sweeps (http://127.0.0.1:8080/).
+    Serve(serve::ServeArgs),
 }
 
 /// Reports a command-line error as one line naming the offending input (help and version are
@@ -150,6 +154,7 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => reproduce::run(a, &ui),
         Command::Study(a) => study::run(a, &ui),
         Command::Swim(a) => swim::run(a, &ui),
+        Command::Serve(a) => serve::run(a, &ui),
     };
     match result {
         Ok(code) => code,

@@ -94,7 +94,7 @@ pub const STATE_NAMES: [&str; 12] = [
 ];
 
 /// Parses `--initial NAME=VALUE,…` into `[q, q̇]` (missing entries zero).
-fn initial_state(raw: &[String]) -> Result<[f64; 12]> {
+pub(crate) fn initial_state(raw: &[String]) -> Result<[f64; 12]> {
     let p = common::params(raw, &STATE_NAMES)
         .map_err(|e| anyhow::anyhow!("{}", e.to_string().replace("--param", "--initial")))?;
     let mut y = [0.0; 12];
@@ -275,6 +275,29 @@ fn output_times(times: Option<Numbers>, t_end: f64) -> Result<Vec<f64>> {
     })
 }
 
+/// The JSON document of `beanie simulate --format json` (also the explorer's answer).
+pub(crate) fn simulation_json(
+    sim: &locomech::system::beanie::Simulation,
+    beanie: &BeanieParams,
+    mm: f64,
+    law: &PlatformLaw<1>,
+) -> serde_json::Value {
+    let samples: Vec<_> = sim
+        .samples
+        .iter()
+        .map(|s| json!({"t": s.t, "state": s.state, "momenta": s.momenta[0], "energy": s.energy}))
+        .collect();
+    json!({
+        "samples": samples,
+        "params": beanie,
+        "M": mm,
+        "platform": law,
+        "omega_nat": beanie.omega_nat(),
+        "omega_mod": beanie.omega_mod(),
+        "rhs_evals": sim.stats.rhs_evals,
+    })
+}
+
 /// Runs `locomech beanie …`.
 pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
     match args.command {
@@ -328,22 +351,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
             bar.finish();
             let sim = sim?;
             match format {
-                Format::Json => {
-                    let samples: Vec<_> = sim
-                        .samples
-                        .iter()
-                        .map(|s| json!({"t": s.t, "state": s.state, "momenta": s.momenta[0], "energy": s.energy}))
-                        .collect();
-                    print_json(&json!({
-                        "samples": samples,
-                        "params": beanie,
-                        "M": mm,
-                        "platform": law,
-                        "omega_nat": beanie.omega_nat(),
-                        "omega_mod": beanie.omega_mod(),
-                        "rhs_evals": sim.stats.rhs_evals,
-                    }))?
-                }
+                Format::Json => print_json(&simulation_json(&sim, &beanie, mm, &law))?,
                 Format::Csv => {
                     let mut header: Vec<&str> = vec!["t"];
                     header.extend(STATE_NAMES);
@@ -648,15 +656,16 @@ fn run_sweep(
     Ok(ExitCode::SUCCESS)
 }
 
-/// The JSON document of a sweep (serialised without an intermediate value tree).
+/// The JSON document of a sweep (serialised without an intermediate value tree; also the
+/// explorer's sweep result).
 #[derive(serde::Serialize)]
-struct SweepSummary<'a> {
-    omega_nat: Option<f64>,
-    omega_mod: Option<f64>,
-    t_end: f64,
-    amplitude: f64,
-    points: &'a [SweepPoint],
-    rhs_evals: usize,
+pub(crate) struct SweepSummary<'a> {
+    pub omega_nat: Option<f64>,
+    pub omega_mod: Option<f64>,
+    pub t_end: f64,
+    pub amplitude: f64,
+    pub points: &'a [SweepPoint],
+    pub rhs_evals: usize,
 }
 
 #[cfg(test)]

@@ -350,24 +350,7 @@ fn connection<const NB: usize>(chain: &KinematicChain<NB>, shape: &[f64], format
     let a_rows: Vec<[f64; NB]> = (0..3).map(|i| std::array::from_fn(|k| jac.value[(i, k)])).collect();
     let pair_names: Vec<String> = pairs.iter().map(|(i, j)| format!("{}{}", i + 1, j + 1)).collect();
     match format {
-        Format::Json => {
-            let mut v = json!({
-                "shape": b.to_vec(),
-                "A": a_rows.iter().map(|r| r.to_vec()).collect::<Vec<_>>(),
-                "frame": frame_name(chain.frame()),
-                "lengths": chain.lengths(),
-            });
-            if NB == 2 {
-                // the paper's layout: the one component of dA and [A1, A2]
-                v["dA"] = json!(d_a.first());
-                v["bracket"] = json!(br.first());
-            } else {
-                v["pairs"] = json!(pairs.iter().map(|(i, j)| [i + 1, j + 1]).collect::<Vec<_>>());
-                v["dA"] = json!(d_a);
-                v["bracket"] = json!(br);
-            }
-            print_json(&v)?
-        }
+        Format::Json => print_json(&connection_json(chain, &b)?)?,
         Format::Csv => {
             let mut header: Vec<String> = (1..=NB).map(|k| format!("alpha{k}")).collect();
             for c in ["x", "y", "theta"] {
@@ -426,6 +409,35 @@ fn connection<const NB: usize>(chain: &KinematicChain<NB>, shape: &[f64], format
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The JSON document of `snake connection --format json` at shape `b` (also the explorer's
+/// answer).
+pub(crate) fn connection_json<const NB: usize>(
+    chain: &KinematicChain<NB>,
+    b: &[f64; NB],
+) -> Result<serde_json::Value, locomech::connection::ConnectionError> {
+    let jac = chain.jacobian(*b)?;
+    let pairs: Vec<(usize, usize)> = joint_pairs::<NB>().collect();
+    let d_a: Vec<[f64; 3]> = pairs.iter().map(|&(i, j)| jac.pair(i, j).into()).collect();
+    let br: Vec<[f64; 3]> = pairs.iter().map(|&(i, j)| jac.bracket(i, j).into()).collect();
+    let a_rows: Vec<Vec<f64>> = (0..3).map(|i| (0..NB).map(|k| jac.value[(i, k)]).collect()).collect();
+    let mut v = json!({
+        "shape": b.to_vec(),
+        "A": a_rows,
+        "frame": frame_name(chain.frame()),
+        "lengths": chain.lengths(),
+    });
+    if NB == 2 {
+        // the paper's layout: the one component of dA and [A1, A2]
+        v["dA"] = json!(d_a.first());
+        v["bracket"] = json!(br.first());
+    } else {
+        v["pairs"] = json!(pairs.iter().map(|(i, j)| [i + 1, j + 1]).collect::<Vec<_>>());
+        v["dA"] = json!(d_a);
+        v["bracket"] = json!(br);
+    }
+    Ok(v)
 }
 
 /// A single gait as given on the command line.

@@ -17,6 +17,7 @@ mod readme;
 mod resume;
 mod robot_oracle;
 mod robots;
+mod serve;
 mod slurm;
 mod snake_cli;
 mod study;

@@ -40,6 +40,14 @@ impl<const NB: usize> KinematicChain<NB> {
         self.geometry().frame()
     }
 
+    /// The links' centres and headings in the body frame at shape `b` (length units), in
+    /// link order.
+    pub fn bodies_in_frame(&self, b: &SVector<f64, NB>) -> Vec<super::Body<f64, NB>> {
+        let mut out = Vec::with_capacity(NB + 1);
+        self.geometry().each_body(b, |_, body| out.push(body));
+        out
+    }
+
     /// The number of joints, `NB`.
     pub fn joints(&self) -> usize {
         NB

@@ -1,0 +1,443 @@
+//! The explorer's JSON endpoints for the snake and the beanie (the sweep jobs are in
+//! `jobs.rs`). Each answers with the document of the CLI command it mirrors.
+
+use super::{ApiError, AppStateRef, Limits, compute, json_body, parse_body};
+use crate::beanie::{Platform, initial_state, platform_law, simulation_json};
+use crate::snake::{check_rtol, connection_json, evaluate_gait};
+use anyhow::anyhow;
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::response::Response;
+use clap::ValueEnum;
+use locomech::connection::grid::ShapeGrid;
+use locomech::connection::optimal::Region;
+use locomech::figures::curvature_field;
+use locomech::gait::{EllipseGait, Gait, trajectory};
+use locomech::model::AnyChain;
+use locomech::ode::OdeOptions;
+use locomech::system::beanie::{Beanies, Request};
+use locomech::system::kinematic::KinematicChain;
+use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
+use nalgebra::SVector;
+use serde::Deserialize;
+use serde_json::json;
+use std::collections::BTreeMap;
+use std::f64::consts::FRAC_PI_2;
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// The body frames of the paper's snake the page can choose.
+pub const FRAMES: [&str; 3] = ["link1", "middle", "minimum-perturbation"];
+
+/// The snake view's robots: a robot file's chain, or the paper's snake in each frame (the
+/// minimum-perturbation frame fitted on first use).
+pub enum Snakes {
+    /// The paper's three-link snake.
+    Paper {
+        /// In the link-1 frame and the middle frame.
+        link1: KinematicChain<2>,
+        middle: KinematicChain<2>,
+        /// The minimum-perturbation frame over `[−π/2, π/2]²` (cubic), or why it failed.
+        optimal: OnceLock<Result<KinematicChain<2>, String>>,
+    },
+    /// A two-joint chain from a robot file.
+    File {
+        /// Its file, for messages.
+        name: String,
+        /// The chain, in the file's frame.
+        chain: KinematicChain<2>,
+    },
+}
+
+impl Snakes {
+    /// The paper's snake, or the chain of `robot` (which must have two joints).
+    pub fn new(robot: Option<&Path>) -> anyhow::Result<Self> {
+        let Some(path) = robot else {
+            return Ok(Self::Paper {
+                link1: WheeledChain::three_link(1.0, BodyFrame::Link1)?.into(),
+                middle: WheeledChain::three_link(1.0, BodyFrame::Middle)?.into(),
+                optimal: OnceLock::new(),
+            });
+        };
+        match crate::robot::chain_from_file(path)? {
+            AnyChain::J2(chain) => Ok(Self::File {
+                name: path.display().to_string(),
+                chain,
+            }),
+            other => Err(anyhow!(
+                "--robot {}: the explorer draws two-joint chains, and this one has {} joints",
+                path.display(),
+                other.joints()
+            )),
+        }
+    }
+
+    /// The chain in the frame a request names (`None`: the default frame).
+    pub fn get(&self, frame: Option<&str>) -> Result<&KinematicChain<2>, ApiError> {
+        match self {
+            Self::File { name, chain } => match frame {
+                None => Ok(chain),
+                Some(f) => Err(ApiError::Bad(format!(
+                    "invalid frame '{f}': the robot file {name} names its own body frame"
+                ))),
+            },
+            Self::Paper { link1, middle, optimal } => match frame.unwrap_or("link1") {
+                "link1" => Ok(link1),
+                "middle" => Ok(middle),
+                "minimum-perturbation" => optimal
+                    .get_or_init(|| {
+                        let region = Region {
+                            lo: [-FRAC_PI_2; 2],
+                            hi: [FRAC_PI_2; 2],
+                            samples: 41,
+                        };
+                        let chain = link1.as_wheeled().ok_or("the paper's snake is wheeled")?;
+                        chain
+                            .minimum_perturbation(&region, 3)
+                            .map(|(c, _)| c.into())
+                            .map_err(|e| format!("the minimum-perturbation frame could not be fitted: {e}"))
+                    })
+                    .as_ref()
+                    .map_err(|e| ApiError::Bad(e.clone())),
+                f => Err(ApiError::Bad(format!(
+                    "invalid frame '{f}': expected one of {}",
+                    FRAMES.join(", ")
+                ))),
+            },
+        }
+    }
+
+    fn describe(&self) -> serde_json::Value {
+        match self {
+            Self::Paper { link1, .. } => json!({
+                "robot": "the paper's three-link wheeled snake",
+                "frames": FRAMES,
+                "lengths": link1.lengths(),
+            }),
+            Self::File { name, chain } => json!({
+                "robot": name,
+                "frames": [],
+                "lengths": chain.lengths(),
+            }),
+        }
+    }
+}
+
+/// `GET /api/info`: the robots, frames, caps and version.
+pub async fn info(state: AppStateRef) -> Response {
+    let mut v = json!({
+        "version": env!("CARGO_PKG_VERSION"),
+        "limits": state.limits,
+        "snake": state.snakes.describe(),
+    });
+    v["beanie"] = json!({"params": crate::beanie::PARAM_NAMES, "platforms": platform_names()});
+    json_body(&v)
+}
+
+fn platform_names() -> Vec<String> {
+    Platform::value_variants()
+        .iter()
+        .filter_map(|p| p.to_possible_value().map(|v| v.get_name().to_string()))
+        .collect()
+}
+
+// --- the snake ----------------------------------------------------------------------------------
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConnectionReq {
+    shape: [f64; 2],
+    frame: Option<String>,
+}
+
+/// `POST /api/snake/connection`: as `snake connection --format json`.
+pub async fn snake_connection(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let req: ConnectionReq = parse_body(body, &state.limits)?;
+    let st = state.0.clone();
+    compute(&state, move || {
+        let chain = st.snakes.get(req.frame.as_deref())?;
+        connection_json(chain, &req.shape)
+            .map(|v| json_body(&v))
+            .map_err(ApiError::bad)
+    })
+    .await
+}
+
+/// An ellipse gait `α1 = c1 + B1 cos ωt`, `α2 = c2 + B2 cos(ωt − φ)`, as `snake gait` takes it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GaitReq {
+    amplitude: [f64; 2],
+    phase: f64,
+    #[serde(default)]
+    center: [f64; 2],
+    frequency: Option<f64>,
+    rtol: Option<f64>,
+    frame: Option<String>,
+    /// Trajectory only: periods to follow (default 2).
+    cycles: Option<usize>,
+    /// Trajectory only: samples per period (default 120).
+    samples: Option<usize>,
+}
+
+impl GaitReq {
+    fn gait(&self) -> Result<EllipseGait, ApiError> {
+        EllipseGait::new(self.center, self.amplitude, self.phase, self.frequency.unwrap_or(1.0)).map_err(ApiError::bad)
+    }
+
+    fn rtol(&self) -> Result<f64, ApiError> {
+        let rtol = self.rtol.unwrap_or(1e-10);
+        check_rtol(rtol).map_err(ApiError::bad)?;
+        Ok(rtol)
+    }
+}
+
+/// `POST /api/snake/gait`: as `snake gait --format json`.
+pub async fn snake_gait(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let req: GaitReq = parse_body(body, &state.limits)?;
+    if req.cycles.is_some() || req.samples.is_some() {
+        return Err(ApiError::Bad(
+            "invalid request: cycles and samples belong to /api/snake/trajectory".into(),
+        ));
+    }
+    let st = state.0.clone();
+    compute(&state, move || {
+        let chain = st.snakes.get(req.frame.as_deref())?;
+        let (gait, rtol) = (req.gait()?, req.rtol()?);
+        let row = evaluate_gait(chain, &gait, rtol).map_err(ApiError::bad)?;
+        Ok(json_body(&row))
+    })
+    .await
+}
+
+/// The most periods of one trajectory.
+const MAX_CYCLES: usize = 20;
+
+/// `POST /api/snake/trajectory`: the robot's motion along a gait, for the animation:
+/// `t`, `shape`, `pose` (the body frame's `[x, y, θ]`) and, per sample, each link's centre and
+/// heading in the plane (`links`: `[x, y, heading]`), with the link lengths and wheels.
+pub async fn snake_trajectory(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let req: GaitReq = parse_body(body, &state.limits)?;
+    let limits = state.limits;
+    let cycles = req.cycles.unwrap_or(2);
+    let per_cycle = req.samples.unwrap_or(120);
+    if cycles == 0 || per_cycle < 2 {
+        return Err(ApiError::Bad(
+            "invalid request: cycles must be at least 1 and samples at least 2".into(),
+        ));
+    }
+    if cycles > MAX_CYCLES {
+        return Err(ApiError::Limit(format!(
+            "cycles {cycles} exceeds the limit of {MAX_CYCLES}"
+        )));
+    }
+    if cycles.saturating_mul(per_cycle) > limits.max_samples {
+        return Err(ApiError::Limit(format!(
+            "cycles × samples = {} exceeds the limit of {} samples",
+            cycles.saturating_mul(per_cycle),
+            limits.max_samples
+        )));
+    }
+    let st = state.0.clone();
+    compute(&state, move || {
+        let chain = st.snakes.get(req.frame.as_deref())?;
+        let (gait, rtol) = (req.gait()?, req.rtol()?);
+        let opts = OdeOptions::with_tolerances(rtol, rtol * 1e-3);
+        let path = trajectory(chain, &gait, cycles, per_cycle, &opts).map_err(ApiError::bad)?;
+        let links: Vec<Vec<[f64; 3]>> = path
+            .iter()
+            .map(|(_, b, g)| {
+                let (s, c) = g.theta.sin_cos();
+                chain
+                    .bodies_in_frame(&SVector::from(*b))
+                    .iter()
+                    .map(|body| {
+                        let p = body.position;
+                        [
+                            g.x + c * p[0] - s * p[1],
+                            g.y + s * p[0] + c * p[1],
+                            g.theta + body.heading,
+                        ]
+                    })
+                    .collect()
+            })
+            .collect();
+        let wheels: Vec<Option<[f64; 2]>> = match chain.as_wheeled() {
+            Some(w) => w
+                .links()
+                .iter()
+                .map(|l| l.wheel.map(|w| [w.position, w.angle]))
+                .collect(),
+            None => vec![None; chain.lengths().len()],
+        };
+        Ok(json_body(&json!({
+            "t": path.iter().map(|s| s.0).collect::<Vec<_>>(),
+            "shape": path.iter().map(|s| s.1).collect::<Vec<_>>(),
+            "pose": path.iter().map(|s| [s.2.x, s.2.y, s.2.theta]).collect::<Vec<_>>(),
+            "links": links,
+            "lengths": chain.lengths(),
+            "wheels": wheels,
+            "period": gait.period(),
+        })))
+    })
+    .await
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CurvatureReq {
+    grid: Option<usize>,
+    range: Option<[f64; 2]>,
+    frame: Option<String>,
+}
+
+/// `POST /api/snake/curvature`: `d(−A)` on a grid, as the CLI's summary (`grid`, `masked`,
+/// `neg_dA_x`/`neg_dA_theta` ranges) plus the axis and the values (`values.neg_dA_x`, …,
+/// row-major with α2 along the rows, `null` where masked).
+pub async fn snake_curvature(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let req: CurvatureReq = parse_body(body, &state.limits)?;
+    let n = req.grid.unwrap_or(101);
+    if n > state.limits.max_grid {
+        return Err(ApiError::Limit(format!(
+            "grid {n} exceeds the limit of {} points per axis",
+            state.limits.max_grid
+        )));
+    }
+    let [lo, hi] = req.range.unwrap_or([-FRAC_PI_2, FRAC_PI_2]);
+    let grid = ShapeGrid::new(lo, hi, n).map_err(ApiError::bad)?;
+    let st = state.0.clone();
+    compute(&state, move || {
+        let chain = st.snakes.get(req.frame.as_deref())?;
+        let field = curvature_field(chain, &grid);
+        let mut masked = 0;
+        let mut values: [Vec<Option<f64>>; 3] = Default::default();
+        let mut range = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
+        for v in &field.values {
+            match v {
+                Some(v) => {
+                    for k in 0..3 {
+                        values[k].push(Some(v[k]));
+                        range[k] = [range[k][0].min(v[k]), range[k][1].max(v[k])];
+                    }
+                }
+                None => {
+                    masked += 1;
+                    values.iter_mut().for_each(|c| c.push(None));
+                }
+            }
+        }
+        let r = |k: usize| (range[k][0] <= range[k][1]).then(|| json!({"min": range[k][0], "max": range[k][1]}));
+        let [vx, vy, vt] = values;
+        Ok(json_body(&json!({
+            "grid": {"n": n, "lo": lo, "hi": hi},
+            "masked": masked,
+            "neg_dA_x": r(0),
+            "neg_dA_y": r(1),
+            "neg_dA_theta": r(2),
+            "axis": grid.axis(),
+            "values": {"neg_dA_x": vx, "neg_dA_y": vy, "neg_dA_theta": vt},
+            "frame": req.frame.as_deref().unwrap_or("link1"),
+        })))
+    })
+    .await
+}
+
+// --- the beanie ---------------------------------------------------------------------------------
+
+/// The beanie and platform parameters of a request (`{"m": 1, "B": 2, …}`, each 1 unless
+/// given), checked as `--param` is.
+pub fn beanie_system(
+    params: &BTreeMap<String, f64>,
+) -> Result<(locomech::system::beanie::BeanieParams, f64), ApiError> {
+    let names = crate::beanie::PARAM_NAMES;
+    if let Some(k) = params.keys().find(|k| !names.contains(&k.as_str())) {
+        return Err(ApiError::Bad(format!(
+            "unknown parameter '{k}' (known: {})",
+            names.join(", ")
+        )));
+    }
+    crate::beanie::system(params).map_err(ApiError::bad)
+}
+
+/// A final time within the CLI's range and the server's cap.
+pub fn check_t_end(t_end: f64, cap: f64, what: &str) -> Result<f64, ApiError> {
+    crate::beanie::check_t_end(t_end).map_err(|e| ApiError::Bad(format!("invalid {what} {t_end:?}: {e}")))?;
+    if t_end > cap {
+        return Err(ApiError::Limit(format!(
+            "{what} {t_end:?} exceeds the limit of {cap:?}"
+        )));
+    }
+    Ok(t_end)
+}
+
+/// A relative tolerance within the CLI's range.
+pub fn check_beanie_rtol(rtol: f64) -> Result<f64, ApiError> {
+    crate::beanie::check_rtol(rtol).map_err(|e| ApiError::Bad(format!("invalid rtol {rtol:?}: {e}")))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SimulateReq {
+    #[serde(default)]
+    params: BTreeMap<String, f64>,
+    platform: Option<String>,
+    amplitude: Option<f64>,
+    frequency: Option<f64>,
+    #[serde(default)]
+    initial: BTreeMap<String, f64>,
+    t_end: Option<f64>,
+    samples: Option<usize>,
+    rtol: Option<f64>,
+}
+
+/// The platform law named in a request (`passive`, `rotated-sine`, …).
+pub fn platform_of(name: Option<&str>) -> Result<Platform, ApiError> {
+    match name {
+        None => Ok(Platform::default()),
+        Some(n) => Platform::from_str(n, false).map_err(|_| {
+            ApiError::Bad(format!(
+                "invalid platform '{n}': expected one of {}",
+                platform_names().join(", ")
+            ))
+        }),
+    }
+}
+
+/// `POST /api/beanie/simulate`: as `beanie simulate --format json` (`samples` evenly spaced
+/// output times, default 501; `rtol` default 1e-10, as the CLI's).
+pub async fn beanie_simulate(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let req: SimulateReq = parse_body(body, &state.limits)?;
+    let Limits {
+        max_t_end, max_samples, ..
+    } = state.limits;
+    let (beanie, mm) = beanie_system(&req.params)?;
+    let platform = platform_of(req.platform.as_deref())?;
+    let law = platform_law(platform, req.amplitude, req.frequency, "").map_err(ApiError::bad)?;
+    let t_end = check_t_end(req.t_end.unwrap_or(100.0), max_t_end, "t_end")?;
+    let samples = req.samples.unwrap_or(501);
+    if samples < 2 {
+        return Err(ApiError::Bad("invalid samples: at least 2".into()));
+    }
+    if samples > max_samples {
+        return Err(ApiError::Limit(format!(
+            "samples {samples} exceeds the limit of {max_samples}"
+        )));
+    }
+    let rtol = check_beanie_rtol(req.rtol.unwrap_or(1e-10))?;
+    let initial: Vec<String> = req.initial.iter().map(|(k, v)| format!("{k}={v:?}")).collect();
+    let y0 = initial_state(&initial).map_err(ApiError::bad)?;
+    compute(&state, move || {
+        let sys = Beanies::new([beanie], mm).map_err(ApiError::bad)?;
+        let request = Request {
+            q0: SVector::from_fn(|i, _| y0[i]),
+            q_dot0: SVector::from_fn(|i, _| y0[6 + i]),
+            t_end,
+            times: locomech::ode::linspace(0.0, t_end, samples),
+            ode: OdeOptions::with_tolerances(rtol, rtol * 1e-2),
+        };
+        let sim = locomech::system::beanie::simulate_one_with_progress(&sys, &law, &request, &mut |_| {})
+            .map_err(ApiError::bad)?;
+        Ok(json_body(&simulation_json(&sim, &beanie, mm, &law)))
+    })
+    .await
+}
