@@ -522,27 +522,14 @@ fn connection<C: LocalConnection<2, NB>, const NB: usize>(
     let a = SMatrix::<f64, 2, 2>::from_fn(|r, c| a[(r, c)]);
     let da = da.first().copied().unwrap_or_default();
     let b = [b[0], b[1]];
-    let det = det2(&a);
-    if !det.is_finite() {
-        bail!("det A_ext = {det} overflows double precision at these parameters");
-    }
-    let norms = a.row(0).norm() * a.row(1).norm();
-    let normalised = if norms > 0.0 { det.abs() / norms } else { 0.0 };
+    let (value, det, normalised) = connection_json2(&a, da, b, heading, total_mass)?;
     if normalised < INVERTIBILITY_TOLERANCE {
         ui.info(format!(
             "warning: A_ext is not invertible at this shape (normalised |det| = {normalised:.1e}; it vanishes on α1 = −α2 for equal links)"
         ));
     }
     match format {
-        Format::Json => print_json(&json!({
-            "shape": b,
-            "heading": heading,
-            "A_ext": rows(&a),
-            "dA_ext": [da[0], da[1]],
-            "det": det,
-            "det_normalised": normalised,
-            "total_mass": total_mass,
-        }))?,
+        Format::Json => print_json(&value)?,
         Format::Csv => print_csv(
             &[
                 "alpha1", "alpha2", "A_u1", "A_u2", "A_v1", "A_v2", "dA_u", "dA_v", "det",
@@ -582,6 +569,33 @@ fn connection<C: LocalConnection<2, NB>, const NB: usize>(
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The JSON document of `platform connection --format json` for two joints (also the
+/// explorer's answer), with `det A_ext` and its normalised magnitude.
+pub(crate) fn connection_json2(
+    a: &SMatrix<f64, 2, 2>,
+    da: [f64; 2],
+    b: [f64; 2],
+    heading: Option<f64>,
+    total_mass: f64,
+) -> Result<(serde_json::Value, f64, f64)> {
+    let det = det2(a);
+    if !det.is_finite() {
+        bail!("det A_ext = {det} overflows double precision at these parameters");
+    }
+    let norms = a.row(0).norm() * a.row(1).norm();
+    let normalised = if norms > 0.0 { det.abs() / norms } else { 0.0 };
+    let value = json!({
+        "shape": b,
+        "heading": heading,
+        "A_ext": rows(a),
+        "dA_ext": [da[0], da[1]],
+        "det": det,
+        "det_normalised": normalised,
+        "total_mass": total_mass,
+    });
+    Ok((value, det, normalised))
 }
 
 /// `platform inputs`: the platform velocities along one period of a gait, streamed.

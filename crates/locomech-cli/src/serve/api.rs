@@ -131,6 +131,7 @@ pub async fn info(state: AppStateRef) -> Response {
         "snake": state.snakes.describe(),
     });
     v["beanie"] = json!({"params": crate::beanie::PARAM_NAMES, "platforms": platform_names()});
+    v["platform"] = json!({"params": crate::platform::PARAM_NAMES});
     json_body(&v)
 }
 

@@ -13,6 +13,7 @@
 
 mod api;
 mod jobs;
+mod platform;
 
 use crate::common::Ui;
 use anyhow::{Context, Result};
@@ -224,6 +225,10 @@ pub fn router(state: Arc<AppState>, verbose: bool) -> Router {
         .route("/api/snake/gait", post(api::snake_gait))
         .route("/api/snake/curvature", post(api::snake_curvature))
         .route("/api/snake/trajectory", post(api::snake_trajectory))
+        .route("/api/platform/connection", post(platform::connection))
+        .route("/api/platform/curvature", post(platform::curvature))
+        .route("/api/platform/inputs", post(platform::inputs))
+        .route("/api/platform/motion", post(platform::motion))
         .route("/api/beanie/simulate", post(api::beanie_simulate))
         .route("/api/beanie/sweep", post(jobs::start_sweep))
         .route("/api/jobs/{id}", get(jobs::status).delete(jobs::cancel))

@@ -263,6 +263,136 @@ fn every_endpoint_answers_as_its_cli_command() {
     assert_eq!((code, &st["state"], &st["done"]), (200, &json!("done"), &json!(6)));
 }
 
+/// The largest drift of the centre of mass of platform and links, `M_p x_p + M_l Σ x_k`, over
+/// a motion answer, relative to the path's extent.
+fn centre_of_mass_drift(m: &Value, ml: f64, mp: f64) -> f64 {
+    let com: Vec<[f64; 2]> = (0..m["t"].as_array().unwrap().len())
+        .map(|k| {
+            let p = &m["platform"][k];
+            let links = m["links"][k].as_array().unwrap();
+            let mut c = [mp * f(&p[0]), mp * f(&p[1])];
+            for l in links {
+                c[0] += ml * f(&l[0]);
+                c[1] += ml * f(&l[1]);
+            }
+            c
+        })
+        .collect();
+    let extent = m["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| f(&l[0][0]).hypot(f(&l[0][1])))
+        .fold(0.0, f64::max);
+    com.iter()
+        .map(|c| (c[0] - com[0][0]).hypot(c[1] - com[0][1]))
+        .fold(0.0, f64::max)
+        / (extent * (mp + 3.0 * ml))
+}
+
+#[test]
+fn the_platform_endpoints_answer_as_the_cli_and_conserve_momentum() {
+    let s = Server::start(&[]);
+    let (code, c) = s.post(
+        "/api/platform/connection",
+        r#"{"shape": [0.4, -0.2], "heading": 0.3, "params": {"Mp": 2}}"#,
+    );
+    assert_eq!(code, 200, "{c}");
+    assert_eq!(
+        c,
+        json(&[
+            "platform",
+            "connection",
+            "--shape",
+            "0.4,-0.2",
+            "--heading",
+            "0.3",
+            "--param",
+            "Mp=2",
+            "--format",
+            "json",
+        ])
+    );
+    let (code, i) = s.post(
+        "/api/platform/inputs",
+        r#"{"amplitude": [1, 1], "phase": -1.5707963267948966, "samples": 40, "params": {"Ml": 2}}"#,
+    );
+    assert_eq!(code, 200, "{i}");
+    let cli = json(&[
+        "platform",
+        "inputs",
+        "--amplitude",
+        "1,1",
+        "--phase=-1.5707963267948966",
+        "--samples",
+        "40",
+        "--param",
+        "Ml=2",
+        "--format",
+        "json",
+    ]);
+    assert!(i == cli, "the inputs differ from the CLI's");
+
+    // d(−A_ext) on a grid: the CLI's value at a grid point; det A_ext vanishes on α1 = −α2
+    let (code, m) = s.post("/api/platform/curvature", r#"{"grid": 21}"#);
+    assert_eq!(code, 200, "{m}");
+    let axis: Vec<f64> = m["axis"].as_array().unwrap().iter().map(f).collect();
+    let (i1, i2) = (14, 3);
+    let at = json(&[
+        "platform",
+        "connection",
+        "--shape",
+        &format!("{:?},{:?}", axis[i1], axis[i2]),
+        "--format",
+        "json",
+    ]);
+    for (k, c) in ["neg_dA_ext_u", "neg_dA_ext_v"].iter().enumerate() {
+        let (a, b) = (f(&m["values"][c][i2 * 21 + i1]), -f(&at["dA_ext"][k]));
+        assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{c}: {a} vs {b}");
+    }
+    // (the centre is also on α1 = α2, where A_int is singular: masked)
+    let anti: Vec<f64> = (0..21)
+        .filter_map(|k| m["values"]["det_normalised"][k * 21 + (20 - k)].as_f64())
+        .collect();
+    assert_eq!(anti.len(), 20);
+    assert!(
+        anti.iter().all(|d| d.abs() < 1e-12),
+        "det A_ext on the anti-diagonal: {anti:?}"
+    );
+
+    // the motion: platform and links keep their centre of mass (zero momentum from rest), to the
+    // trapezoidal rule's second order in the sample spacing
+    let motion = |samples: usize| {
+        let (code, m) = s.post(
+            "/api/platform/motion",
+            &format!(
+                r#"{{"amplitude": [1, 1], "phase": -1.5707963267948966, "cycles": 2, "samples": {samples}, "params": {{"Ml": 1.5, "Mp": 2}}}}"#
+            ),
+        );
+        assert_eq!(code, 200, "{m}");
+        m
+    };
+    let (coarse, fine) = (motion(60), motion(240));
+    let (e1, e2) = (
+        centre_of_mass_drift(&coarse, 1.5, 2.0),
+        centre_of_mass_drift(&fine, 1.5, 2.0),
+    );
+    assert!(e2 < 2e-4, "centre of mass drifts by {e2:e}");
+    assert!(e1 / e2 > 10.0, "second order: {e1:e} → {e2:e}");
+    // the robot relative to the platform is the kinematic snake's motion
+    let (_, t) = s.post(
+        "/api/snake/trajectory",
+        r#"{"amplitude": [1, 1], "phase": -1.5707963267948966, "cycles": 2, "samples": 60, "rtol": 1e-11}"#,
+    );
+    let (a, b) = (coarse["pose"].as_array().unwrap(), t["pose"].as_array().unwrap());
+    assert_eq!(a.len(), b.len());
+    for (p, q) in a.iter().zip(b) {
+        for k in 0..3 {
+            assert!((f(&p[k]) - f(&q[k])).abs() < 1e-9, "pose {p} against the snake's {q}");
+        }
+    }
+}
+
 #[test]
 fn bad_input_is_a_400_with_the_clis_message() {
     let s = Server::start(&[]);

@@ -132,9 +132,10 @@ function sliders(container, specs, onInput) {
     const out = document.createElement("output");
     out.id = `${id}-value`;
     out.htmlFor = id;
+    const digits = step >= 1 ? 0 : 2;
     const show = () => {
       values[key] = Number(input.value);
-      out.textContent = Number(input.value).toFixed(2);
+      out.textContent = Number(input.value).toFixed(digits);
     };
     show();
     input.addEventListener("input", () => {
@@ -149,7 +150,7 @@ function sliders(container, specs, onInput) {
       const input = $(`${container.id}-${key}`);
       input.value = String(v);
       values[key] = Number(input.value);
-      $(`${input.id}-value`).textContent = Number(input.value).toFixed(2);
+      $(`${input.id}-value`).textContent = Number(input.value).toFixed(Number(input.step) >= 1 ? 0 : 2);
     },
   };
 }
@@ -220,22 +221,23 @@ async function loadMap() {
   }
 }
 
-function drawMap() {
-  const canvas = $("map");
+// a heat map of one field of a grid answer on `canvas`, with its axes and colour bar; returns
+// the plot frame (data → pixels) with the grid it shows
+function heatmap(canvas, m, values, barLabel, log) {
   const ctx = clear(canvas);
-  const m = snake.map;
-  if (!m) return;
-  const key = $("component").value;
-  const values = m.values[key];
   const n = m.grid.n;
-  // the colour scale: symmetric, at the 98th percentile of |value| (the field diverges at the singular set)
+  // the colour scale: symmetric, at the 98th percentile of |value| (the fields diverge at
+  // singular sets), linear or symmetric-logarithmic about the median magnitude
   const mags = values.filter((v) => v !== null).map(Math.abs).sort((a, b) => a - b);
   const limit = mags.length ? mags[Math.min(mags.length - 1, Math.floor(0.98 * mags.length))] || 1 : 1;
+  const v0 = Math.max(mags.length ? mags[Math.floor(0.5 * mags.length)] : 1, limit * 1e-6) / 4;
+  const toUnit = (v) => (log ? (Math.sign(v) * Math.log1p(Math.abs(v) / v0)) / Math.log1p(limit / v0) : v / limit);
+  const fromUnit = (t) => (log ? Math.sign(t) * v0 * Math.expm1(Math.abs(t) * Math.log1p(limit / v0)) : t * limit);
   const img = ctx.createImageData(n, n);
   for (let i2 = 0; i2 < n; i2++) {
     for (let i1 = 0; i1 < n; i1++) {
       const v = values[i2 * n + i1];
-      const [r, g, b] = v === null ? [120, 120, 120] : limit > 0 ? diverging(v / limit) : [247, 247, 247];
+      const [r, g, b] = v === null ? [120, 120, 120] : limit > 0 ? diverging(toUnit(v)) : [247, 247, 247];
       const p = 4 * ((n - 1 - i2) * n + i1); // α2 upwards
       img.data[p] = r; img.data[p + 1] = g; img.data[p + 2] = b; img.data[p + 3] = 255;
     }
@@ -252,7 +254,7 @@ function drawMap() {
     .filter((t) => t.v >= lo - 1e-9 && t.v <= hi + 1e-9);
   const isHalfPi = Math.abs(lo + Math.PI / 2) < 1e-9 && Math.abs(hi - Math.PI / 2) < 1e-9;
   const f = frame(ctx, box, [lo, hi], [lo, hi], ["α1 (rad)", "α2 (rad)"], isHalfPi ? { xticks: piTicks, yticks: piTicks } : {});
-  snake.plot = f;
+  f.grid = m.grid;
   // the colour bar
   const bar = { x0: 482, y0: 12, w: 16, h: 400 };
   for (let k = 0; k < bar.h; k++) {
@@ -266,16 +268,22 @@ function drawMap() {
   ctx.fillStyle = "#1d232b";
   ctx.textAlign = "left";
   ctx.textBaseline = "middle";
-  for (const t of niceTicks(-limit, limit, 4)) {
-    const py = bar.y0 + bar.h / 2 - (t / limit) * (bar.h / 2);
+  const barTicks = log ? [-1, -0.5, 0, 0.5, 1].map((t) => +fromUnit(t).toPrecision(2)) : niceTicks(-limit, limit, 4);
+  for (const t of barTicks) {
+    const py = bar.y0 + bar.h / 2 - toUnit(t) * (bar.h / 2);
     ctx.fillText(tickLabel(t), bar.x0 + bar.w + 4, py);
   }
-  const comp = { neg_dA_x: "x", neg_dA_y: "y", neg_dA_theta: "θ" }[key];
   ctx.textAlign = "center";
   ctx.textBaseline = "top";
-  ctx.fillText(`d(−A)_${comp}`, bar.x0 + 8, bar.y0 + bar.h + 22);
+  ctx.fillText(barLabel, bar.x0 + 8, bar.y0 + bar.h + 22);
   ctx.fillText("(clipped at 98th pct.)", bar.x0 + 8, bar.y0 + bar.h + 36);
-  // the gait on top
+  return f;
+}
+
+// the gait's curve (with its direction), its marked points and a curve being drawn, on a map
+function gaitOverlay(canvas, f, marks, drawing) {
+  const ctx = canvas.getContext("2d");
+  const { box } = f;
   ctx.save();
   ctx.beginPath();
   ctx.rect(box.x0, box.y0, box.w, box.h);
@@ -293,32 +301,28 @@ function drawMap() {
   ctx.lineTo(f.X(a[0]) + 7 * Math.cos(ang + 2.5), f.Y(a[1]) + 7 * Math.sin(ang + 2.5));
   ctx.lineTo(f.X(a[0]) + 7 * Math.cos(ang - 2.5), f.Y(a[1]) + 7 * Math.sin(ang - 2.5));
   ctx.fill();
-  if (snake.crossings) {
-    ctx.strokeStyle = "#f2b705";
-    ctx.lineWidth = 2;
-    for (const cr of snake.crossings) {
-      ctx.beginPath();
-      ctx.arc(f.X(cr.shape[0]), f.Y(cr.shape[1]), 6, 0, TAU);
-      ctx.stroke();
-    }
+  ctx.strokeStyle = "#f2b705";
+  ctx.lineWidth = 2;
+  for (const p of marks || []) {
+    ctx.beginPath();
+    ctx.arc(f.X(p[0]), f.Y(p[1]), 6, 0, TAU);
+    ctx.stroke();
   }
-  if (snake.drawing) {
+  if (drawing) {
     ctx.strokeStyle = "#1f5fa8";
     ctx.lineWidth = 2;
-    polyline(ctx, snake.drawing, f.X, f.Y);
+    polyline(ctx, drawing, f.X, f.Y);
   }
   ctx.restore();
 }
 
-// drawing a gait with the mouse, fitted by an ellipse gait (the first Fourier harmonic)
-function mapPoint(ev) {
-  const canvas = $("map");
-  const rect = canvas.getBoundingClientRect();
-  const px = ((ev.clientX - rect.left) * canvas.width) / rect.width;
-  const py = ((ev.clientY - rect.top) * canvas.height) / rect.height;
-  const { box } = snake.plot;
-  const { lo, hi } = snake.map.grid;
-  return [lo + ((px - box.x0) / box.w) * (hi - lo), lo + ((box.y0 + box.h - py) / box.h) * (hi - lo)];
+function drawMap() {
+  const m = snake.map;
+  if (!m) return;
+  const key = $("component").value;
+  const comp = { neg_dA_x: "x", neg_dA_y: "y", neg_dA_theta: "θ" }[key];
+  snake.plot = heatmap($("map"), m, m.values[key], `d(−A)_${comp}`, $("scale").value === "log");
+  gaitOverlay($("map"), snake.plot, (snake.crossings || []).map((c) => c.shape), snake.drawing);
 }
 
 function fitEllipse(pts) {
@@ -352,35 +356,52 @@ function fitEllipse(pts) {
   return { B1, B2, phase, c1: sums.m1, c2: sums.m2 };
 }
 
-$("map").addEventListener("pointerdown", (ev) => {
-  if (!snake.map || !snake.plot) return;
-  snake.drawing = [mapPoint(ev)];
-  $("map").setPointerCapture(ev.pointerId);
-});
-$("map").addEventListener("pointermove", (ev) => {
-  if (!snake.drawing) return;
-  snake.drawing.push(mapPoint(ev));
-  drawMap();
-});
-$("map").addEventListener("pointerup", () => {
-  const pts = snake.drawing;
-  snake.drawing = null;
-  if (!pts || pts.length < 8) {
-    drawMap();
-    return;
-  }
-  const fit = fitEllipse(pts);
-  if (fit) {
-    for (const k of ["B1", "B2", "phase", "c1", "c2"]) gaitSliders.set(k, fit[k].toFixed(2));
-    $("gait-sliders").dataset.drawn = String(Number($("gait-sliders").dataset.drawn || 0) + 1);
-  }
-  drawMap();
-  scheduleGait();
-});
+// drawing a gait with the mouse on a map (`st.plot` its frame, `st.drawing` the curve so far),
+// fitted by an ellipse gait (the first Fourier harmonic) that every view then shows
+function attachDrawing(canvas, st, redraw) {
+  const point = (ev) => {
+    const rect = canvas.getBoundingClientRect();
+    const px = ((ev.clientX - rect.left) * canvas.width) / rect.width;
+    const py = ((ev.clientY - rect.top) * canvas.height) / rect.height;
+    const { box, grid } = st.plot;
+    const { lo, hi } = grid;
+    return [lo + ((px - box.x0) / box.w) * (hi - lo), lo + ((box.y0 + box.h - py) / box.h) * (hi - lo)];
+  };
+  canvas.addEventListener("pointerdown", (ev) => {
+    if (!st.plot) return;
+    st.drawing = [point(ev)];
+    canvas.setPointerCapture(ev.pointerId);
+  });
+  canvas.addEventListener("pointermove", (ev) => {
+    if (!st.drawing) return;
+    st.drawing.push(point(ev));
+    redraw();
+  });
+  canvas.addEventListener("pointerup", () => {
+    const pts = st.drawing;
+    st.drawing = null;
+    if (!pts || pts.length < 8) {
+      redraw();
+      return;
+    }
+    const fit = fitEllipse(pts);
+    if (fit) {
+      for (const k of ["B1", "B2", "phase", "c1", "c2"]) gaitSliders.set(k, fit[k].toFixed(2));
+      $("gait-sliders").dataset.drawn = String(Number($("gait-sliders").dataset.drawn || 0) + 1);
+    }
+    redraw();
+    scheduleGait();
+  });
+}
+
+attachDrawing($("map"), snake, drawMap);
 
 let gaitQueued = false;
 function scheduleGait() {
+  // from the first change to the numbers on the page (data-latency-ms on the results table)
+  if (snake.changedAt === undefined) snake.changedAt = performance.now();
   drawMap();
+  schedulePlatform();
   if (gaitQueued) return;
   gaitQueued = true;
   requestAnimationFrame(() => {
@@ -428,6 +449,12 @@ async function updateGait() {
       $("gait-results").dataset.serial = String(serial);
       drawMap();
     }
+    // what the numbers shown belong to
+    $("gait-results").dataset.request = JSON.stringify(req);
+    if (snake.changedAt !== undefined) {
+      $("gait-results").dataset.latencyMs = (performance.now() - snake.changedAt).toFixed(1);
+      snake.changedAt = undefined;
+    }
     setStatus(`gait in ${Math.round(performance.now() - started)} ms`);
     snake.trajectory = t.ok ? t.data : null;
     startMotion();
@@ -436,10 +463,10 @@ async function updateGait() {
   }
 }
 
-function startMotion() {
-  cancelAnimationFrame(snake.anim);
-  const tr = snake.trajectory;
-  const canvas = $("motion");
+// the links, wheels and joints of a trajectory answer moving in the plane (with the platform,
+// a square of side `side` whose grid moves with it, when `platform` holds its positions)
+function animate(canvas, tr, holder, platform, side = 6) {
+  cancelAnimationFrame(holder.anim);
   if (!tr) {
     clear(canvas);
     return;
@@ -471,9 +498,23 @@ function startMotion() {
     const k = Math.min(n - 1, Math.floor((((performance.now() - t0) % loop) / loop) * n));
     ctx.save();
     ctx.beginPath(); ctx.rect(box.x0, box.y0, box.w, box.h); ctx.clip();
+    if (platform) {
+      const [px, py] = platform[k];
+      ctx.fillStyle = "rgba(214, 220, 228, 0.55)";
+      ctx.fillRect(f.X(px - side / 2), f.Y(py + side / 2), side * scale, side * scale);
+      ctx.strokeStyle = "#9aa5b1";
+      ctx.lineWidth = 1;
+      for (let g = -side / 2; g <= side / 2 + 1e-9; g += 0.5) {
+        ctx.beginPath(); ctx.moveTo(f.X(px + g), f.Y(py - side / 2)); ctx.lineTo(f.X(px + g), f.Y(py + side / 2)); ctx.stroke();
+        ctx.beginPath(); ctx.moveTo(f.X(px - side / 2), f.Y(py + g)); ctx.lineTo(f.X(px + side / 2), f.Y(py + g)); ctx.stroke();
+      }
+      ctx.strokeStyle = "#5b6673";
+      ctx.lineWidth = 1.5;
+      polyline(ctx, platform.slice(0, k + 1), f.X, f.Y);
+    }
     ctx.strokeStyle = "rgba(31, 95, 168, 0.65)";
     ctx.lineWidth = 2;
-    polyline(ctx, tr.pose.slice(0, k + 1), f.X, f.Y);
+    polyline(ctx, tr.links.slice(0, k + 1).map((l) => l[0]), f.X, f.Y);
     const links = tr.links[k];
     links.forEach(([x, y, h], i) => {
       const r = tr.lengths[i] / 2;
@@ -509,9 +550,162 @@ function startMotion() {
     ctx.textAlign = "left";
     ctx.textBaseline = "top";
     ctx.fillText(`t = ${(tr.t[k] / tr.period).toFixed(2)} T`, box.x0 + 6, box.y0 + 4);
-    snake.anim = requestAnimationFrame(step);
+    holder.anim = requestAnimationFrame(step);
   };
   step();
+}
+
+function startMotion() {
+  animate($("motion"), snake.trajectory, snake, null);
+}
+
+// --- the platform view -------------------------------------------------------------------------
+
+const platform = { map: null, plot: null, drawing: null, anim: 0, inputs: null, motion: null };
+
+const platformSliders = sliders(
+  $("platform-sliders"),
+  [
+    ["Ml", "M<sup>l</sup> (link)", 0.1, 5, 0.05, 1],
+    ["Mp", "M<sup>p</sup> (platform)", 0.1, 10, 0.1, 1],
+    ["J", "J (link inertia)", 0, 1, 0.01, 0.1],
+  ],
+  () => {
+    schedulePlatformMap();
+    schedulePlatform();
+  },
+);
+
+function platformParams() {
+  const v = platformSliders.values;
+  return { Ml: v.Ml, Mp: v.Mp, J: v.J };
+}
+
+function platformActive() {
+  return $("view-platform").classList.contains("active");
+}
+
+const pmapSignal = latest();
+let pmapQueued = false;
+function schedulePlatformMap() {
+  if (pmapQueued || !platformActive()) return;
+  pmapQueued = true;
+  requestAnimationFrame(async () => {
+    pmapQueued = false;
+    try {
+      const r = await api("/api/platform/curvature", { grid: 201, params: platformParams() }, pmapSignal());
+      if (!r.ok) {
+        $("platform-warning").hidden = false;
+        $("platform-warning").textContent = r.data.error;
+        return;
+      }
+      platform.map = r.data;
+      drawPlatformMap();
+    } catch (e) {
+      if (e.name !== "AbortError") setStatus(String(e));
+    }
+  });
+}
+
+function drawPlatformMap() {
+  const m = platform.map;
+  if (!m) return;
+  const key = $("pcomponent").value;
+  const canvas = $("pmap");
+  platform.plot = heatmap(canvas, m, m.values[key], `d(−A_ext)_${key.endsWith("u") ? "u" : "v"}`, $("pscale").value === "log");
+  // det A_ext = 0: the cells where its sign changes
+  const ctx = canvas.getContext("2d");
+  const f = platform.plot;
+  const n = m.grid.n, det = m.values.det_normalised, ax = m.axis;
+  ctx.fillStyle = "#1d232b";
+  for (let i2 = 0; i2 + 1 < n; i2++) {
+    for (let i1 = 0; i1 + 1 < n; i1++) {
+      const a = det[i2 * n + i1], b = det[i2 * n + i1 + 1], c = det[(i2 + 1) * n + i1];
+      if (a === null || b === null || c === null) continue;
+      if ((a > 0) !== (b > 0) || (a > 0) !== (c > 0)) {
+        if (i1 % 3 === 0) ctx.fillRect(f.X(ax[i1]) - 1.25, f.Y(ax[i2]) - 1.25, 2.5, 2.5);
+      }
+    }
+  }
+  gaitOverlay(canvas, f, [], platform.drawing);
+}
+
+attachDrawing($("pmap"), platform, drawPlatformMap);
+
+const pinSignal = latest();
+const pmotSignal = latest();
+let platformQueued = false;
+function schedulePlatform() {
+  if (platformQueued || !platformActive()) return;
+  platformQueued = true;
+  requestAnimationFrame(() => {
+    platformQueued = false;
+    updatePlatform();
+  });
+}
+
+async function updatePlatform() {
+  const v = gaitSliders.values;
+  const req = { amplitude: [v.B1, v.B2], phase: v.phase, center: [v.c1, v.c2], params: platformParams() };
+  drawPlatformMap();
+  try {
+    const [inp, mot] = await Promise.all([
+      api("/api/platform/inputs", { ...req, samples: 200 }, pinSignal()),
+      api("/api/platform/motion", { ...req, cycles: 2, samples: 90 }, pmotSignal()),
+    ]);
+    const warn = $("platform-warning");
+    if (!inp.ok || !mot.ok) {
+      warn.hidden = false;
+      warn.textContent = (inp.ok ? mot : inp).data.error;
+      platform.inputs = null;
+      $("pinputs-mean").textContent = "";
+      drawInputs();
+      animate($("pmotion"), null, platform, null);
+      return;
+    }
+    warn.hidden = true;
+    platform.inputs = inp.data;
+    const [mu, mv] = inp.data.mean_velocity;
+    const eq = (v) => (fmt(v).startsWith("≈") ? ` ${fmt(v)}` : ` = ${fmt(v)}`);
+    $("pinputs-mean").textContent = `mean over a period: u̇_p${eq(mu)}, v̇_p${eq(mv)} (a nonzero mean: the platform travels with the robot)`;
+    $("pinputs-mean").dataset.mean = JSON.stringify(inp.data.mean_velocity);
+    drawInputs();
+    animate($("pmotion"), mot.data, platform, mot.data.platform);
+  } catch (e) {
+    if (e.name !== "AbortError") setStatus(String(e));
+  }
+}
+
+function drawInputs() {
+  const canvas = $("pinputs");
+  const ctx = clear(canvas);
+  const box = { x0: 62, y0: 10, w: canvas.width - 76, h: canvas.height - 58 };
+  const d = platform.inputs;
+  if (!d) return;
+  const u = d.series.map((p) => [p.t, p.velocity[0]]);
+  const w = d.series.map((p) => [p.t, p.velocity[1]]);
+  const ys = u.concat(w).map((p) => p[1]);
+  let [lo, hi] = [Math.min(...ys), Math.max(...ys)];
+  if (!(hi > lo)) { lo -= 1; hi += 1; }
+  const pad = 0.06 * (hi - lo);
+  const T = d.series[d.series.length - 1].t;
+  const ticks = [0, 0.25, 0.5, 0.75, 1].map((q) => ({ v: q * T, label: q === 0 ? "0" : q === 1 ? "T" : `${q}T` }));
+  const f = frame(ctx, box, [0, T], [lo - pad, hi + pad], ["t", "platform velocity"], { xticks: ticks });
+  ctx.lineWidth = 1.8;
+  for (const [series, color, mean] of [[u, "#1f5fa8", d.mean_velocity[0]], [w, "#c0392b", d.mean_velocity[1]]]) {
+    ctx.strokeStyle = color;
+    ctx.setLineDash([]);
+    polyline(ctx, series, f.X, f.Y);
+    ctx.setLineDash([5, 4]);
+    polyline(ctx, [[0, mean], [T, mean]], f.X, f.Y);
+  }
+  ctx.setLineDash([]);
+  ctx.font = FONT;
+  ctx.textAlign = "left";
+  ctx.textBaseline = "top";
+  ctx.fillStyle = "#1f5fa8"; ctx.fillText("— u̇_p (along link 1)", box.x0 + 8, box.y0 + 6);
+  ctx.fillStyle = "#c0392b"; ctx.fillText("— v̇_p (across it)", box.x0 + 8, box.y0 + 22);
+  ctx.fillStyle = "#5b6673"; ctx.fillText("- - means over the period", box.x0 + 8, box.y0 + 38);
 }
 
 // --- the beanie view ---------------------------------------------------------------------------
@@ -607,8 +801,10 @@ function drawBeanie() {
   ctx.font = FONT;
   ctx.textAlign = "left";
   ctx.textBaseline = "top";
-  ctx.fillStyle = "#1f5fa8"; ctx.fillText("beanie (x, y)", box.x0 + 8, box.y0 + 6);
-  ctx.fillStyle = "#7b8794"; ctx.fillText("platform (x_p, y_p)", box.x0 + 8, box.y0 + 22);
+  ctx.fillStyle = "rgba(255, 255, 255, 0.85)";
+  ctx.fillRect(box.x0 + box.w - 152, box.y0 + box.h - 42, 148, 38);
+  ctx.fillStyle = "#1f5fa8"; ctx.fillText("— beanie (x, y)", box.x0 + box.w - 146, box.y0 + box.h - 38);
+  ctx.fillStyle = "#7b8794"; ctx.fillText("— platform (x_p, y_p)", box.x0 + box.w - 146, box.y0 + box.h - 22);
   // J_LT(t)
   const c2 = $("beanie-jlt");
   ctx = clear(c2);
@@ -721,6 +917,10 @@ for (const tab of document.querySelectorAll(".tab")) {
     document.querySelectorAll(".tab").forEach((t) => t.classList.toggle("active", t === tab));
     document.querySelectorAll(".view").forEach((v) => v.classList.toggle("active", v.id === `view-${tab.dataset.view}`));
     if (tab.dataset.view === "beanie" && !beanie.sim) updateBeanie();
+    if (tab.dataset.view === "platform") {
+      if (!platform.map) schedulePlatformMap();
+      schedulePlatform();
+    }
   });
 }
 
@@ -737,6 +937,9 @@ for (const tab of document.querySelectorAll(".tab")) {
   for (const p of info.data.beanie.platforms) $("law").append(new Option(p, p, p === "rotated-sine", p === "rotated-sine"));
   document.title = `locomech explorer — ${info.data.snake.robot}`;
   $("component").addEventListener("change", drawMap);
+  $("scale").addEventListener("change", drawMap);
+  $("pcomponent").addEventListener("change", drawPlatformMap);
+  $("pscale").addEventListener("change", drawPlatformMap);
   $("grid").addEventListener("change", loadMap);
   sel.addEventListener("change", () => {
     loadMap();
