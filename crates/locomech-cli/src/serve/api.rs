@@ -1,7 +1,7 @@
 //! The explorer's JSON endpoints for the snake and the beanie (the sweep jobs are in
 //! `jobs.rs`). Each answers with the document of the CLI command it mirrors.
 
-use super::{ApiError, AppStateRef, Limits, compute, json_body, parse_body};
+use super::{ApiError, AppStateRef, Limits, bytes_body, compute, grid_body, json_body, parse_body};
 use crate::beanie::{Platform, initial_state, platform_law, simulation_json};
 use crate::snake::{check_rtol, connection_json, evaluate_gait};
 use anyhow::anyhow;
@@ -290,11 +290,31 @@ struct CurvatureReq {
     grid: Option<usize>,
     range: Option<[f64; 2]>,
     frame: Option<String>,
+    /// The value arrays to send (default: all).
+    components: Option<Vec<String>>,
+}
+
+/// The names of `components` (each one of `known`, default all of them), checked.
+pub fn components(asked: Option<&[String]>, known: &[&'static str]) -> Result<Vec<&'static str>, ApiError> {
+    let Some(asked) = asked else {
+        return Ok(known.to_vec());
+    };
+    asked
+        .iter()
+        .map(|c| {
+            known.iter().find(|k| **k == c.as_str()).copied().ok_or_else(|| {
+                ApiError::Bad(format!(
+                    "invalid component '{c}': expected one of {}",
+                    known.join(", ")
+                ))
+            })
+        })
+        .collect()
 }
 
 /// `POST /api/snake/curvature`: `d(−A)` on a grid, as the CLI's summary (`grid`, `masked`,
 /// `neg_dA_x`/`neg_dA_theta` ranges) plus the axis and the values (`values.neg_dA_x`, …,
-/// row-major with α2 along the rows, `null` where masked).
+/// row-major with α2 along the rows, `null` where masked; `components` chooses which).
 pub async fn snake_curvature(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
     let req: CurvatureReq = parse_body(body, &state.limits)?;
     let n = req.grid.unwrap_or(101);
@@ -306,39 +326,50 @@ pub async fn snake_curvature(state: AppStateRef, body: Result<Bytes, BytesReject
     }
     let [lo, hi] = req.range.unwrap_or([-FRAC_PI_2, FRAC_PI_2]);
     let grid = ShapeGrid::new(lo, hi, n).map_err(ApiError::bad)?;
+    let names = ["neg_dA_x", "neg_dA_y", "neg_dA_theta"];
+    let wanted = components(req.components.as_deref(), &names)?;
     let st = state.0.clone();
     compute(&state, move || {
         let chain = st.snakes.get(req.frame.as_deref())?;
-        let field = curvature_field(chain, &grid);
-        let mut masked = 0;
-        let mut values: [Vec<Option<f64>>; 3] = Default::default();
-        let mut range = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
-        for v in &field.values {
-            match v {
-                Some(v) => {
-                    for k in 0..3 {
-                        values[k].push(Some(v[k]));
-                        range[k] = [range[k][0].min(v[k]), range[k][1].max(v[k])];
+        let frame = req.frame.as_deref().unwrap_or("link1");
+        let slot = st.maps.slot(format!("snake {frame} {n} {lo:?} {hi:?} {wanted:?}"));
+        let bytes = slot.get_or_init(|| {
+            let field = curvature_field(chain, &grid);
+            let mut masked = 0;
+            let mut values: [Vec<Option<f64>>; 3] = Default::default();
+            let mut range = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
+            for v in &field.values {
+                match v {
+                    Some(v) => {
+                        for k in 0..3 {
+                            values[k].push(Some(v[k]));
+                            range[k] = [range[k][0].min(v[k]), range[k][1].max(v[k])];
+                        }
+                    }
+                    None => {
+                        masked += 1;
+                        values.iter_mut().for_each(|c| c.push(None));
                     }
                 }
-                None => {
-                    masked += 1;
-                    values.iter_mut().for_each(|c| c.push(None));
-                }
             }
-        }
-        let r = |k: usize| (range[k][0] <= range[k][1]).then(|| json!({"min": range[k][0], "max": range[k][1]}));
-        let [vx, vy, vt] = values;
-        Ok(json_body(&json!({
-            "grid": {"n": n, "lo": lo, "hi": hi},
-            "masked": masked,
-            "neg_dA_x": r(0),
-            "neg_dA_y": r(1),
-            "neg_dA_theta": r(2),
-            "axis": grid.axis(),
-            "values": {"neg_dA_x": vx, "neg_dA_y": vy, "neg_dA_theta": vt},
-            "frame": req.frame.as_deref().unwrap_or("link1"),
-        })))
+            let r = |k: usize| (range[k][0] <= range[k][1]).then(|| json!({"min": range[k][0], "max": range[k][1]}));
+            let columns: Vec<(&str, Vec<Option<f64>>)> = names
+                .iter()
+                .zip(values)
+                .filter(|(name, _)| wanted.contains(name))
+                .map(|(name, v)| (*name, v))
+                .collect();
+            let header = json!({
+                "grid": {"n": n, "lo": lo, "hi": hi},
+                "masked": masked,
+                "neg_dA_x": r(0),
+                "neg_dA_y": r(1),
+                "neg_dA_theta": r(2),
+                "frame": frame,
+            });
+            grid_body(&header, &grid.axis(), &columns)
+        });
+        Ok(bytes_body(bytes.clone()))
     })
     .await
 }

@@ -148,6 +148,85 @@ pub fn json_body<T: serde::Serialize + ?Sized>(value: &T) -> Response {
     }
 }
 
+/// The answer for a grid: the small `header` object with `axis` and `values` (named columns,
+/// `null` where masked) appended, the numbers written straight into the body (shortest
+/// round-trip form) rather than through a value tree: a 201² map is 1.7 MB of numbers.
+pub fn grid_body(header: &serde_json::Value, axis: &[f64], columns: &[(&str, Vec<Option<f64>>)]) -> Bytes {
+    // a map of numbers, strings and nulls always encodes
+    let head = serde_json::to_vec(header).unwrap_or_else(|_| b"{}".to_vec());
+    let cells: usize = columns.iter().map(|c| c.1.len()).sum();
+    let mut out = Vec::with_capacity(head.len() + 24 * (cells + axis.len()) + 64);
+    // the header without its closing brace
+    out.extend_from_slice(head.strip_suffix(b"}").unwrap_or(&head));
+    if head.len() > 2 {
+        out.push(b',');
+    }
+    let list = |out: &mut Vec<u8>, values: &mut dyn Iterator<Item = Option<f64>>| {
+        out.push(b'[');
+        for (k, v) in values.enumerate() {
+            if k > 0 {
+                out.push(b',');
+            }
+            match v {
+                Some(v) if v.is_finite() => crate::output::push_num(out, v),
+                _ => out.extend_from_slice(b"null"),
+            }
+        }
+        out.push(b']');
+    };
+    out.extend_from_slice(b"\"axis\":");
+    list(&mut out, &mut axis.iter().map(|v| Some(*v)));
+    out.extend_from_slice(b",\"values\":{");
+    for (k, (name, values)) in columns.iter().enumerate() {
+        if k > 0 {
+            out.push(b',');
+        }
+        out.push(b'"');
+        out.extend_from_slice(name.as_bytes());
+        out.extend_from_slice(b"\":");
+        list(&mut out, &mut values.iter().copied());
+    }
+    out.extend_from_slice(b"}}");
+    out.into()
+}
+
+/// A JSON answer already encoded.
+pub fn bytes_body(bytes: Bytes) -> Response {
+    ([(header::CONTENT_TYPE, "application/json")], bytes).into_response()
+}
+
+/// The most map answers kept.
+const MAP_CACHE: usize = 16;
+
+/// Recent map answers by request. A map is a function of its request alone, and the page (and
+/// its users) ask for the same few maps again and again; a map asked for while it is being
+/// computed waits for that computation instead of repeating it.
+#[derive(Default)]
+pub struct MapCache {
+    entries: std::sync::Mutex<std::collections::VecDeque<(String, Arc<std::sync::OnceLock<Bytes>>)>>,
+}
+
+impl MapCache {
+    /// The slot of `key` (new and empty, or the one already there), the most recent last.
+    pub fn slot(&self, key: String) -> Arc<std::sync::OnceLock<Bytes>> {
+        let Ok(mut entries) = self.entries.lock() else {
+            return Arc::default();
+        };
+        if let Some(i) = entries.iter().position(|(k, _)| *k == key) {
+            let entry = entries.remove(i).unwrap_or_else(|| (key, Arc::default()));
+            let slot = entry.1.clone();
+            entries.push_back(entry);
+            return slot;
+        }
+        let slot: Arc<std::sync::OnceLock<Bytes>> = Arc::default();
+        entries.push_back((key, slot.clone()));
+        while entries.len() > MAP_CACHE {
+            entries.pop_front();
+        }
+        slot
+    }
+}
+
 /// The request body parsed as `T` (unknown keys rejected), or the error to answer with.
 pub fn parse_body<T: DeserializeOwned>(body: Result<Bytes, BytesRejection>, limits: &Limits) -> Result<T, ApiError> {
     let bytes = body.map_err(|e| {
@@ -178,6 +257,8 @@ pub struct AppState {
     pub compute: tokio::sync::Semaphore,
     /// Running and recent sweeps.
     pub jobs: jobs::Jobs,
+    /// Recent maps.
+    pub maps: MapCache,
 }
 
 /// Runs `f` on the blocking pool once a compute permit is free.
@@ -265,6 +346,7 @@ pub fn run(args: ServeArgs, ui: &Ui) -> Result<ExitCode> {
         snakes,
         compute: tokio::sync::Semaphore::new(workers),
         jobs: jobs::Jobs::new(cores)?,
+        maps: MapCache::default(),
     });
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(cores.clamp(1, 4))

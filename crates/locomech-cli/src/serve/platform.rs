@@ -2,7 +2,7 @@
 //! connection at a shape, `d(−A_ext)` over a grid, the platform inputs a gait requires, and the
 //! motion of robot and platform together.
 
-use super::{ApiError, AppStateRef, compute, json_body, parse_body};
+use super::{ApiError, AppStateRef, bytes_body, compute, grid_body, json_body, parse_body};
 use crate::platform::{PARAM_NAMES, connection_json2, system};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -77,6 +77,8 @@ struct CurvatureReq {
     range: Option<[f64; 2]>,
     #[serde(default)]
     params: BTreeMap<String, f64>,
+    /// The value arrays to send (default: all).
+    components: Option<Vec<String>>,
 }
 
 /// `POST /api/platform/curvature`: `d(−A_ext)` on a grid (`values.neg_dA_ext_u`, `…_v`,
@@ -95,38 +97,48 @@ pub async fn curvature(state: AppStateRef, body: Result<Bytes, BytesRejection>) 
     let [lo, hi] = req.range.unwrap_or([-FRAC_PI_2, FRAC_PI_2]);
     let grid = ShapeGrid::new(lo, hi, n).map_err(ApiError::bad)?;
     let sys = platform_system(&req.params)?;
+    let names = ["neg_dA_ext_u", "neg_dA_ext_v", "det_normalised"];
+    let wanted = super::api::components(req.components.as_deref(), &names)?;
+    let key = format!("platform {:?} {n} {lo:?} {hi:?} {wanted:?}", req.params);
+    let st = state.0.clone();
     compute(&state, move || {
-        let field = curvature_field(&sys, &grid);
-        let det = evaluate(&grid, |b| {
-            let a = sys.connection_at(b)?;
-            let d = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
-            let norms = a.row(0).norm() * a.row(1).norm();
-            Ok([if norms > 0.0 { d / norms } else { 0.0 }])
-        });
-        let component = |k: usize| -> Vec<Option<f64>> { field.values.iter().map(|v| v.map(|v| v[k])).collect() };
-        let range = |k: usize| {
-            let (lo, hi) = field
-                .values
+        let slot = st.maps.slot(key);
+        let bytes = slot.get_or_init(|| {
+            let field = curvature_field(&sys, &grid);
+            let det = evaluate(&grid, |b| {
+                let a = sys.connection_at(b)?;
+                let d = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+                let norms = a.row(0).norm() * a.row(1).norm();
+                Ok([if norms > 0.0 { d / norms } else { 0.0 }])
+            });
+            let component =
+                |k: usize| -> Vec<Option<f64>> { field.values.iter().map(|v| v.map(|v| v[k])).collect() };
+            let range = |k: usize| {
+                let (lo, hi) = field
+                    .values
+                    .iter()
+                    .flatten()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v[k]), b.max(v[k])));
+                (lo <= hi).then(|| json!({"min": lo, "max": hi}))
+            };
+            let header = json!({
+                "grid": {"n": n, "lo": lo, "hi": hi},
+                "masked": field.values.iter().filter(|v| v.is_none()).count(),
+                "neg_dA_ext_u": range(0),
+                "neg_dA_ext_v": range(1),
+                "total_mass": sys.total_mass(),
+            });
+            let columns: Vec<(&str, Vec<Option<f64>>)> = wanted
                 .iter()
-                .flatten()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                    (a.min(v[k]), b.max(v[k]))
-                });
-            (lo <= hi).then(|| json!({"min": lo, "max": hi}))
-        };
-        Ok(json_body(&json!({
-            "grid": {"n": n, "lo": lo, "hi": hi},
-            "masked": field.values.iter().filter(|v| v.is_none()).count(),
-            "neg_dA_ext_u": range(0),
-            "neg_dA_ext_v": range(1),
-            "axis": grid.axis(),
-            "values": {
-                "neg_dA_ext_u": component(0),
-                "neg_dA_ext_v": component(1),
-                "det_normalised": det.values.iter().map(|v| v.map(|v| v[0])).collect::<Vec<_>>(),
-            },
-            "total_mass": sys.total_mass(),
-        })))
+                .map(|name| match *name {
+                    "neg_dA_ext_u" => (*name, component(0)),
+                    "neg_dA_ext_v" => (*name, component(1)),
+                    _ => (*name, det.values.iter().map(|v| v.map(|v| v[0])).collect()),
+                })
+                .collect();
+            grid_body(&header, &grid.axis(), &columns)
+        });
+        Ok(bytes_body(bytes.clone()))
     })
     .await
 }

@@ -7,12 +7,15 @@ use crate::common::{f, json};
 use serde_json::{Value, json};
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// A running `locomech serve --port 0`, stopped when dropped.
 struct Server {
     child: Child,
     base: String,
+    /// What the server wrote on stderr after its first line.
+    log: Arc<Mutex<Vec<String>>>,
 }
 
 impl Server {
@@ -34,8 +37,14 @@ impl Server {
             .map(|a| format!("http://{a}"))
             .unwrap_or_else(|| panic!("no address in {first:?}"));
         // keep draining stderr, so the server never blocks on a full pipe
-        std::thread::spawn(move || for _ in lines {});
-        Self { child, base }
+        let log = Arc::new(Mutex::new(Vec::new()));
+        let sink = log.clone();
+        std::thread::spawn(move || {
+            for line in lines.map_while(Result::ok) {
+                sink.lock().unwrap().push(line);
+            }
+        });
+        Self { child, base, log }
     }
 
     fn url(&self, path: &str) -> String {
@@ -207,6 +216,21 @@ fn every_endpoint_answers_as_its_cli_command() {
             }
         }
     }
+
+    // a map asked again comes from the cache, the same; another frame or range is another map
+    assert_eq!(s.post("/api/snake/curvature", r#"{"grid": 31}"#).1, m);
+    let (_, middle) = s.post("/api/snake/curvature", r#"{"grid": 31, "frame": "middle"}"#);
+    let cli = json(&["snake", "curvature", "--grid", "31", "--frame", "middle", "--format", "json"]);
+    let k = 31 * 7 + 20;
+    assert_ne!(middle["values"]["neg_dA_x"][k], m["values"]["neg_dA_x"][k]);
+    let b = f(&cli["points"][k]["neg_dA"][0]);
+    assert!((f(&middle["values"]["neg_dA_x"][k]) - b).abs() <= 1e-12 * b.abs().max(1.0));
+    let (_, one) = s.post("/api/snake/curvature", r#"{"grid": 31, "components": ["neg_dA_theta"]}"#);
+    assert_eq!(one["values"].as_object().unwrap().len(), 1);
+    assert_eq!(one["values"]["neg_dA_theta"], m["values"]["neg_dA_theta"]);
+    let (_, narrow) = s.post("/api/snake/curvature", r#"{"grid": 31, "range": [-1, 1]}"#);
+    assert_eq!(narrow["grid"]["lo"], json!(-1.0));
+    assert_ne!(narrow["values"]["neg_dA_x"][k], m["values"]["neg_dA_x"][k]);
 
     // a beanie simulation: the CLI's document
     let (code, sim) = s.post(
@@ -450,6 +474,9 @@ fn bad_input_is_a_400_with_the_clis_message() {
     assert!(bad("/api/snake/connection", r#"{"shape": [0.3, 0.3]}"#).contains("singular"));
     assert!(bad("/api/snake/curvature", r#"{"frame": "tail"}"#).contains("invalid frame 'tail'"));
     assert!(bad("/api/snake/curvature", r#"{"grid": 1}"#).contains("grid"));
+    assert!(bad("/api/snake/curvature", r#"{"components": ["neg_dA_z"]}"#).contains("invalid component 'neg_dA_z'"));
+    assert!(bad("/api/platform/curvature", r#"{"components": ["det"]}"#).contains("invalid component 'det'"));
+    assert!(bad("/api/platform/inputs", r#"{"amplitude": [1, 1], "phase": 0, "params": {"Mp": 0}}"#).contains("Mp"));
     assert!(bad("/api/beanie/simulate", r#"{"platform": "wobbly"}"#).contains("invalid platform 'wobbly'"));
     assert!(bad("/api/beanie/simulate", r#"{"params": {"q": 1}}"#).contains("unknown parameter 'q'"));
     assert!(bad("/api/beanie/sweep", r#"{"frequencies": "2:1:10"}"#).contains("invalid frequencies"));
@@ -580,6 +607,15 @@ fn a_sweep_neither_blocks_a_gait_nor_outlives_its_cancellation() {
 fn ctrl_c_stops_the_server_cleanly_even_mid_sweep() {
     let mut s = Server::start(&["--verbose"]);
     long_sweep(&s);
+    // --verbose: one line per request
+    assert_eq!(s.post("/api/snake/curvature", r#"{"grid": 5000}"#).0, 422);
+    let log = s.log.clone();
+    let logged = move |needle: &str| log.lock().unwrap().iter().any(|l| l.starts_with(needle));
+    let started = Instant::now();
+    while !(logged("POST /api/beanie/sweep 202 ") && logged("POST /api/snake/curvature 422 ")) {
+        assert!(started.elapsed() < Duration::from_secs(10), "{:?}", s.log.lock().unwrap());
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let pid = libc::pid_t::try_from(s.child.id()).unwrap();
     // SIGINT, as Ctrl-C sends
     #[allow(unsafe_code)]

@@ -204,7 +204,8 @@ function gaitCurve(n = 200) {
 
 const mapSignal = latest();
 async function loadMap() {
-  const body = { grid: Number($("grid").value), frame: $("frame").value || undefined };
+  // only the component shown (a 201² map is 0.6 MB of numbers per component)
+  const body = { grid: Number($("grid").value), frame: $("frame").value || undefined, components: [$("component").value] };
   setStatus("computing the curvature map…");
   const started = performance.now();
   try {
@@ -320,6 +321,7 @@ function drawMap() {
   const m = snake.map;
   if (!m) return;
   const key = $("component").value;
+  if (!m.values[key]) return; // its map is on the way
   const comp = { neg_dA_x: "x", neg_dA_y: "y", neg_dA_theta: "θ" }[key];
   snake.plot = heatmap($("map"), m, m.values[key], `d(−A)_${comp}`, $("scale").value === "log");
   gaitOverlay($("map"), snake.plot, (snake.crossings || []).map((c) => c.shape), snake.drawing);
@@ -593,7 +595,8 @@ function schedulePlatformMap() {
   requestAnimationFrame(async () => {
     pmapQueued = false;
     try {
-      const r = await api("/api/platform/curvature", { grid: 201, params: platformParams() }, pmapSignal());
+      const components = [$("pcomponent").value, "det_normalised"];
+      const r = await api("/api/platform/curvature", { grid: 201, params: platformParams(), components }, pmapSignal());
       if (!r.ok) {
         $("platform-warning").hidden = false;
         $("platform-warning").textContent = r.data.error;
@@ -611,6 +614,7 @@ function drawPlatformMap() {
   const m = platform.map;
   if (!m) return;
   const key = $("pcomponent").value;
+  if (!m.values[key]) return; // its map is on the way
   const canvas = $("pmap");
   platform.plot = heatmap(canvas, m, m.values[key], `d(−A_ext)_${key.endsWith("u") ? "u" : "v"}`, $("pscale").value === "log");
   // det A_ext = 0: the cells where its sign changes
@@ -936,9 +940,9 @@ for (const tab of document.querySelectorAll(".tab")) {
   }
   for (const p of info.data.beanie.platforms) $("law").append(new Option(p, p, p === "rotated-sine", p === "rotated-sine"));
   document.title = `locomech explorer — ${info.data.snake.robot}`;
-  $("component").addEventListener("change", drawMap);
+  $("component").addEventListener("change", loadMap);
   $("scale").addEventListener("change", drawMap);
-  $("pcomponent").addEventListener("change", drawPlatformMap);
+  $("pcomponent").addEventListener("change", schedulePlatformMap);
   $("pscale").addEventListener("change", drawPlatformMap);
   $("grid").addEventListener("change", loadMap);
   sel.addEventListener("change", () => {
