@@ -20,8 +20,8 @@
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 fn binary() -> PathBuf {
@@ -43,7 +43,12 @@ fn gait(k: usize) -> String {
 
 /// `clients` threads sending `per_client` requests each (`make(client, k)`: path and body);
 /// the latencies in milliseconds.
-fn run(base: &str, clients: usize, per_client: usize, make: &(dyn Fn(usize, usize) -> (String, String) + Sync)) -> Vec<f64> {
+fn run(
+    base: &str,
+    clients: usize,
+    per_client: usize,
+    make: &(dyn Fn(usize, usize) -> (String, String) + Sync),
+) -> Vec<f64> {
     let times = Mutex::new(Vec::with_capacity(clients * per_client));
     let barrier = std::sync::Barrier::new(clients);
     std::thread::scope(|s| {
@@ -103,15 +108,26 @@ fn sweep(base: &str) -> f64 {
 fn row(name: &str, mut ms: Vec<f64>) -> String {
     ms.sort_by(f64::total_cmp);
     let n = ms.len();
-    let median = if n % 2 == 1 { ms[n / 2] } else { 0.5 * (ms[n / 2 - 1] + ms[n / 2]) };
+    let median = if n % 2 == 1 {
+        ms[n / 2]
+    } else {
+        0.5 * (ms[n / 2 - 1] + ms[n / 2])
+    };
     let p90 = ms[((0.9 * n as f64) as usize).min(n - 1)];
     format!("| {name} | {n} | {median:.2} | {p90:.2} | {:.2} |", ms[n - 1])
 }
 
 fn main() {
-    let clients: usize = std::env::var("SERVE_CLIENTS").ok().and_then(|v| v.parse().ok()).unwrap_or(10);
+    let clients: usize = std::env::var("SERVE_CLIENTS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(10);
     let bin = binary();
-    assert!(bin.exists(), "no binary at {} (cargo build --release -p locomech-cli)", bin.display());
+    assert!(
+        bin.exists(),
+        "no binary at {} (cargo build --release -p locomech-cli)",
+        bin.display()
+    );
     let mut child = Command::new(&bin)
         .args(["serve", "--port", "0"])
         .stdout(Stdio::null())
@@ -120,16 +136,26 @@ fn main() {
         .unwrap();
     let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
     let first = lines.next().unwrap().unwrap();
-    let base = format!("http://{}", first.split("http://").nth(1).unwrap().split('/').next().unwrap());
+    let base = format!(
+        "http://{}",
+        first.split("http://").nth(1).unwrap().split('/').next().unwrap()
+    );
     std::thread::spawn(move || for _ in lines {});
 
     // warm-up
     run(&base, 1, 1, &|_, k| ("/api/snake/gait".into(), gait(k)));
-    let gaits = run(&base, clients, 100, &|c, k| ("/api/snake/gait".into(), gait(c * 1000 + k)));
-    let same = run(&base, clients, 10, &|_, _| ("/api/snake/curvature".into(), r#"{"grid": 201}"#.into()));
+    let gaits = run(&base, clients, 100, &|c, k| {
+        ("/api/snake/gait".into(), gait(c * 1000 + k))
+    });
+    let same = run(&base, clients, 10, &|_, _| {
+        ("/api/snake/curvature".into(), r#"{"grid": 201}"#.into())
+    });
     let distinct = run(&base, clients, 10, &|c, k| {
         let lo = -1.5 - 1e-6 * (c * 1000 + k) as f64;
-        ("/api/snake/curvature".into(), format!(r#"{{"grid": 201, "range": [{lo:?}, 1.5]}}"#))
+        (
+            "/api/snake/curvature".into(),
+            format!(r#"{{"grid": 201, "range": [{lo:?}, 1.5]}}"#),
+        )
     });
     // what the page asks for: the one component it shows
     let page = run(&base, clients, 10, &|c, k| {
@@ -166,8 +192,14 @@ fn main() {
     println!("| workload | requests | median ms | p90 ms | max ms |");
     println!("|---|---:|---:|---:|---:|");
     println!("{}", row("gait evaluation (`POST /api/snake/gait`)", gaits));
-    println!("{}", row("201² `d(−A)` map, the same map (cached after the first)", same));
-    println!("{}", row("201² `d(−A)` map, a distinct map every request (computed)", distinct));
+    println!(
+        "{}",
+        row("201² `d(−A)` map, the same map (cached after the first)", same)
+    );
+    println!(
+        "{}",
+        row("201² `d(−A)` map, a distinct map every request (computed)", distinct)
+    );
     println!("{}", row("the same, one component (the page's request)", page));
     println!(
         "{}",
@@ -176,5 +208,8 @@ fn main() {
             sweeps
         )
     );
-    println!("{}", row("gait evaluation during the sweeps", during.into_inner().unwrap()));
+    println!(
+        "{}",
+        row("gait evaluation during the sweeps", during.into_inner().unwrap())
+    );
 }

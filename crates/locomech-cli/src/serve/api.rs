@@ -302,12 +302,11 @@ pub fn components(asked: Option<&[String]>, known: &[&'static str]) -> Result<Ve
     asked
         .iter()
         .map(|c| {
-            known.iter().find(|k| **k == c.as_str()).copied().ok_or_else(|| {
-                ApiError::Bad(format!(
-                    "invalid component '{c}': expected one of {}",
-                    known.join(", ")
-                ))
-            })
+            known
+                .iter()
+                .find(|k| **k == c.as_str())
+                .copied()
+                .ok_or_else(|| ApiError::Bad(format!("invalid component '{c}': expected one of {}", known.join(", "))))
         })
         .collect()
 }
@@ -446,6 +445,15 @@ pub async fn beanie_simulate(state: AppStateRef, body: Result<Bytes, BytesReject
     let platform = platform_of(req.platform.as_deref())?;
     let law = platform_law(platform, req.amplitude, req.frequency, "").map_err(ApiError::bad)?;
     let t_end = check_t_end(req.t_end.unwrap_or(100.0), max_t_end, "t_end")?;
+    if let Some(w) = req.frequency.filter(|w| w.is_finite() && *w > 0.0) {
+        let periods = w * t_end / std::f64::consts::TAU;
+        if periods > state.limits.max_periods {
+            return Err(ApiError::Limit(format!(
+                "ω T / 2π = {periods:.3e} forcing periods, over the limit of {:e}",
+                state.limits.max_periods
+            )));
+        }
+    }
     let samples = req.samples.unwrap_or(501);
     if samples < 2 {
         return Err(ApiError::Bad("invalid samples: at least 2".into()));

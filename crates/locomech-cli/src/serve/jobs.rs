@@ -161,6 +161,13 @@ pub async fn start_sweep(state: AppStateRef, body: Result<Bytes, BytesRejection>
             "invalid t_end {t_end:?}: shorter than three forcing periods at ω = {w:?}"
         )));
     }
+    let periods: f64 = omegas.iter().map(|w| w * t_end / std::f64::consts::TAU).sum();
+    if periods > limits.max_sweep_periods {
+        return Err(ApiError::Limit(format!(
+            "the sweep asks for {periods:.3e} forcing periods in all (Σ ω T / 2π), over the limit of {:e}",
+            limits.max_sweep_periods
+        )));
+    }
     let amplitude = req.amplitude.unwrap_or(1.0);
     PlatformDrive::<1>::new(DriveLaw::RotatedSine, amplitude, omegas[0], 0)
         .map_err(|e| ApiError::Bad(format!("invalid amplitude {amplitude:?}: {e}")))?;

@@ -67,6 +67,10 @@ pub struct Limits {
     pub max_frequencies: usize,
     /// Final time of each point of a sweep.
     pub max_sweep_t_end: f64,
+    /// Forcing periods of one simulation, `ω T / 2π`.
+    pub max_periods: f64,
+    /// Forcing periods of one sweep in all, `Σ ω T / 2π`.
+    pub max_sweep_periods: f64,
     /// Sweeps running at once.
     pub max_jobs: usize,
     /// Request body, bytes.
@@ -81,6 +85,8 @@ impl Default for Limits {
             max_samples: 20_000,
             max_frequencies: 1000,
             max_sweep_t_end: 2000.0,
+            max_periods: 1e5,
+            max_sweep_periods: 1e6,
             max_jobs: 2,
             max_body: MAX_BODY,
         }
@@ -94,6 +100,8 @@ pub enum ApiError {
     Bad(String),
     /// 404: no such job or route.
     NotFound(String),
+    /// 405: the route exists, not with this method.
+    MethodNotAllowed(String),
     /// 413: the body is too large.
     TooLarge(String),
     /// 422: the request asks for more work than the server's caps.
@@ -114,6 +122,7 @@ impl ApiError {
         match self {
             Self::Bad(_) => StatusCode::BAD_REQUEST,
             Self::NotFound(_) => StatusCode::NOT_FOUND,
+            Self::MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
             Self::TooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             Self::Limit(_) => StatusCode::UNPROCESSABLE_ENTITY,
             Self::Busy(_) => StatusCode::TOO_MANY_REQUESTS,
@@ -125,6 +134,7 @@ impl ApiError {
         match self {
             Self::Bad(m)
             | Self::NotFound(m)
+            | Self::MethodNotAllowed(m)
             | Self::TooLarge(m)
             | Self::Limit(m)
             | Self::Busy(m)
@@ -315,6 +325,9 @@ pub fn router(state: Arc<AppState>, verbose: bool) -> Router {
         .route("/api/jobs/{id}", get(jobs::status).delete(jobs::cancel))
         .route("/api/jobs/{id}/events", get(jobs::events))
         .fallback(|| async { ApiError::NotFound("no such page or endpoint (see docs/api.md)".into()) })
+        .method_not_allowed_fallback(|| async {
+            ApiError::MethodNotAllowed("this endpoint does not take that method (see docs/api.md)".into())
+        })
         .layer(DefaultBodyLimit::max(MAX_BODY))
         .with_state(state);
     if verbose {

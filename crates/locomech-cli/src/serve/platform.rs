@@ -111,14 +111,15 @@ pub async fn curvature(state: AppStateRef, body: Result<Bytes, BytesRejection>) 
                 let norms = a.row(0).norm() * a.row(1).norm();
                 Ok([if norms > 0.0 { d / norms } else { 0.0 }])
             });
-            let component =
-                |k: usize| -> Vec<Option<f64>> { field.values.iter().map(|v| v.map(|v| v[k])).collect() };
+            let component = |k: usize| -> Vec<Option<f64>> { field.values.iter().map(|v| v.map(|v| v[k])).collect() };
             let range = |k: usize| {
                 let (lo, hi) = field
                     .values
                     .iter()
                     .flatten()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v[k]), b.max(v[k])));
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                        (a.min(v[k]), b.max(v[k]))
+                    });
                 (lo <= hi).then(|| json!({"min": lo, "max": hi}))
             };
             let header = json!({

@@ -220,12 +220,24 @@ fn every_endpoint_answers_as_its_cli_command() {
     // a map asked again comes from the cache, the same; another frame or range is another map
     assert_eq!(s.post("/api/snake/curvature", r#"{"grid": 31}"#).1, m);
     let (_, middle) = s.post("/api/snake/curvature", r#"{"grid": 31, "frame": "middle"}"#);
-    let cli = json(&["snake", "curvature", "--grid", "31", "--frame", "middle", "--format", "json"]);
+    let cli = json(&[
+        "snake",
+        "curvature",
+        "--grid",
+        "31",
+        "--frame",
+        "middle",
+        "--format",
+        "json",
+    ]);
     let k = 31 * 7 + 20;
     assert_ne!(middle["values"]["neg_dA_x"][k], m["values"]["neg_dA_x"][k]);
     let b = f(&cli["points"][k]["neg_dA"][0]);
     assert!((f(&middle["values"]["neg_dA_x"][k]) - b).abs() <= 1e-12 * b.abs().max(1.0));
-    let (_, one) = s.post("/api/snake/curvature", r#"{"grid": 31, "components": ["neg_dA_theta"]}"#);
+    let (_, one) = s.post(
+        "/api/snake/curvature",
+        r#"{"grid": 31, "components": ["neg_dA_theta"]}"#,
+    );
     assert_eq!(one["values"].as_object().unwrap().len(), 1);
     assert_eq!(one["values"]["neg_dA_theta"], m["values"]["neg_dA_theta"]);
     let (_, narrow) = s.post("/api/snake/curvature", r#"{"grid": 31, "range": [-1, 1]}"#);
@@ -476,7 +488,13 @@ fn bad_input_is_a_400_with_the_clis_message() {
     assert!(bad("/api/snake/curvature", r#"{"grid": 1}"#).contains("grid"));
     assert!(bad("/api/snake/curvature", r#"{"components": ["neg_dA_z"]}"#).contains("invalid component 'neg_dA_z'"));
     assert!(bad("/api/platform/curvature", r#"{"components": ["det"]}"#).contains("invalid component 'det'"));
-    assert!(bad("/api/platform/inputs", r#"{"amplitude": [1, 1], "phase": 0, "params": {"Mp": 0}}"#).contains("Mp"));
+    assert!(
+        bad(
+            "/api/platform/inputs",
+            r#"{"amplitude": [1, 1], "phase": 0, "params": {"Mp": 0}}"#
+        )
+        .contains("Mp")
+    );
     assert!(bad("/api/beanie/simulate", r#"{"platform": "wobbly"}"#).contains("invalid platform 'wobbly'"));
     assert!(bad("/api/beanie/simulate", r#"{"params": {"q": 1}}"#).contains("unknown parameter 'q'"));
     assert!(bad("/api/beanie/sweep", r#"{"frequencies": "2:1:10"}"#).contains("invalid frequencies"));
@@ -492,8 +510,9 @@ fn bad_input_is_a_400_with_the_clis_message() {
     assert_eq!(s.get("/api/nothing").0, 404);
     assert_eq!(s.get("/api/jobs/999").0, 404);
     assert_eq!(s.delete("/api/jobs/x").0, 404);
-    let wrong = ureq::get(&s.url("/api/snake/gait")).call();
-    assert!(matches!(wrong, Err(ureq::Error::Status(405, _))));
+    let (code, v) = s.get("/api/snake/gait");
+    assert_eq!(code, 405);
+    assert!(v["error"].as_str().unwrap().contains("does not take that method"));
     // the server is still there
     assert_eq!(s.get("/api/info").0, 200);
 }
@@ -517,6 +536,16 @@ fn oversized_requests_are_refused_naming_the_limit() {
             "/api/beanie/sweep",
             r#"{"frequencies": "0.5:2:10", "t_end": 3000}"#,
             "limit of 2000.0",
+        ),
+        (
+            "/api/beanie/sweep",
+            r#"{"frequencies": "50:100:1000", "t_end": 2000}"#,
+            "forcing periods in all",
+        ),
+        (
+            "/api/beanie/simulate",
+            r#"{"platform": "rotated-sine", "frequency": 1000, "t_end": 2000}"#,
+            "forcing periods, over the limit of 1e5",
         ),
         (
             "/api/snake/trajectory",
@@ -613,7 +642,11 @@ fn ctrl_c_stops_the_server_cleanly_even_mid_sweep() {
     let logged = move |needle: &str| log.lock().unwrap().iter().any(|l| l.starts_with(needle));
     let started = Instant::now();
     while !(logged("POST /api/beanie/sweep 202 ") && logged("POST /api/snake/curvature 422 ")) {
-        assert!(started.elapsed() < Duration::from_secs(10), "{:?}", s.log.lock().unwrap());
+        assert!(
+            started.elapsed() < Duration::from_secs(10),
+            "{:?}",
+            s.log.lock().unwrap()
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     let pid = libc::pid_t::try_from(s.child.id()).unwrap();
