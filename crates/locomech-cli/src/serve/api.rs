@@ -31,38 +31,35 @@ pub const FRAMES: [&str; 3] = ["link1", "middle", "minimum-perturbation"];
 
 /// The snake view's robots: a robot file's chain, or the paper's snake in each frame (the
 /// minimum-perturbation frame fitted on first use).
-pub enum Snakes {
-    /// The paper's three-link snake.
-    Paper {
-        /// In the link-1 frame and the middle frame.
-        link1: KinematicChain<2>,
-        middle: KinematicChain<2>,
-        /// The minimum-perturbation frame over `[−π/2, π/2]²` (cubic), or why it failed.
-        optimal: OnceLock<Result<KinematicChain<2>, String>>,
-    },
-    /// A two-joint chain from a robot file.
-    File {
-        /// Its file, for messages.
-        name: String,
-        /// The chain, in the file's frame.
-        chain: KinematicChain<2>,
-    },
+pub struct Snakes {
+    /// The robot file, for messages (`None`: the paper's snake).
+    file: Option<String>,
+    /// The file's chain in its frame, or the paper's snake in the link-1 frame.
+    chain: KinematicChain<2>,
+    /// The paper's snake in the middle frame.
+    middle: Option<KinematicChain<2>>,
+    /// The paper's snake in the minimum-perturbation frame over `[−π/2, π/2]²` (cubic), or why
+    /// it could not be fitted.
+    optimal: OnceLock<Result<KinematicChain<2>, String>>,
 }
 
 impl Snakes {
     /// The paper's snake, or the chain of `robot` (which must have two joints).
     pub fn new(robot: Option<&Path>) -> anyhow::Result<Self> {
         let Some(path) = robot else {
-            return Ok(Self::Paper {
-                link1: WheeledChain::three_link(1.0, BodyFrame::Link1)?.into(),
-                middle: WheeledChain::three_link(1.0, BodyFrame::Middle)?.into(),
+            return Ok(Self {
+                file: None,
+                chain: WheeledChain::three_link(1.0, BodyFrame::Link1)?.into(),
+                middle: Some(WheeledChain::three_link(1.0, BodyFrame::Middle)?.into()),
                 optimal: OnceLock::new(),
             });
         };
         match crate::robot::chain_from_file(path)? {
-            AnyChain::J2(chain) => Ok(Self::File {
-                name: path.display().to_string(),
+            AnyChain::J2(chain) => Ok(Self {
+                file: Some(path.display().to_string()),
                 chain,
+                middle: None,
+                optimal: OnceLock::new(),
             }),
             other => Err(anyhow!(
                 "--robot {}: the explorer draws two-joint chains, and this one has {} joints",
@@ -74,50 +71,51 @@ impl Snakes {
 
     /// The chain in the frame a request names (`None`: the default frame).
     pub fn get(&self, frame: Option<&str>) -> Result<&KinematicChain<2>, ApiError> {
-        match self {
-            Self::File { name, chain } => match frame {
-                None => Ok(chain),
+        if let Some(name) = &self.file {
+            return match frame {
+                None => Ok(&self.chain),
                 Some(f) => Err(ApiError::Bad(format!(
                     "invalid frame '{f}': the robot file {name} names its own body frame"
                 ))),
-            },
-            Self::Paper { link1, middle, optimal } => match frame.unwrap_or("link1") {
-                "link1" => Ok(link1),
-                "middle" => Ok(middle),
-                "minimum-perturbation" => optimal
-                    .get_or_init(|| {
-                        let region = Region {
-                            lo: [-FRAC_PI_2; 2],
-                            hi: [FRAC_PI_2; 2],
-                            samples: 41,
-                        };
-                        let chain = link1.as_wheeled().ok_or("the paper's snake is wheeled")?;
-                        chain
-                            .minimum_perturbation(&region, 3)
-                            .map(|(c, _)| c.into())
-                            .map_err(|e| format!("the minimum-perturbation frame could not be fitted: {e}"))
-                    })
-                    .as_ref()
-                    .map_err(|e| ApiError::Bad(e.clone())),
-                f => Err(ApiError::Bad(format!(
-                    "invalid frame '{f}': expected one of {}",
-                    FRAMES.join(", ")
-                ))),
-            },
+            };
+        }
+        match (frame.unwrap_or("link1"), &self.middle) {
+            ("link1", _) => Ok(&self.chain),
+            ("middle", Some(middle)) => Ok(middle),
+            ("minimum-perturbation", _) => self
+                .optimal
+                .get_or_init(|| {
+                    let region = Region {
+                        lo: [-FRAC_PI_2; 2],
+                        hi: [FRAC_PI_2; 2],
+                        samples: 41,
+                    };
+                    let chain = self.chain.as_wheeled().ok_or("the paper's snake is wheeled")?;
+                    chain
+                        .minimum_perturbation(&region, 3)
+                        .map(|(c, _)| c.into())
+                        .map_err(|e| format!("the minimum-perturbation frame could not be fitted: {e}"))
+                })
+                .as_ref()
+                .map_err(|e| ApiError::Bad(e.clone())),
+            (f, _) => Err(ApiError::Bad(format!(
+                "invalid frame '{f}': expected one of {}",
+                FRAMES.join(", ")
+            ))),
         }
     }
 
     fn describe(&self) -> serde_json::Value {
-        match self {
-            Self::Paper { link1, .. } => json!({
+        match &self.file {
+            None => json!({
                 "robot": "the paper's three-link wheeled snake",
                 "frames": FRAMES,
-                "lengths": link1.lengths(),
+                "lengths": self.chain.lengths(),
             }),
-            Self::File { name, chain } => json!({
+            Some(name) => json!({
                 "robot": name,
                 "frames": [],
-                "lengths": chain.lengths(),
+                "lengths": self.chain.lengths(),
             }),
         }
     }
