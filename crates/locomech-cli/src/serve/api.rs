@@ -479,3 +479,24 @@ pub async fn beanie_simulate(state: AppStateRef, body: Result<Bytes, BytesReject
     })
     .await
 }
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StabilityReq {
+    #[serde(default)]
+    params: BTreeMap<String, f64>,
+    phi0: Option<f64>,
+}
+
+/// `POST /api/beanie/stability`: as `beanie stability --format json` (the passive result:
+/// asymptotic `J_LT`, the linearisation and Routh–Hurwitz; `phi0` default π).
+pub async fn beanie_stability(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let req: StabilityReq = parse_body(body, &state.limits)?;
+    let (beanie, mm) = beanie_system(&req.params)?;
+    let phi0 = req.phi0.unwrap_or(std::f64::consts::PI);
+    compute(&state, move || {
+        let st = locomech::analysis::stability::stability(&beanie, mm, phi0).map_err(ApiError::bad)?;
+        Ok(json_body(&st))
+    })
+    .await
+}

@@ -3,10 +3,12 @@
 //! motion of robot and platform together.
 
 use super::{ApiError, AppStateRef, bytes_body, compute, grid_body, json_body, parse_body};
-use crate::platform::{PARAM_NAMES, connection_json2, system};
+use crate::platform::{PARAM_NAMES, check_drive, connection_json2, system};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::response::Response;
+use locomech::analysis::drive::{DriveOptions, PlatformInputs, drive_each};
+use locomech::analysis::harmonic::harmonic_balance;
 use locomech::connection::LocalConnection;
 use locomech::connection::grid::{ShapeGrid, evaluate};
 use locomech::connection::rotated::Rotated;
@@ -290,6 +292,91 @@ pub async fn motion(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> 
             "wheels": chain.links().iter().map(|l| l.wheel.map(|w| [w.position, w.angle])).collect::<Vec<_>>(),
             "period": gait.period(),
             "total_mass": sys.total_mass(),
+        })))
+    })
+    .await
+}
+
+/// `POST /api/platform/harmonic-balance`: as `platform harmonic-balance --format json` (the
+/// heading along a gait, θ ≈ Θ cos(ωt − ψ) + C ≈ a1 α1 + a2 α2 + C).
+pub async fn harmonic(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let req: GaitReq = parse_body(body, &state.limits)?;
+    if req.samples.is_some() || req.cycles.is_some() {
+        return Err(ApiError::Bad(
+            "invalid request: samples and cycles belong to /api/platform/inputs and /api/platform/motion".into(),
+        ));
+    }
+    let sys = platform_system(&req.params)?;
+    let gait = req.gait()?;
+    compute(&state, move || {
+        let opts = OdeOptions::with_tolerances(INPUT_TOLERANCES.0, INPUT_TOLERANCES.1);
+        let hb = harmonic_balance(sys.robot(), &gait, &opts).map_err(ApiError::bad)?;
+        Ok(json_body(&hb))
+    })
+    .await
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DriveReq {
+    shape0: [f64; 2],
+    amplitude: f64,
+    frequency: f64,
+    phase: f64,
+    #[serde(default)]
+    phase_rate: f64,
+    t_end: f64,
+    dt: Option<f64>,
+    #[serde(default)]
+    params: BTreeMap<String, f64>,
+}
+
+/// `POST /api/platform/drive`: as `platform drive --format json` (a passive robot driven by
+/// `u̇_p = E sin ωt`, `v̇_p = E sin(ωt − φ(t))`; `series`, `final`, and `stopped` where it
+/// stopped at a singular shape before `t_end`).
+pub async fn drive(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let req: DriveReq = parse_body(body, &state.limits)?;
+    let sys = platform_system(&req.params)?;
+    let inputs = PlatformInputs {
+        amplitude: req.amplitude,
+        omega: req.frequency,
+        phase: req.phase,
+        phase_rate: req.phase_rate,
+    };
+    let dt = req.dt.unwrap_or(0.05);
+    check_drive(&inputs, req.t_end, dt, "").map_err(ApiError::bad)?;
+    let samples = req.t_end / dt;
+    if samples > state.limits.max_samples as f64 {
+        return Err(ApiError::Limit(format!(
+            "t_end / dt = {samples:.0} samples exceeds the limit of {}",
+            state.limits.max_samples
+        )));
+    }
+    let periods = req.frequency * req.t_end / std::f64::consts::TAU;
+    if periods > state.limits.max_periods {
+        return Err(ApiError::Limit(format!(
+            "ω T / 2π = {periods:.3e} forcing periods, over the limit of {:e}",
+            state.limits.max_periods
+        )));
+    }
+    compute(&state, move || {
+        let mut series = Vec::new();
+        let opts = DriveOptions {
+            sample_dt: dt,
+            ..DriveOptions::default()
+        };
+        let end = drive_each(&sys, inputs, req.shape0, req.t_end, &opts, &mut |s| {
+            series.push(serde_json::to_value(s).unwrap_or_default());
+        })
+        .map_err(ApiError::bad)?;
+        let stopped = end
+            .stopped
+            .as_ref()
+            .map(|s| json!({"t": s.t, "shape": s.shape, "reason": s.reason.to_string(), "cause": s.reason}));
+        Ok(json_body(&json!({
+            "series": series,
+            "final": {"t": end.last.t, "shape": end.last.shape, "pose": end.last.pose},
+            "stopped": stopped,
         })))
     })
     .await

@@ -268,6 +268,22 @@ fn every_endpoint_answers_as_its_cli_command() {
     ]);
     assert!(sim == cli, "the simulation differs from the CLI's");
 
+    let (code, st) = s.post("/api/beanie/stability", r#"{"params": {"k": 2}, "phi0": 2.5}"#);
+    assert_eq!(code, 200, "{st}");
+    assert_eq!(
+        st,
+        json(&[
+            "beanie",
+            "stability",
+            "--param",
+            "k=2",
+            "--phi0",
+            "2.5",
+            "--format",
+            "json"
+        ])
+    );
+
     // a sweep job: progress events, then the CLI's sweep
     let (code, job) = s.post(
         "/api/beanie/sweep",
@@ -368,6 +384,52 @@ fn the_platform_endpoints_answer_as_the_cli_and_conserve_momentum() {
         "json",
     ]);
     assert!(i == cli, "the inputs differ from the CLI's");
+
+    let (code, hb) = s.post(
+        "/api/platform/harmonic-balance",
+        r#"{"amplitude": [0.3, 0.3], "phase": 1.0, "center": [0.5, -0.5]}"#,
+    );
+    assert_eq!(code, 200, "{hb}");
+    assert_eq!(
+        hb,
+        json(&[
+            "platform",
+            "harmonic-balance",
+            "--amplitude",
+            "0.3,0.3",
+            "--phase",
+            "1.0",
+            "--center",
+            "0.5,-0.5",
+            "--format",
+            "json",
+        ])
+    );
+    let (code, d) = s.post(
+        "/api/platform/drive",
+        r#"{"shape0": [-0.6, -0.15], "amplitude": 0.0005, "frequency": 1, "phase": 1.57, "phase_rate": 0.0314, "t_end": 10, "dt": 0.5}"#,
+    );
+    assert_eq!(code, 200, "{d}");
+    let cli = json(&[
+        "platform",
+        "drive",
+        "--shape0=-0.6,-0.15",
+        "--amplitude",
+        "0.0005",
+        "--frequency",
+        "1",
+        "--phase",
+        "1.57",
+        "--phase-rate",
+        "0.0314",
+        "--t-end",
+        "10",
+        "--dt",
+        "0.5",
+        "--format",
+        "json",
+    ]);
+    assert!(d == cli, "the drive differs from the CLI's: {d} against {cli}");
 
     // d(−A_ext) on a grid: the CLI's value at a grid point; det A_ext vanishes on α1 = −α2
     let (code, m) = s.post("/api/platform/curvature", r#"{"grid": 21}"#);
@@ -488,6 +550,17 @@ fn bad_input_is_a_400_with_the_clis_message() {
     assert!(bad("/api/snake/curvature", r#"{"grid": 1}"#).contains("grid"));
     assert!(bad("/api/snake/curvature", r#"{"components": ["neg_dA_z"]}"#).contains("invalid component 'neg_dA_z'"));
     assert!(bad("/api/platform/curvature", r#"{"components": ["det"]}"#).contains("invalid component 'det'"));
+    assert_eq!(
+        bad("/api/beanie/stability", r#"{"params": {"B": 0}}"#),
+        cli_error(&["beanie", "stability", "--param", "B=0"])
+    );
+    assert_eq!(
+        bad(
+            "/api/platform/drive",
+            r#"{"shape0": [0.3, -0.4], "amplitude": 0.5, "frequency": -1, "phase": 0, "t_end": 4}"#
+        ),
+        "invalid frequency '-1.0': must be positive"
+    );
     assert!(
         bad(
             "/api/platform/inputs",
@@ -541,6 +614,11 @@ fn oversized_requests_are_refused_naming_the_limit() {
             "/api/beanie/sweep",
             r#"{"frequencies": "50:100:1000", "t_end": 2000}"#,
             "forcing periods in all",
+        ),
+        (
+            "/api/platform/drive",
+            r#"{"shape0": [0.3, -0.4], "amplitude": 0.5, "frequency": 1, "phase": 0, "t_end": 2000, "dt": 0.01}"#,
+            "limit of 20000",
         ),
         (
             "/api/beanie/simulate",
