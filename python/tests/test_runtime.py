@@ -35,7 +35,9 @@ def _ticks_during(call):
 
 def test_gil_released_in_batches():
     s = locomech.Snake()
-    n = 2000
+    # enough gaits that the call lasts several switch intervals (2000 took 16 ms once each
+    # cycle became a spectral quadrature)
+    n = 20000
     b = np.linspace(0.2, 1.0, n)
     t0 = time.perf_counter()
     s.gaits(b, b, math.pi / 2)
