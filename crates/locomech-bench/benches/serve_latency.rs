@@ -1,6 +1,6 @@
 //! Latency of the explorer's API (`locomech serve`) under concurrent clients:
 //! `cargo bench -p locomech-bench --bench serve_latency` (after
-//! `cargo build --release -p locomech-cli`).
+//! `cargo build --release -p locomech-cli --features serve`).
 //!
 //! Starts `locomech serve --port 0` (`$LOCOMECH_BIN`, else the release binary of the target
 //! folder), then with `$SERVE_CLIENTS` (default 10) client threads, each on its own keep-alive
@@ -125,7 +125,7 @@ fn main() {
     let bin = binary();
     assert!(
         bin.exists(),
-        "no binary at {} (cargo build --release -p locomech-cli)",
+        "no binary at {} (cargo build --release -p locomech-cli --features serve)",
         bin.display()
     );
     let mut child = Command::new(&bin)

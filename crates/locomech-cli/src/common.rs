@@ -20,6 +20,7 @@ impl Ui {
     }
 
     /// Whether `--verbose` was given.
+    #[cfg(feature = "serve")]
     pub fn verbose(&self) -> bool {
         self.verbose
     }

@@ -32,7 +32,26 @@ mod platform;
 mod plots;
 mod reproduce;
 mod robot;
+#[cfg(feature = "serve")]
 mod serve;
+#[cfg(not(feature = "serve"))]
+mod serve {
+    //! `locomech serve` in a build without the `serve` feature: says how to get it.
+
+    /// Arguments of `locomech serve` (this build has no server, so any are taken).
+    #[derive(clap::Args, Debug)]
+    pub struct ServeArgs {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+        rest: Vec<String>,
+    }
+
+    /// Fails, naming the feature.
+    pub fn run(_: ServeArgs, _: &crate::common::Ui) -> anyhow::Result<std::process::ExitCode> {
+        anyhow::bail!(
+            "this locomech was built without the explorer: build it with the `serve` feature (cargo run --release --features locomech-cli/serve -- serve, or cargo install --path crates/locomech-cli --features serve)"
+        )
+    }
+}
 mod snake;
 mod study;
 mod swim;

@@ -17,7 +17,9 @@ mod readme;
 mod resume;
 mod robot_oracle;
 mod robots;
+#[cfg(feature = "serve")]
 mod serve;
+mod serve_feature;
 mod slurm;
 mod snake_cli;
 mod study;
