@@ -1,7 +1,7 @@
 //! The explorer's JSON endpoints for the snake and the beanie (the sweep jobs are in
 //! `jobs.rs`). Each answers with the document of the CLI command it mirrors.
 
-use super::{ApiError, AppStateRef, Limits, bytes_body, compute, grid_body, json_body, parse_body};
+use super::{ApiError, AppStateRef, Limits, bytes_body, compute, grid_body, json_body, known_params, parse_body};
 use crate::beanie::{Platform, initial_state, platform_law, simulation_json};
 use crate::snake::{check_rtol, connection_json, evaluate_gait};
 use anyhow::anyhow;
@@ -9,12 +9,13 @@ use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::response::Response;
 use clap::ValueEnum;
-use locomech::connection::grid::ShapeGrid;
 use locomech::connection::optimal::Region;
 use locomech::figures::curvature_field;
 use locomech::gait::{EllipseGait, Gait, trajectory};
+use locomech::lie::Pose;
 use locomech::model::AnyChain;
 use locomech::ode::OdeOptions;
+use locomech::system::Body;
 use locomech::system::beanie::{Beanies, Request};
 use locomech::system::kinematic::KinematicChain;
 use locomech::system::wheeled_chain::{BodyFrame, WheeledChain};
@@ -209,34 +210,38 @@ pub async fn snake_gait(state: AppStateRef, body: Result<Bytes, BytesRejection>)
     .await
 }
 
-/// The most periods of one trajectory.
-const MAX_CYCLES: usize = 20;
+/// Each body's centre and heading in the plane, `[x, y, heading]`, for a body frame at pose `g`
+/// relative to a frame at `origin` (the platform's position, or zero).
+pub fn links_in_plane(bodies: &[Body<f64, 2>], g: &Pose<f64>, origin: [f64; 2]) -> Vec<[f64; 3]> {
+    let (s, c) = g.theta.sin_cos();
+    bodies
+        .iter()
+        .map(|body| {
+            let p = body.position;
+            [
+                origin[0] + g.x + c * p[0] - s * p[1],
+                origin[1] + g.y + s * p[0] + c * p[1],
+                g.theta + body.heading,
+            ]
+        })
+        .collect()
+}
+
+/// Each link's wheel, `[position, angle]`, or `None`.
+pub fn wheels_of(chain: &WheeledChain<2>) -> Vec<Option<[f64; 2]>> {
+    chain
+        .links()
+        .iter()
+        .map(|l| l.wheel.map(|w| [w.position, w.angle]))
+        .collect()
+}
 
 /// `POST /api/snake/trajectory`: the robot's motion along a gait, for the animation:
 /// `t`, `shape`, `pose` (the body frame's `[x, y, θ]`) and, per sample, each link's centre and
 /// heading in the plane (`links`: `[x, y, heading]`), with the link lengths and wheels.
 pub async fn snake_trajectory(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
     let req: GaitReq = parse_body(body, &state.limits)?;
-    let limits = state.limits;
-    let cycles = req.cycles.unwrap_or(2);
-    let per_cycle = req.samples.unwrap_or(120);
-    if cycles == 0 || per_cycle < 2 {
-        return Err(ApiError::Bad(
-            "invalid request: cycles must be at least 1 and samples at least 2".into(),
-        ));
-    }
-    if cycles > MAX_CYCLES {
-        return Err(ApiError::Limit(format!(
-            "cycles {cycles} exceeds the limit of {MAX_CYCLES}"
-        )));
-    }
-    if cycles.saturating_mul(per_cycle) > limits.max_samples {
-        return Err(ApiError::Limit(format!(
-            "cycles × samples = {} exceeds the limit of {} samples",
-            cycles.saturating_mul(per_cycle),
-            limits.max_samples
-        )));
-    }
+    let (cycles, per_cycle) = state.limits.path(req.cycles, req.samples)?;
     let st = state.0.clone();
     compute(&state, move || {
         let chain = st.snakes.get(req.frame.as_deref())?;
@@ -245,28 +250,10 @@ pub async fn snake_trajectory(state: AppStateRef, body: Result<Bytes, BytesRejec
         let path = trajectory(chain, &gait, cycles, per_cycle, &opts).map_err(ApiError::bad)?;
         let links: Vec<Vec<[f64; 3]>> = path
             .iter()
-            .map(|(_, b, g)| {
-                let (s, c) = g.theta.sin_cos();
-                chain
-                    .bodies_in_frame(&SVector::from(*b))
-                    .iter()
-                    .map(|body| {
-                        let p = body.position;
-                        [
-                            g.x + c * p[0] - s * p[1],
-                            g.y + s * p[0] + c * p[1],
-                            g.theta + body.heading,
-                        ]
-                    })
-                    .collect()
-            })
+            .map(|(_, b, g)| links_in_plane(&chain.bodies_in_frame(&SVector::from(*b)), g, [0.0, 0.0]))
             .collect();
-        let wheels: Vec<Option<[f64; 2]>> = match chain.as_wheeled() {
-            Some(w) => w
-                .links()
-                .iter()
-                .map(|l| l.wheel.map(|w| [w.position, w.angle]))
-                .collect(),
+        let wheels = match chain.as_wheeled() {
+            Some(w) => wheels_of(w),
             None => vec![None; chain.lengths().len()],
         };
         Ok(json_body(&json!({
@@ -314,15 +301,8 @@ pub fn components(asked: Option<&[String]>, known: &[&'static str]) -> Result<Ve
 /// row-major with α2 along the rows, `null` where masked; `components` chooses which).
 pub async fn snake_curvature(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
     let req: CurvatureReq = parse_body(body, &state.limits)?;
-    let n = req.grid.unwrap_or(101);
-    if n > state.limits.max_grid {
-        return Err(ApiError::Limit(format!(
-            "grid {n} exceeds the limit of {} points per axis",
-            state.limits.max_grid
-        )));
-    }
-    let [lo, hi] = req.range.unwrap_or([-FRAC_PI_2, FRAC_PI_2]);
-    let grid = ShapeGrid::new(lo, hi, n).map_err(ApiError::bad)?;
+    let grid = state.limits.grid(req.grid, req.range)?;
+    let (n, lo, hi) = (grid.n(), grid.lo(), grid.hi());
     let names = ["neg_dA_x", "neg_dA_y", "neg_dA_theta"];
     let wanted = components(req.components.as_deref(), &names)?;
     let st = state.0.clone();
@@ -378,13 +358,7 @@ pub async fn snake_curvature(state: AppStateRef, body: Result<Bytes, BytesReject
 pub fn beanie_system(
     params: &BTreeMap<String, f64>,
 ) -> Result<(locomech::system::beanie::BeanieParams, f64), ApiError> {
-    let names = crate::beanie::PARAM_NAMES;
-    if let Some(k) = params.keys().find(|k| !names.contains(&k.as_str())) {
-        return Err(ApiError::Bad(format!(
-            "unknown parameter '{k}' (known: {})",
-            names.join(", ")
-        )));
-    }
+    known_params(params, &crate::beanie::PARAM_NAMES)?;
     crate::beanie::system(params).map_err(ApiError::bad)
 }
 
@@ -444,13 +418,7 @@ pub async fn beanie_simulate(state: AppStateRef, body: Result<Bytes, BytesReject
     let law = platform_law(platform, req.amplitude, req.frequency, "").map_err(ApiError::bad)?;
     let t_end = check_t_end(req.t_end.unwrap_or(100.0), max_t_end, "t_end")?;
     if let Some(w) = req.frequency.filter(|w| w.is_finite() && *w > 0.0) {
-        let periods = w * t_end / std::f64::consts::TAU;
-        if periods > state.limits.max_periods {
-            return Err(ApiError::Limit(format!(
-                "ω T / 2π = {periods:.3e} forcing periods, over the limit of {:e}",
-                state.limits.max_periods
-            )));
-        }
+        state.limits.periods(w, t_end)?;
     }
     let samples = req.samples.unwrap_or(501);
     if samples < 2 {

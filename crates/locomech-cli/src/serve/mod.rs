@@ -26,7 +26,10 @@ use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use clap::Args;
+use locomech::connection::grid::ShapeGrid;
 use serde::de::DeserializeOwned;
+use std::collections::BTreeMap;
+use std::f64::consts::FRAC_PI_2;
 use std::net::{IpAddr, SocketAddr};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -90,6 +93,70 @@ impl Default for Limits {
             max_jobs: 2,
             max_body: MAX_BODY,
         }
+    }
+}
+
+/// The most periods of one trajectory or motion.
+pub const MAX_CYCLES: usize = 20;
+
+impl Limits {
+    /// The periods and samples per period of a trajectory (defaults 2 and 120), checked.
+    pub fn path(&self, cycles: Option<usize>, samples: Option<usize>) -> Result<(usize, usize), ApiError> {
+        let (cycles, per_cycle) = (cycles.unwrap_or(2), samples.unwrap_or(120));
+        if cycles == 0 || per_cycle < 2 {
+            return Err(ApiError::Bad(
+                "invalid request: cycles must be at least 1 and samples at least 2".into(),
+            ));
+        }
+        if cycles > MAX_CYCLES {
+            return Err(ApiError::Limit(format!(
+                "cycles {cycles} exceeds the limit of {MAX_CYCLES}"
+            )));
+        }
+        let total = cycles.saturating_mul(per_cycle);
+        if total > self.max_samples {
+            return Err(ApiError::Limit(format!(
+                "cycles × samples = {total} exceeds the limit of {} samples",
+                self.max_samples
+            )));
+        }
+        Ok((cycles, per_cycle))
+    }
+
+    /// The shape grid of a map request (default 101 points over `[−π/2, π/2]`), checked.
+    pub fn grid(&self, n: Option<usize>, range: Option<[f64; 2]>) -> Result<ShapeGrid, ApiError> {
+        let n = n.unwrap_or(101);
+        if n > self.max_grid {
+            return Err(ApiError::Limit(format!(
+                "grid {n} exceeds the limit of {} points per axis",
+                self.max_grid
+            )));
+        }
+        let [lo, hi] = range.unwrap_or([-FRAC_PI_2, FRAC_PI_2]);
+        ShapeGrid::new(lo, hi, n).map_err(ApiError::bad)
+    }
+
+    /// Checks the forcing periods `ω T / 2π` of one run.
+    pub fn periods(&self, omega: f64, t_end: f64) -> Result<(), ApiError> {
+        let periods = omega * t_end / std::f64::consts::TAU;
+        if periods > self.max_periods {
+            return Err(ApiError::Limit(format!(
+                "ω T / 2π = {periods:.3e} forcing periods, over the limit of {:e}",
+                self.max_periods
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Checks that every parameter of a request is one of `known` (the CLI's `--param` names).
+pub fn known_params(params: &BTreeMap<String, f64>, known: &[&str]) -> Result<(), ApiError> {
+    match params.keys().find(|k| !known.contains(&k.as_str())) {
+        Some(k) => Err(ApiError::Bad(format!(
+            "unknown parameter '{k}' (known: {})",
+            known.join(", ")
+        ))),
+        None => Ok(()),
     }
 }
 

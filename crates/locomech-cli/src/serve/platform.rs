@@ -2,7 +2,8 @@
 //! connection at a shape, `d(−A_ext)` over a grid, the platform inputs a gait requires, and the
 //! motion of robot and platform together.
 
-use super::{ApiError, AppStateRef, bytes_body, compute, grid_body, json_body, parse_body};
+use super::api::{links_in_plane, wheels_of};
+use super::{ApiError, AppStateRef, bytes_body, compute, grid_body, json_body, known_params, parse_body};
 use crate::platform::{PARAM_NAMES, check_drive, connection_json2, system};
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -10,7 +11,7 @@ use axum::response::Response;
 use locomech::analysis::drive::{DriveOptions, PlatformInputs, drive_each};
 use locomech::analysis::harmonic::harmonic_balance;
 use locomech::connection::LocalConnection;
-use locomech::connection::grid::{ShapeGrid, evaluate};
+use locomech::connection::grid::evaluate;
 use locomech::connection::rotated::Rotated;
 use locomech::figures::curvature_field;
 use locomech::gait::{EllipseGait, Gait, push_each, trajectory};
@@ -21,7 +22,6 @@ use nalgebra::{SMatrix, SVector};
 use serde::Deserialize;
 use serde_json::json;
 use std::collections::BTreeMap;
-use std::f64::consts::FRAC_PI_2;
 
 /// The integration tolerances of `platform inputs`.
 const INPUT_TOLERANCES: (f64, f64) = (1e-11, 1e-13);
@@ -29,12 +29,7 @@ const INPUT_TOLERANCES: (f64, f64) = (1e-11, 1e-13);
 /// The paper's robot on its platform from a request's parameters (`{"Ml": 1, "Mp": 2, …}`),
 /// checked as `--param` is.
 fn platform_system(params: &BTreeMap<String, f64>) -> Result<OnPlatform<WheeledChain, 3>, ApiError> {
-    if let Some(k) = params.keys().find(|k| !PARAM_NAMES.contains(&k.as_str())) {
-        return Err(ApiError::Bad(format!(
-            "unknown parameter '{k}' (known: {})",
-            PARAM_NAMES.join(", ")
-        )));
-    }
+    known_params(params, &PARAM_NAMES)?;
     system(params).map_err(ApiError::bad)
 }
 
@@ -89,15 +84,8 @@ struct CurvatureReq {
 /// drive the shape.
 pub async fn curvature(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
     let req: CurvatureReq = parse_body(body, &state.limits)?;
-    let n = req.grid.unwrap_or(101);
-    if n > state.limits.max_grid {
-        return Err(ApiError::Limit(format!(
-            "grid {n} exceeds the limit of {} points per axis",
-            state.limits.max_grid
-        )));
-    }
-    let [lo, hi] = req.range.unwrap_or([-FRAC_PI_2, FRAC_PI_2]);
-    let grid = ShapeGrid::new(lo, hi, n).map_err(ApiError::bad)?;
+    let grid = state.limits.grid(req.grid, req.range)?;
+    let (n, lo, hi) = (grid.n(), grid.lo(), grid.hi());
     let sys = platform_system(&req.params)?;
     let names = ["neg_dA_ext_u", "neg_dA_ext_v", "det_normalised"];
     let wanted = super::api::components(req.components.as_deref(), &names)?;
@@ -207,9 +195,6 @@ pub async fn inputs(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> 
     .await
 }
 
-/// The most periods of one motion.
-const MAX_CYCLES: usize = 20;
-
 /// `POST /api/platform/motion`: the robot and its platform moving together along a gait, from
 /// rest: the robot's pose relative to the platform (`pose`, the kinematic reconstruction), the
 /// platform's position in the plane (`platform`, `ẋ_p = −Rot(θ) A_ext ḃ` integrated by the
@@ -217,25 +202,7 @@ const MAX_CYCLES: usize = 20;
 /// plane (`links`).
 pub async fn motion(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
     let req: GaitReq = parse_body(body, &state.limits)?;
-    let cycles = req.cycles.unwrap_or(2);
-    let per_cycle = req.samples.unwrap_or(120);
-    if cycles == 0 || per_cycle < 2 {
-        return Err(ApiError::Bad(
-            "invalid request: cycles must be at least 1 and samples at least 2".into(),
-        ));
-    }
-    if cycles > MAX_CYCLES {
-        return Err(ApiError::Limit(format!(
-            "cycles {cycles} exceeds the limit of {MAX_CYCLES}"
-        )));
-    }
-    if cycles.saturating_mul(per_cycle) > state.limits.max_samples {
-        return Err(ApiError::Limit(format!(
-            "cycles × samples = {} exceeds the limit of {} samples",
-            cycles.saturating_mul(per_cycle),
-            state.limits.max_samples
-        )));
-    }
+    let (cycles, per_cycle) = state.limits.path(req.cycles, req.samples)?;
     let sys = platform_system(&req.params)?;
     let gait = req.gait()?;
     compute(&state, move || {
@@ -265,21 +232,7 @@ pub async fn motion(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> 
         let links: Vec<Vec<[f64; 3]>> = path
             .iter()
             .zip(&platform)
-            .map(|((_, b, g), p)| {
-                let (s, c) = g.theta.sin_cos();
-                chain
-                    .bodies_in_frame(&SVector::from(*b))
-                    .iter()
-                    .map(|body| {
-                        let q = body.position;
-                        [
-                            p[0] + g.x + c * q[0] - s * q[1],
-                            p[1] + g.y + s * q[0] + c * q[1],
-                            g.theta + body.heading,
-                        ]
-                    })
-                    .collect()
-            })
+            .map(|((_, b, g), p)| links_in_plane(&chain.bodies_in_frame(&SVector::from(*b)), g, *p))
             .collect();
         Ok(json_body(&json!({
             "t": path.iter().map(|s| s.0).collect::<Vec<_>>(),
@@ -289,7 +242,7 @@ pub async fn motion(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> 
             "velocity": (0..path.len()).map(|k| body[k % per_cycle]).collect::<Vec<_>>(),
             "links": links,
             "lengths": chain.lengths(),
-            "wheels": chain.links().iter().map(|l| l.wheel.map(|w| [w.position, w.angle])).collect::<Vec<_>>(),
+            "wheels": wheels_of(chain),
             "period": gait.period(),
             "total_mass": sys.total_mass(),
         })))
@@ -352,13 +305,7 @@ pub async fn drive(state: AppStateRef, body: Result<Bytes, BytesRejection>) -> R
             state.limits.max_samples
         )));
     }
-    let periods = req.frequency * req.t_end / std::f64::consts::TAU;
-    if periods > state.limits.max_periods {
-        return Err(ApiError::Limit(format!(
-            "ω T / 2π = {periods:.3e} forcing periods, over the limit of {:e}",
-            state.limits.max_periods
-        )));
-    }
+    state.limits.periods(req.frequency, req.t_end)?;
     compute(&state, move || {
         let mut series = Vec::new();
         let opts = DriveOptions {

@@ -591,6 +591,74 @@ fn bad_input_is_a_400_with_the_clis_message() {
 }
 
 #[test]
+fn extreme_magnitudes_get_answers_or_one_line_errors() {
+    let s = Server::start(&[]);
+    for (path, body, want) in [
+        ("/api/snake/gait", r#"{"amplitude": [1e300, 1], "phase": 0}"#, 400),
+        (
+            "/api/snake/gait",
+            r#"{"amplitude": [1e-300, 1e-300], "phase": 1, "center": [0.5, -0.5]}"#,
+            200,
+        ),
+        ("/api/snake/gait", r#"{"amplitude": [1e-300, 1e-300], "phase": 1}"#, 400),
+        (
+            "/api/snake/gait",
+            r#"{"amplitude": [1, 1], "phase": 0, "frequency": 1e-300}"#,
+            400,
+        ),
+        ("/api/snake/connection", r#"{"shape": [1e300, -1e-300]}"#, 200),
+        ("/api/snake/curvature", r#"{"grid": 41, "range": [-1e300, 1e300]}"#, 200),
+        (
+            "/api/beanie/simulate",
+            r#"{"initial": {"phi": 1e308}, "t_end": 10}"#,
+            400,
+        ),
+        (
+            "/api/beanie/simulate",
+            r#"{"params": {"m": 1e300, "B": 1e-300}, "t_end": 10}"#,
+            400,
+        ),
+        (
+            "/api/beanie/simulate",
+            r#"{"params": {"m": 1e-3, "B": 1e3}, "t_end": 10}"#,
+            200,
+        ),
+        ("/api/beanie/sweep", r#"{"frequencies": "1e-300:1e300:10"}"#, 400),
+        (
+            "/api/platform/connection",
+            r#"{"shape": [1e300, 0], "params": {"Mp": 1e300}}"#,
+            200,
+        ),
+        (
+            "/api/snake/gait",
+            &format!("{}1{}", "[".repeat(10_000), "]".repeat(10_000)),
+            400,
+        ),
+    ] {
+        let (code, v) = s.post(path, body);
+        assert_eq!(code, want, "{path} {}: {v}", &body[..body.len().min(80)]);
+        if code == 400 {
+            assert!(!v["error"].as_str().unwrap().contains('\n'), "{v}");
+        } else {
+            // every number of an answer is finite (JSON has no NaN: a non-finite value would be null)
+            let text = v.to_string();
+            assert!(!text.contains("NaN") && !text.contains("inf"), "{path}: {text:.200}");
+        }
+    }
+    assert_eq!(s.get("/api/jobs/99999999999999999999999").0, 404);
+    assert_eq!(s.get("/api/info").0, 200);
+    // a second server on the same port says why it cannot start
+    let port = s.base.rsplit(':').next().unwrap();
+    let out = crate::common::locomech(&["serve", "--port", port]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("could not listen on 127.0.0.1:") && err.lines().count() == 1,
+        "{err}"
+    );
+}
+
+#[test]
 fn oversized_requests_are_refused_naming_the_limit() {
     let s = Server::start(&[]);
     let huge = format!(

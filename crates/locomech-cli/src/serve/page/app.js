@@ -228,24 +228,30 @@ function heatmap(canvas, m, values, barLabel, log) {
   const ctx = clear(canvas);
   const n = m.grid.n;
   // the colour scale: symmetric, at the 98th percentile of |value| (the fields diverge at
-  // singular sets), linear or symmetric-logarithmic about the median magnitude
-  const mags = values.filter((v) => v !== null).map(Math.abs).sort((a, b) => a - b);
-  const limit = mags.length ? mags[Math.min(mags.length - 1, Math.floor(0.98 * mags.length))] || 1 : 1;
-  const v0 = Math.max(mags.length ? mags[Math.floor(0.5 * mags.length)] : 1, limit * 1e-6) / 4;
-  const toUnit = (v) => (log ? (Math.sign(v) * Math.log1p(Math.abs(v) / v0)) / Math.log1p(limit / v0) : v / limit);
-  const fromUnit = (t) => (log ? Math.sign(t) * v0 * Math.expm1(Math.abs(t) * Math.log1p(limit / v0)) : t * limit);
-  const img = ctx.createImageData(n, n);
-  for (let i2 = 0; i2 < n; i2++) {
-    for (let i1 = 0; i1 < n; i1++) {
-      const v = values[i2 * n + i1];
-      const [r, g, b] = v === null ? [120, 120, 120] : limit > 0 ? diverging(toUnit(v)) : [247, 247, 247];
-      const p = 4 * ((n - 1 - i2) * n + i1); // α2 upwards
-      img.data[p] = r; img.data[p + 1] = g; img.data[p + 2] = b; img.data[p + 3] = 255;
+  // singular sets), linear or symmetric-logarithmic about the median magnitude; the image is
+  // made once per map, field and scale (a slider only redraws the gait on top)
+  const sig = `${barLabel} ${log}`;
+  if (!m.rendered || m.rendered.sig !== sig) {
+    const mags = values.filter((v) => v !== null).map(Math.abs).sort((a, b) => a - b);
+    const limit = mags.length ? mags[Math.min(mags.length - 1, Math.floor(0.98 * mags.length))] || 1 : 1;
+    const v0 = Math.max(mags.length ? mags[Math.floor(0.5 * mags.length)] : 1, limit * 1e-6) / 4;
+    const toUnit = (v) => (log ? (Math.sign(v) * Math.log1p(Math.abs(v) / v0)) / Math.log1p(limit / v0) : v / limit);
+    const img = new ImageData(n, n);
+    for (let i2 = 0; i2 < n; i2++) {
+      for (let i1 = 0; i1 < n; i1++) {
+        const v = values[i2 * n + i1];
+        const [r, g, b] = v === null ? [120, 120, 120] : limit > 0 ? diverging(toUnit(v)) : [247, 247, 247];
+        const p = 4 * ((n - 1 - i2) * n + i1); // α2 upwards
+        img.data[p] = r; img.data[p + 1] = g; img.data[p + 2] = b; img.data[p + 3] = 255;
+      }
     }
+    const off = document.createElement("canvas");
+    off.width = n; off.height = n;
+    off.getContext("2d").putImageData(img, 0, 0);
+    m.rendered = { sig, off, limit, v0, toUnit };
   }
-  const off = document.createElement("canvas");
-  off.width = n; off.height = n;
-  off.getContext("2d").putImageData(img, 0, 0);
+  const { off, limit, v0, toUnit } = m.rendered;
+  const fromUnit = (t) => (log ? Math.sign(t) * v0 * Math.expm1(Math.abs(t) * Math.log1p(limit / v0)) : t * limit);
   const box = { x0: 62, y0: 12, w: 400, h: 400 };
   ctx.imageSmoothingEnabled = false;
   ctx.drawImage(off, box.x0, box.y0, box.w, box.h);
