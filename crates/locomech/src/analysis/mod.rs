@@ -1,7 +1,9 @@
 //! Analyses built on the engines and robots: harmonic balance of the heading along a gait,
 //! driving a passive robot with platform inputs, designing least-effort platform inputs, (for
-//! the beanie) stability and frequency responses, and swimmers in a moving fluid.
+//! the beanie) stability, frequency responses and the small-amplitude theory of its band, and
+//! swimmers in a moving fluid.
 
+pub mod band;
 pub mod design;
 pub mod drive;
 pub mod frequency;

@@ -1092,15 +1092,37 @@ pub struct ForwardMomentum {
     pub stats: crate::ode::OdeStats,
 }
 
-/// The forward momentum `J_LT` of one beanie on a driven platform at the request's times,
-/// from the smallest system that determines it.
+/// The equations of one beanie on a platform driven by a rotated law, on `[φ, u, θ̇, φ̇]`: the
+/// rotor angle, then the quasi-velocities (forward speed relative to the platform, heading
+/// rate, rotor rate).
 ///
 /// Under the rotated laws the platform turns with the beanie, so the equations in
 /// quasi-velocities depend neither on the beanie's position and heading nor on the platform's
-/// position: they are integrated on `[φ, u, θ̇, φ̇]` alone ([`reduced::Ignoring`] at the
-/// identity pose), and `J_LT`, invariant too, is read there. Under the fixed-axis law the
-/// heading matters, and the run is [`simulate_one_reduced`]'s. The frequency sweeps use this;
-/// the tests hold it to [`simulate_one`].
+/// position: [`reduced::Ignoring`] at the identity pose keeps the rotor angle alone.
+pub type Shape<'a> = reduced::Ignoring<'a, Beanies<1>, PlatformDrive<1>, 6, 1, 2, 3, 1>;
+
+/// The [`Shape`] equations of `sys` under `drive`; `None` for the fixed-axis law, under which
+/// the heading matters.
+pub fn shape_system<'a>(sys: &'a Beanies<1>, drive: &'a PlatformDrive<1>) -> Option<Shape<'a>> {
+    if drive.law() == DriveLaw::FixedSine {
+        return None;
+    }
+    reduced::Ignoring::new(Reduced::new(sys, drive), SVector::zeros(), [3])
+}
+
+/// `J_LT` at time `t` and [`Shape`] state `y = [φ, u, θ̇, φ̇]` (the absolute forward velocity,
+/// platform included, times `m`): `NaN` when it is not finite.
+pub fn shape_momentum(shape: &Shape<'_>, sys: &Beanies<1>, t: f64, y: &[f64; 4]) -> f64 {
+    let (q_r, nu) = Shape::split(y);
+    let q = shape.configuration(&q_r);
+    let v = shape.reduced().velocities(t, &q, &nu);
+    sys.momenta(0, &q, &v).map_or(f64::NAN, |m| m.j_lt)
+}
+
+/// The forward momentum `J_LT` of one beanie on a driven platform at the request's times,
+/// from the smallest system that determines it: [`Shape`] under the rotated laws; under the
+/// fixed-axis law the heading matters, and the run is [`simulate_one_reduced`]'s. The
+/// frequency sweeps use this; the tests hold it to [`simulate_one`].
 ///
 /// # Errors
 /// As [`simulate`].
@@ -1109,9 +1131,7 @@ pub fn forward_momentum(
     drive: &PlatformDrive<1>,
     req: &Request<6>,
 ) -> Result<ForwardMomentum, SimulationError> {
-    // the rotor angle φ is the one coordinate the equations see
-    let shape = reduced::Ignoring::<_, _, 6, 1, 2, 3, 1>::new(Reduced::new(sys, drive), SVector::zeros(), [3]);
-    let Some(shape) = shape.filter(|_| drive.law() != DriveLaw::FixedSine) else {
+    let Some(shape) = shape_system(sys, drive) else {
         let sim = simulate_one_reduced(sys, &PlatformLaw::Driven(*drive), req)?;
         let samples = sim
             .samples
@@ -1137,10 +1157,7 @@ pub fn forward_momentum(
         .samples
         .iter()
         .map(|(t, y)| {
-            let (q_r, nu) = reduced::Ignoring::<Beanies<1>, PlatformDrive<1>, 6, 1, 2, 3, 1>::split(y);
-            let q = shape.configuration(&q_r);
-            let v = shape.reduced().velocities(*t, &q, &nu);
-            let j = sys.momenta(0, &q, &v).map_or(f64::NAN, |m| m.j_lt);
+            let j = shape_momentum(&shape, sys, *t, y);
             if j.is_finite() {
                 Ok((*t, j))
             } else {

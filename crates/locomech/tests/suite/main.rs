@@ -4,6 +4,7 @@
 
 #![allow(clippy::unwrap_used)] // a test: an unwrap that fails is a failing test
 
+mod band;
 mod beanie;
 mod beanie_reduction;
 mod chain_oracle;
