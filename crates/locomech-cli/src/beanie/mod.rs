@@ -1,6 +1,7 @@
 //! `locomech beanie …`: the Chaplygin beanie on a platform, and (with `--robot`) any
 //! mechanical system of a robot file.
 
+mod analyze;
 mod general;
 
 use crate::common::Ui;
@@ -169,6 +170,11 @@ enum BeanieCommand {
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
         format: Format,
+    },
+    /// The band, the growth law and the stability of the undulation on a shaken platform.
+    Analyze {
+        #[command(subcommand)]
+        command: analyze::AnalyzeCommand,
     },
     /// The passive stability result: asymptotic J_LT, linearisation, Routh–Hurwitz.
     Stability {
@@ -458,6 +464,7 @@ pub fn run(args: BeanieArgs, ui: &Ui) -> Result<ExitCode> {
                 ui,
             )
         }
+        BeanieCommand::Analyze { command } => analyze::run(command),
         BeanieCommand::Stability { params, phi0, format } => {
             let (beanie, mm) = match params.system()? {
                 BeanieSystem::Paper(b, m) => (b, m),

@@ -71,3 +71,97 @@ fn sweep_and_stability() {
     assert_eq!(s["eigenvalues"].as_array().unwrap().len(), 3);
     assert!(s["r_c"].is_number());
 }
+
+#[test]
+fn analyze_band_growth_and_floquet() {
+    let v = json(&["beanie", "analyze", "band", "--param", "C=0.5", "--format", "json"]);
+    // the band from the rate's sign changes is [ω_nat, ω_mod]
+    assert!((f(&v["band"][0]) - f(&v["omega_nat"])).abs() < 1e-9);
+    assert!((f(&v["band"][1]) - 3f64.sqrt()).abs() < 1e-9);
+    let primary = crate::common::entry(&v["resonances"], |r| r["order"] == 1);
+    assert!((f(&primary["omega"]) - (1.0f64 + 1.0 / 1.5).sqrt()).abs() < 1e-9);
+    let c = json(&[
+        "beanie",
+        "analyze",
+        "band",
+        "--param",
+        "C=0.5",
+        "--check",
+        "0.5:2.2:5",
+        "--format",
+        "json",
+    ]);
+    let points = c["check"]["points"].as_array().unwrap();
+    assert_eq!(points.len(), 5);
+    assert!(points.iter().all(|p| p["agree"] == true), "{points:?}");
+    let g = json(&[
+        "beanie",
+        "analyze",
+        "growth",
+        "--param",
+        "C=0.5",
+        "--frequency",
+        "1.3",
+        "--t-end",
+        "2000",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(g["law"]["p"], 2.0);
+    assert!((f(&g["long_run"]["exponent"]) - 1.0 / 3.0).abs() < 0.02);
+    assert!((f(&g["long_run"]["rate"]) / f(&g["law"]["asymptotic_rate"]) - 1.0).abs() < 0.01);
+    let q = json(&[
+        "beanie",
+        "analyze",
+        "floquet",
+        "--param",
+        "C=0.5",
+        "--frequency",
+        "1.3",
+        "--amplitude",
+        "1",
+        "--t-end",
+        "600",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(q["verdict"], "stable");
+    assert!(f(&q["J_LT"]) > 0.0 && f(&q["spectral_radius"]) < 1.0);
+    assert_eq!(q["multipliers"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn analyze_refuses_bad_requests_in_one_line() {
+    for args in [
+        &["beanie", "analyze", "band", "--param", "B=0"][..],
+        &["beanie", "analyze", "growth", "--frequency", "1.3", "--amplitude", "-1"],
+        &[
+            "beanie",
+            "analyze",
+            "growth",
+            "--frequency",
+            "1.3",
+            "--amplitude",
+            "1e9",
+        ],
+        &["beanie", "analyze", "growth", "--frequency", "1.3", "--t-end", "1e7"],
+        &["beanie", "analyze", "growth", "--frequency", "1.3", "--t-end", "20"],
+        &["beanie", "analyze", "growth", "--frequency", "0"],
+        &[
+            "beanie",
+            "analyze",
+            "floquet",
+            "--frequency",
+            "1.2247448713915890",
+            "--momentum",
+            "0",
+        ],
+        &["beanie", "analyze", "floquet", "--frequency", "1.3", "--rtol", "1"],
+    ] {
+        let out = crate::common::locomech(args);
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}

@@ -29,10 +29,11 @@
 // Indexing cannot panic here: fixed four-component states and 4 × 4 matrices.
 #![allow(clippy::indexing_slicing)]
 
+use crate::analysis::floquet::{FloquetError, PeriodicOrbit, shoot};
 use crate::dynamics::DynamicsError;
 use crate::ode::{OdeError, OdeOptions, OdeSystem, Sampler, integrate, linspace};
 use crate::param::{InvalidParameter, positive};
-use crate::system::beanie::{BeanieParams, Beanies, DriveLaw, PlatformDrive, shape_momentum, shape_system};
+use crate::system::beanie::{BeanieParams, Beanies, DriveLaw, PlatformDrive, Shape, shape_momentum, shape_system};
 use nalgebra::{Complex, Matrix4, Vector4};
 use std::f64::consts::TAU;
 
@@ -92,6 +93,17 @@ pub enum BandError {
     /// A simulation failed.
     #[error("the simulation failed: {0}")]
     Integration(#[from] OdeError<DynamicsError>),
+    /// A long run is too short to fit a growth law.
+    #[error("T = {t_end} is too short: the fit needs at least 100 forcing periods, T ≥ {minimum}")]
+    TooShort {
+        /// The final time asked for.
+        t_end: f64,
+        /// The shortest accepted.
+        minimum: f64,
+    },
+    /// No periodic orbit was found.
+    #[error(transparent)]
+    Orbit(#[from] FloquetError<DynamicsError>),
 }
 
 /// A beanie in its own units: mass `m`, length `a`, time `τ = √(m a²/k)`.
@@ -792,7 +804,10 @@ impl Theory {
         let (w, a_hat, t_hat) = (u.omega_hat(omega)?, amplitude / u.length, t_end / u.time);
         let period = TAU / w;
         if t_hat < 100.0 * period {
-            return Err(InvalidParameter::new("T", t_end, "must span at least 100 forcing periods").into());
+            return Err(BandError::TooShort {
+                t_end,
+                minimum: 100.0 * period * u.time,
+            });
         }
         let drive = self.engine.drive(a_hat, w)?;
         let shape = shape_system(&self.engine.sys, &drive).ok_or(BandError::FixedAxis)?;
@@ -922,6 +937,167 @@ pub struct LongRun {
     pub points: Vec<[f64; 2]>,
     /// Right-hand-side evaluations used.
     pub rhs_evals: usize,
+}
+
+/// The fast variables `[φ, θ̇, φ̇]` of the engine's [`Shape`] equations with `J_LT` held at `j`
+/// (the forward speed `u` solved from it at every evaluation: `J_LT` is affine in `u`, with
+/// slope `m`).
+struct Frozen<'a> {
+    shape: Shape<'a>,
+    sys: &'a Beanies<1>,
+    j: f64,
+}
+
+impl Frozen<'_> {
+    /// The full shape state of fast variables `y` at time `t`.
+    fn full(&self, t: f64, y: &[f64; 3]) -> [f64; 4] {
+        let m = self.sys.beanies()[0].m;
+        let mut full = [y[0], self.j / m, y[1], y[2]];
+        let j = shape_momentum(&self.shape, self.sys, t, &full);
+        full[U] += (self.j - j) / m;
+        full
+    }
+}
+
+impl OdeSystem<3> for Frozen<'_> {
+    type Error = DynamicsError;
+
+    fn rhs(&self, t: f64, y: &[f64; 3], d: &mut [f64; 3]) -> Result<(), DynamicsError> {
+        let mut dy = [0.0; 4];
+        self.shape.rhs(t, &self.full(t, y), &mut dy)?;
+        *d = [dy[0], dy[2], dy[3]];
+        Ok(())
+    }
+}
+
+/// The undulation of a beanie at a given forward momentum: the periodic orbit of its fast
+/// variables with `J_LT` held, and its Floquet multipliers.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Undulation {
+    /// Frequency.
+    pub omega: f64,
+    /// Amplitude.
+    pub amplitude: f64,
+    /// The forward momentum held.
+    #[cfg_attr(feature = "serde", serde(rename = "J_LT"))]
+    pub j_lt: f64,
+    /// The orbit's state `[φ, θ̇, φ̇]` at `t = 0` (a multiple of the period), in the caller's
+    /// units.
+    pub initial: [f64; 3],
+    /// The orbit in the beanie's own units (mass `m`, length `a`, time `√(m a²/k)`), with its
+    /// monodromy matrix and multipliers (dimensionless, so the same in any units).
+    pub orbit: PeriodicOrbit<3>,
+    /// `ln|μ|/T` of each multiplier (per unit time, caller's units): negative when it decays.
+    pub exponents: Vec<f64>,
+}
+
+impl Theory {
+    /// The undulation at forward momentum `J`: the fast variables' periodic orbit of period
+    /// `2π/ω` found by shooting from the linear response, with its Floquet multipliers from
+    /// the variational equations.
+    ///
+    /// # Errors
+    /// [`BandError`] for invalid parameters, a resonance at `J = 0`, or shooting that does not
+    /// converge (with its residual).
+    pub fn undulation(&self, omega: f64, amplitude: f64, j_lt: f64, ode: &OdeOptions) -> Result<Undulation, BandError> {
+        crate::param::finite("A", amplitude)?;
+        crate::param::finite("J_LT", j_lt)?;
+        let u = &self.units;
+        let w = u.omega_hat(omega)?;
+        let a_hat = amplitude / u.length;
+        let j_hat = in_range("J_LT m⁻¹ a⁻¹ √(m a²/k)", j_lt / (u.mass * u.length / u.time))?;
+        let lin = self.engine.linearise(j_hat, w).map_err(|e| self.in_caller_units(e))?;
+        let y = lin.response(w).map_err(|e| self.in_caller_units(e))?;
+        let y0 = at_phase(&y, 0.0);
+        let guess = [a_hat * y0[0], a_hat * y0[2], a_hat * y0[3]];
+        let drive = self.engine.drive(a_hat, w)?;
+        let shape = shape_system(&self.engine.sys, &drive).ok_or(BandError::FixedAxis)?;
+        let frozen = Frozen {
+            shape,
+            sys: &self.engine.sys,
+            j: j_hat,
+        };
+        let orbit = shoot::<_, 3, 12>(&frozen, 0.0, &guess, TAU / w, ode, 1e3 * ode.rtol.max(1e-14), 20)?;
+        let period = TAU / omega;
+        Ok(Undulation {
+            omega,
+            amplitude,
+            j_lt,
+            initial: [orbit.initial[0], orbit.initial[1] / u.time, orbit.initial[2] / u.time],
+            exponents: orbit
+                .multipliers
+                .iter()
+                .map(|z| z[0].hypot(z[1]).ln() / period)
+                .collect(),
+            orbit,
+        })
+    }
+
+    /// The fast variables `[φ, θ̇, φ̇]` (caller's units) at `t_end` from `y0` at `t = 0`, with
+    /// `J_LT` held at `J`: the flow whose periodic orbit [`Self::undulation`] finds.
+    ///
+    /// # Errors
+    /// [`BandError`] for invalid parameters or a failed integration.
+    pub fn frozen_flow(
+        &self,
+        omega: f64,
+        amplitude: f64,
+        j_lt: f64,
+        y0: &[f64; 3],
+        t_end: f64,
+        ode: &OdeOptions,
+    ) -> Result<[f64; 3], BandError> {
+        let u = &self.units;
+        let w = u.omega_hat(omega)?;
+        let a_hat = crate::param::finite("A", amplitude)? / u.length;
+        let j_hat = in_range(
+            "J_LT m⁻¹ a⁻¹ √(m a²/k)",
+            crate::param::finite("J_LT", j_lt)? / (u.mass * u.length / u.time),
+        )?;
+        let drive = self.engine.drive(a_hat, w)?;
+        let shape = shape_system(&self.engine.sys, &drive).ok_or(BandError::FixedAxis)?;
+        let frozen = Frozen {
+            shape,
+            sys: &self.engine.sys,
+            j: j_hat,
+        };
+        let start = [y0[0], y0[1] * u.time, y0[2] * u.time];
+        let end = integrate(
+            &frozen,
+            0.0,
+            start,
+            positive("T", t_end)? / u.time,
+            ode,
+            &mut crate::ode::NoObserver,
+        )?;
+        Ok([end.y[0], end.y[1] / u.time, end.y[2] / u.time])
+    }
+
+    /// The eigenvalues `[re, im]` of the fast variables' linearisation at forward momentum `J`
+    /// (per unit time, caller's units): the undulation's multipliers are `exp(λ T)` when the
+    /// fast equations are linear, as they are for the beanie.
+    ///
+    /// # Errors
+    /// [`BandError`] as for [`Self::frozen_rate`].
+    pub fn fast_eigenvalues(&self, j_lt: f64) -> Result<Vec<[f64; 2]>, BandError> {
+        let u = &self.units;
+        let j_hat = in_range(
+            "J_LT m⁻¹ a⁻¹ √(m a²/k)",
+            crate::param::finite("J_LT", j_lt)? / (u.mass * u.length / u.time),
+        )?;
+        let lin = self.engine.linearise(j_hat, 1.0)?;
+        // the fast block: rows and columns φ, θ̇, φ̇ (u does not enter them at frozen J)
+        let idx = [0, 2, 3];
+        let fast = nalgebra::Matrix3::from_fn(|r, c| lin.matrix[(idx[r], idx[c])]);
+        let mut z: Vec<[f64; 2]> = fast
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| [z.re / u.time, z.im / u.time])
+            .collect();
+        z.sort_by(|a, b| b[0].total_cmp(&a[0]).then(b[1].total_cmp(&a[1])));
+        Ok(z)
+    }
 }
 
 /// The early growth of `J_LT` in the nonlinear engine against the theory.

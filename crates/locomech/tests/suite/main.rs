@@ -10,6 +10,7 @@ mod beanie_reduction;
 mod chain_oracle;
 mod design;
 mod dynamics;
+mod floquet;
 mod gait;
 mod lie_laws;
 mod mechanical;
