@@ -3,6 +3,7 @@
 //! model's length unit (the link length `R` for the snake, `a` for the beanie).
 
 use locomech::connection::grid::GridField;
+use locomech::figures::band::BeanieBand;
 use locomech::figures::beanie::{
     AboveModal, BeaniePlatTraj, FrequencyResponse, FrequencyResponse2, FrequencyResponses, HeadingAnalysis, HeadingRun,
     MomentumPlot, Trajectories, TwoBeanies,
@@ -1162,5 +1163,198 @@ pub fn shear_swimmer(f: &ShearSwimmer) -> Figure {
     }
     let mut fig = Figure::grid(vec![Panel::Chart(paths), Panel::Chart(heading), Panel::Chart(scan)], 3);
     fig.panel_size = (560, 500);
+    fig
+}
+
+/// `asinh(v/c)`: a signed quantity spanning decades, linear near zero.
+fn symlog(v: f64, c: f64) -> f64 {
+    (v / c).asinh()
+}
+
+/// Fig. beanieBand: the rate g(ω) with the engine's check, the two maps with the band's edges,
+/// the growth law, the reversal time scales and the undulation's Floquet radius.
+pub fn beanie_band(f: &BeanieBand) -> Figure {
+    let band = |label: &str| Band {
+        x0: f.band[0],
+        x1: f.band[1],
+        label: label.into(),
+        color: Color::Orange,
+    };
+    // (a) the rate, theory and engine, on an asinh scale
+    let c = 0.01;
+    let mut rate = Chart::new(
+        "small-amplitude growth rate: ⟨dJ_{LT}/dt⟩ = g(ω) A^2",
+        "platform frequency ω (rad/s)",
+        "asinh(g / 0.01)",
+    )
+    .with_curve(
+        Curve::new(f.scan.iter().map(|s| (s[0], symlog(s[1], c))).collect())
+            .color(Color::Blue)
+            .label("theory g(ω), on the forced response"),
+    )
+    .with_curve(
+        Curve::new(f.scan.iter().map(|s| (s[0], symlog(s[2], c))).collect())
+            .color(Color::Gray)
+            .dashed()
+            .label("theory from rest (free modes included)"),
+    )
+    .with_band(band("band where g > 0"));
+    for (w, v) in &f.check {
+        if let Some(v) = v {
+            rate.markers.push((*w, symlog(v[1], c), Color::Red));
+        }
+    }
+    rate.marker_labels
+        .push((Color::Red, "engine at A = 0.01, first 20 periods".into()));
+    rate.x_range = Some((f.scan.first().map_or(0.0, |s| s[0]).max(0.2), 3.0));
+    // (b), (c) the maps with the edges
+    let omegas = locomech::ode::linspace(f.params.map_omega.0, f.params.map_omega.1, f.params.map_omega.2);
+    let amps = locomech::ode::linspace(
+        f.params.map_amplitude.0,
+        f.params.map_amplitude.1,
+        f.params.map_amplitude.2,
+    );
+    let cs = locomech::ode::linspace(f.params.map_inertia.0, f.params.map_inertia.1, f.params.map_inertia.2);
+    let edge = |x: f64, (lo, hi): (f64, f64), label: &str| {
+        Curve::new(vec![(x, lo), (x, hi)])
+            .color(Color::Black)
+            .dashed()
+            .width(1)
+            .label(label)
+    };
+    let mut map_a = Heatmap::new(
+        format!("mean J_{{LT}} over the final 3 periods, T = {}", f.params.map_t_end),
+        omegas.clone(),
+        amps.clone(),
+        f.map_amplitude.clone(),
+    );
+    map_a.x_label = "platform frequency ω (rad/s)".into();
+    map_a.y_label = "amplitude A (a)".into();
+    map_a.value_label = "mean J_{LT} (m a/s)".into();
+    map_a.scale = ColorScale::Diverging;
+    map_a.transform = Transform::SymLog(0.1);
+    map_a.contours = 0;
+    let ar = (amps[0], amps[amps.len() - 1]);
+    map_a.curves.push(edge(f.omega_nat, ar, "ω_{nat}"));
+    map_a.curves.push(edge(f.omega_mod, ar, "ω_{mod}").dotted());
+    let mut map_c = Heatmap::new(
+        format!("the same over (ω, C), A = 1, T = {}", f.params.map_t_end),
+        omegas.clone(),
+        cs.clone(),
+        f.map_inertia.clone(),
+    );
+    map_c.x_label = "platform frequency ω (rad/s)".into();
+    map_c.y_label = "body inertia C (m a^2)".into();
+    map_c.value_label = "mean J_{LT} (m a/s)".into();
+    map_c.transform = Transform::SymLog(0.1);
+    map_c.contours = 0;
+    let p = f.params.beanie;
+    let cr = (cs[0], cs[cs.len() - 1]);
+    map_c.curves.push(edge((p.k / p.b).sqrt(), cr, "ω_{nat}"));
+    let fine = locomech::ode::linspace(cr.0, cr.1, 200);
+    map_c.curves.push(
+        Curve::new(
+            fine.iter()
+                .map(|&c| ((p.k * (p.b + c) / (p.b * c)).sqrt(), c))
+                .filter(|(w, _)| *w <= f.params.map_omega.1)
+                .collect(),
+        )
+        .color(Color::Black)
+        .dotted()
+        .width(1)
+        .label("ω_{mod}(C)"),
+    );
+    // (d) the growth law, log–log
+    let colors = [Color::Blue, Color::Green, Color::Purple];
+    let mut law = Chart::new(
+        "growth law in the band: J^3 ≈ 3 c A^2 t",
+        "log_{10} t (s)",
+        "log_{10} J_{LT} (m a/s)",
+    );
+    for (k, (g, color)) in f.growth.iter().zip(colors).enumerate() {
+        let predicted = Curve::new(
+            g.points
+                .iter()
+                .map(|q| (q[0].log10(), (3.0 * g.predicted * q[0]).cbrt().log10()))
+                .collect(),
+        )
+        .color(Color::Black)
+        .dashed()
+        .width(1);
+        law = law
+            .with_curve(
+                Curve::new(g.points.iter().map(|q| (q[0].log10(), q[1].log10())).collect())
+                    .color(color)
+                    .label(format!("ω = {}: fitted γ = {:.4}", g.omega, g.exponent)),
+            )
+            .with_curve(if k == 0 {
+                predicted.label("averaged law (3 c A^2 t)^{1/3}")
+            } else {
+                predicted
+            });
+    }
+    // (e) the reversal time scales
+    let mut rev = Chart::new(
+        "reversals outside the band (C = 0.5, A = 1)",
+        "platform frequency ω (rad/s)",
+        "log_{10} mean time between (s)",
+    )
+    .with_band(band("band where g > 0"));
+    for r in &f.reversals {
+        if let Some(t) = r.1 {
+            rev.markers.push((r.0, t.log10(), Color::Red));
+        }
+        if let Some(t) = r.2 {
+            rev.markers.push((r.0, t.log10(), Color::Blue));
+        }
+    }
+    rev.marker_labels.push((Color::Red, "reversals of J_{LT}".into()));
+    rev.marker_labels
+        .push((Color::Blue, "switches of the turning direction".into()));
+    // (f) the undulation's Floquet radius
+    let mut floq = Chart::new(
+        "stability of the undulation at fixed J_{LT}",
+        "log_{10} |J_{LT}| (m a/s)",
+        "spectral radius of the monodromy",
+    );
+    for (k, (w, color)) in f.params.growth.0.iter().zip(colors).enumerate() {
+        floq = floq
+            .with_curve(
+                Curve::new(f.floquet.iter().map(|q| (q.0.log10(), q.1[k])).collect())
+                    .color(color)
+                    .label(format!("ω = {w}, J_{{LT}} > 0")),
+            )
+            .with_curve(
+                Curve::new(
+                    f.floquet
+                        .iter()
+                        .filter_map(|q| q.2.as_ref().map(|r| (q.0.log10(), r[k].min(3.0))))
+                        .collect(),
+                )
+                .color(color)
+                .dashed()
+                .label(format!("ω = {w}, J_{{LT}} < 0 (capped at 3)")),
+            );
+    }
+    let (j0, j1) = (f.params.floquet_momenta.0.log10(), f.params.floquet_momenta.1.log10());
+    floq = floq.with_curve(
+        Curve::new(vec![(j0, 1.0), (j1, 1.0)])
+            .color(Color::Black)
+            .dotted()
+            .width(1)
+            .label("unit circle"),
+    );
+    let mut fig = Figure::grid(
+        vec![
+            Panel::Chart(rate),
+            Panel::Heatmap(map_a),
+            Panel::Heatmap(map_c),
+            Panel::Chart(law),
+            Panel::Chart(rev),
+            Panel::Chart(floq),
+        ],
+        2,
+    );
+    fig.panel_size = (640, 420);
     fig
 }

@@ -6,6 +6,7 @@ use crate::output::{Staging, create_dir, write_atomic};
 use crate::{animations, plots};
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use locomech::figures::band::BeanieBand;
 use locomech::figures::beanie::{
     AboveModal, BeaniePlatTraj, FrequencyResponse, FrequencyResponse2, HeadingAnalysis, MomentumPlot, Trajectories,
     TwoBeanies,
@@ -169,6 +170,7 @@ pub static FIGURES: &[&dyn Entry] = &[
     &Drawn::<PurcellOptimal>::beyond(plots::purcell_optimal),
     &Drawn::<PurcellStokes>::beyond(plots::purcell_stokes),
     &Drawn::<ShearSwimmer>::beyond(plots::shear_swimmer),
+    &Drawn::<BeanieBand>::beyond(plots::beanie_band),
 ];
 
 /// Runs `locomech reproduce`.
@@ -403,6 +405,7 @@ mod tests {
         ("purcellOptimal", Verdict::Reproduced),
         ("purcellStokes", Verdict::Reproduced),
         ("shearSwimmer", Verdict::Reproduced),
+        ("beanieBand", Verdict::Reproduced),
     ];
 
     #[test]

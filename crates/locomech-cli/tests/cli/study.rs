@@ -636,6 +636,14 @@ fn plan_counts_points_and_times_some() {
     let text = String::from_utf8_lossy(&snake.stdout);
     assert!(text.contains(": 48 points"), "{text}");
     assert!(text.contains("zip(B1, B2) (6) × phase (8)"), "{text}");
+    // the (ω, C) map of Fig. beanieBand as a study: body inertia as an axis
+    let map = bin()
+        .args(["study", "plan", s(&example("beanie-band-map.toml"))])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&map.stdout);
+    assert!(text.contains(": 10000 points"), "{text}");
+    assert!(text.contains("frequency (100) × C (100)"), "{text}");
 }
 
 /// Without the `parquet` feature a study that asks for Parquet says so in one line and writes

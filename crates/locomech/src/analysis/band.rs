@@ -884,6 +884,106 @@ fn simpson_mean(samples: &[f64]) -> f64 {
     sum / (3.0 * n as f64)
 }
 
+impl Theory {
+    /// The reversals of a long run from rest: the period means of `J_LT` and of the heading
+    /// rate over every forcing period after the first ten (the start's transient), and the mean
+    /// times between their sign changes: `J_LT` reverses when the wheel starts to lead, the
+    /// heading's turning direction switches on a slower scale (its rate averaged over
+    /// `heading_window` periods).
+    ///
+    /// # Errors
+    /// [`BandError`] for invalid parameters, a `T` shorter than 100 periods, or a failed
+    /// simulation.
+    pub fn reversals(
+        &self,
+        omega: f64,
+        amplitude: f64,
+        t_end: f64,
+        heading_window: usize,
+        ode: &OdeOptions,
+    ) -> Result<Reversals, BandError> {
+        positive("A", amplitude)?;
+        positive("T", t_end)?;
+        if t_end > crate::system::beanie::MAX_T_END {
+            return Err(InvalidParameter::new("T", t_end, "must not exceed 1e6").into());
+        }
+        let u = &self.units;
+        let (w, a_hat, t_hat) = (u.omega_hat(omega)?, amplitude / u.length, t_end / u.time);
+        let period = TAU / w;
+        let periods = (t_hat / period).floor() as usize;
+        if periods < 100 {
+            return Err(BandError::TooShort {
+                t_end,
+                minimum: 100.0 * period * u.time,
+            });
+        }
+        let drive = self.engine.drive(a_hat, w)?;
+        let shape = shape_system(&self.engine.sys, &drive).ok_or(BandError::FixedAxis)?;
+        let per_period = 16;
+        let times: Vec<f64> = (0..periods)
+            .flat_map(|p| linspace(p as f64 * period, (p + 1) as f64 * period, per_period + 1))
+            .collect();
+        let mut sampler = Sampler::<4>::new(times);
+        let sol = integrate(&shape, 0.0, [0.0; 4], periods as f64 * period, ode, &mut sampler)?;
+        let skip = 10;
+        let mut j_means = Vec::with_capacity(periods);
+        let mut rates = Vec::with_capacity(periods);
+        for seg in sampler.samples.chunks_exact(per_period + 1).skip(skip) {
+            let j: Vec<f64> = seg
+                .iter()
+                .map(|(t, y)| shape_momentum(&shape, &self.engine.sys, *t, y))
+                .collect();
+            let th: Vec<f64> = seg.iter().map(|(_, y)| y[2]).collect();
+            j_means.push(simpson_mean(&j));
+            rates.push(simpson_mean(&th));
+        }
+        let window = heading_window.max(1);
+        let smooth: Vec<f64> = rates
+            .chunks(window)
+            .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+            .collect();
+        let changes = |v: &[f64]| v.windows(2).filter(|p| (p[0] > 0.0) != (p[1] > 0.0)).count();
+        let span = (periods - skip) as f64 * period * u.time;
+        let (jc, hc) = (changes(&j_means), changes(&smooth));
+        Ok(Reversals {
+            omega,
+            amplitude,
+            t_end,
+            momentum_reversals: jc,
+            heading_switches: hc,
+            momentum_time: (jc > 0).then(|| span / jc as f64),
+            heading_time: (hc > 0).then(|| span / hc as f64),
+            final_momentum: j_means.last().map_or(f64::NAN, |j| j * u.mass * u.length / u.time),
+            rhs_evals: sol.stats.rhs_evals,
+        })
+    }
+}
+
+/// The reversals of a long run from rest.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Reversals {
+    /// Frequency.
+    pub omega: f64,
+    /// Amplitude.
+    pub amplitude: f64,
+    /// Final time.
+    pub t_end: f64,
+    /// Sign changes of the period mean of `J_LT`.
+    pub momentum_reversals: usize,
+    /// Sign changes of the heading rate averaged over the heading window.
+    pub heading_switches: usize,
+    /// The mean time between reversals of `J_LT` (`None`: none in the run).
+    pub momentum_time: Option<f64>,
+    /// The mean time between switches of the turning direction (`None`: none in the run).
+    pub heading_time: Option<f64>,
+    /// The period mean of `J_LT` over the last period.
+    #[cfg_attr(feature = "serde", serde(rename = "final_J_LT"))]
+    pub final_momentum: f64,
+    /// Right-hand-side evaluations used.
+    pub rhs_evals: usize,
+}
+
 /// The least-squares slope of `points` (`[x, y]`) and its standard error.
 fn fit(points: &[[f64; 2]]) -> (f64, f64) {
     let n = points.len() as f64;

@@ -4,6 +4,7 @@
 // Indexing cannot panic here: grid values are indexed below the grid size and K.
 #![allow(clippy::indexing_slicing)]
 
+pub mod band;
 pub mod beanie;
 pub mod beyond;
 pub mod design;
@@ -78,6 +79,9 @@ pub enum FigureError {
     /// A swimmer figure could not be computed.
     #[error(transparent)]
     Swimmer(#[from] swim::SwimFigureError),
+    /// An analysis of the shaken beanie could not be made.
+    #[error(transparent)]
+    Band(Box<crate::analysis::band::BandError>),
 }
 
 /// A table of numbers (a figure's data), `None` for masked entries.

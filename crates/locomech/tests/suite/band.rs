@@ -244,3 +244,16 @@ fn bad_requests_are_errors() {
         Err(BandError::OutOfRange { .. })
     ));
 }
+
+#[test]
+fn explore_reversals() {
+    let th = paper();
+    let ode = OdeOptions::with_tolerances(1e-8, 1e-10);
+    for w in [0.5, 0.7, 0.9, 0.98, 1.2, 1.5, 1.8, 1.9, 2.2] {
+        let r = th.reversals(w, 1.0, 3000.0, 10, &ode).unwrap();
+        println!(
+            "{w} {:?} {:?} {:?} {:?} J {:.3} evals {}",
+            r.momentum_reversals, r.heading_switches, r.momentum_time, r.heading_time, r.final_momentum, r.rhs_evals
+        );
+    }
+}
