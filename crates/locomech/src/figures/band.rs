@@ -73,8 +73,11 @@ pub struct BeanieBand {
     /// The undulation's spectral radius: `(J, radius per growth frequency)`, and at `−J` for
     /// `J ≤ 1` (beyond, the leading wheel's instability grows by more than `e^{aJT/(C + m a²)}`
     /// per period, past what a shooting residual can resolve).
-    pub floquet: Vec<(f64, Vec<f64>, Option<Vec<f64>>)>,
+    pub floquet: Vec<FloquetRow>,
 }
+
+/// `(J, the undulation's spectral radius at each growth-law frequency, the same at −J)`.
+pub type FloquetRow = (f64, Vec<f64>, Option<Vec<f64>>);
 
 /// One long run of the growth-law panel.
 #[derive(Debug, Clone, PartialEq)]
@@ -206,7 +209,7 @@ impl Figure for BeanieBand {
             .into_iter()
             .map(f64::exp)
             .collect();
-        let floquet = par_map(&momenta, |&j| -> Result<(f64, Vec<f64>, Option<Vec<f64>>), BandError> {
+        let floquet = par_map(&momenta, |&j| -> Result<FloquetRow, BandError> {
             let radius = |j: f64| -> Result<Vec<f64>, BandError> {
                 growth_omegas
                     .iter()
