@@ -123,11 +123,12 @@ impl Figure for BeanieBand {
             map_amplitude: (0.05, 2.0, if full { 100 } else { 6 }),
             map_inertia: (0.2, 2.0, if full { 100 } else { 6 }),
             map_t_end: if full { 150.0 } else { 100.0 },
-            growth: (vec![1.1, 1.3, 1.6], if full { 1e4 } else { 2e3 }),
+            // the same T at both levels: the averaged law is checked at the T it is stated for
+            growth: (vec![1.1, 1.3, 1.6], 1e4),
             reversals: (
                 (0.4, 2.5),
                 if full { 64 } else { 10 },
-                if full { 3000.0 } else { 1500.0 },
+                if full { 3000.0 } else { 2000.0 },
             ),
             floquet_momenta: (0.01, 100.0, if full { 41 } else { 9 }),
             ode: OdeOptions::with_tolerances(1e-9, 1e-11),
