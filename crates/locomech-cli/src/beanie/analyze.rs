@@ -102,6 +102,33 @@ pub enum AnalyzeCommand {
         #[arg(long, value_enum, default_value_t)]
         format: Format,
     },
+    /// Reversals of long runs from rest: mean times between sign changes of J_LT and between
+    /// switches of the turning direction.
+    Reversals {
+        #[command(flatten)]
+        params: ParamArgs,
+        /// The platform law.
+        #[arg(long, value_enum, default_value_t)]
+        law: Law,
+        /// Frequencies LO:HI:N (N points, endpoints included).
+        #[arg(long, value_name = "LO:HI:N")]
+        frequencies: String,
+        /// Platform amplitude A.
+        #[arg(long, value_name = "A", default_value = "1", allow_hyphen_values = true, value_parser = common::finite)]
+        amplitude: f64,
+        /// Final time of each run (at least 100 forcing periods).
+        #[arg(long = "t-end", value_name = "T", default_value = "3000", allow_hyphen_values = true, value_parser = common::finite)]
+        t_end: f64,
+        /// Forcing periods over which the heading rate is averaged before its sign is read.
+        #[arg(long, default_value = "10", value_parser = common::count)]
+        heading_window: usize,
+        /// Relative tolerance (absolute: 1e-2 of it).
+        #[arg(long, default_value = "1e-8", allow_hyphen_values = true, value_parser = common::finite)]
+        rtol: f64,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
     /// The undulation's periodic orbit (fast variables with J_LT held) and its Floquet
     /// multipliers.
     Floquet {
@@ -337,6 +364,76 @@ pub fn run(command: AnalyzeCommand) -> Result<ExitCode> {
                         fmt(run.rate),
                         fmt(law_.coefficient * a * a)
                     );
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        AnalyzeCommand::Reversals {
+            params,
+            law,
+            frequencies: spec,
+            amplitude,
+            t_end,
+            heading_window,
+            rtol,
+            format,
+        } => {
+            let th = theory(&params, law, "reversals")?;
+            let a = check_amplitude("--amplitude", amplitude, wheel(&params)?)?;
+            check_t_end(t_end).map_err(|e| anyhow::anyhow!("invalid --t-end '{t_end:?}': {e}"))?;
+            let ode = ode(rtol)?;
+            let (lo, hi, n) = common::frequency_spec(&spec)?;
+            let omegas = frequencies(lo, hi, n).map_err(|e| anyhow::anyhow!("invalid --frequencies '{spec}': {e}"))?;
+            let runs = omegas
+                .iter()
+                .map(|&w| th.reversals(w, a, t_end, heading_window, &ode))
+                .collect::<Result<Vec<_>, _>>()?;
+            let opt = |v: Option<f64>| v.map_or_else(String::new, num);
+            match format {
+                Format::Json => print_json(&json!({
+                    "amplitude": a,
+                    "t_end": t_end,
+                    "heading_window": heading_window,
+                    "runs": runs,
+                }))?,
+                Format::Csv => print_csv(
+                    &[
+                        "omega",
+                        "momentum_reversals",
+                        "heading_switches",
+                        "momentum_time",
+                        "heading_time",
+                        "final_J_LT",
+                    ],
+                    &runs
+                        .iter()
+                        .map(|r| {
+                            vec![
+                                num(r.omega),
+                                r.momentum_reversals.to_string(),
+                                r.heading_switches.to_string(),
+                                opt(r.momentum_time),
+                                opt(r.heading_time),
+                                num(r.final_momentum),
+                            ]
+                        })
+                        .collect::<Vec<_>>(),
+                )?,
+                Format::Table => {
+                    let every = |v: Option<f64>, count: usize| {
+                        v.map_or_else(
+                            || "never".to_string(),
+                            |t| format!("every {} s ({count} times)", fmt(t)),
+                        )
+                    };
+                    for r in &runs {
+                        outln!(
+                            "ω = {}: J_LT reverses {}, the turning direction switches {}",
+                            fmt(r.omega),
+                            every(r.momentum_time, r.momentum_reversals),
+                            every(r.heading_time, r.heading_switches)
+                        );
+                    }
                 }
             }
             Ok(ExitCode::SUCCESS)

@@ -128,6 +128,24 @@ fn analyze_band_growth_and_floquet() {
     assert_eq!(q["verdict"], "stable");
     assert!(f(&q["J_LT"]) > 0.0 && f(&q["spectral_radius"]) < 1.0);
     assert_eq!(q["multipliers"].as_array().unwrap().len(), 3);
+    let r = json(&[
+        "beanie",
+        "analyze",
+        "reversals",
+        "--param",
+        "C=0.5",
+        "--frequencies",
+        "0.6:1.3:2",
+        "--t-end",
+        "1500",
+        "--format",
+        "json",
+    ]);
+    let runs = r["runs"].as_array().unwrap();
+    // below the band J_LT reverses, inside it grows
+    assert!(runs[0]["momentum_reversals"].as_u64().unwrap() > 0 && runs[0]["momentum_time"].is_number());
+    assert_eq!(runs[1]["momentum_reversals"], 0);
+    assert!(runs[1]["momentum_time"].is_null() && f(&runs[1]["final_J_LT"]) > 1.0);
 }
 
 #[test]
@@ -157,6 +175,16 @@ fn analyze_refuses_bad_requests_in_one_line() {
             "0",
         ],
         &["beanie", "analyze", "floquet", "--frequency", "1.3", "--rtol", "1"],
+        &[
+            "beanie",
+            "analyze",
+            "reversals",
+            "--frequencies",
+            "0.6:1.3:2",
+            "--t-end",
+            "100",
+        ],
+        &["beanie", "analyze", "band", "--check", "0.5:0.4:3"],
     ] {
         let out = crate::common::locomech(args);
         assert!(!out.status.success(), "{args:?}");
