@@ -43,6 +43,9 @@ pub enum CheckStart {
     Rest,
 }
 
+/// The most simulations one command runs (a study runs more, resumably).
+const MAX_RUNS: usize = 2000;
+
 /// The largest amplitude accepted, in units of the wheel distance a.
 const MAX_AMPLITUDE: f64 = 1e3;
 
@@ -213,6 +216,12 @@ pub fn run(command: AnalyzeCommand) -> Result<ExitCode> {
             format,
         } => {
             let th = theory(&params, law, "band")?;
+            if !(16..=100_000).contains(&samples) {
+                bail!("invalid --samples '{samples}': must lie in 16..=100000");
+            }
+            if !(2..=10_000).contains(&check_periods) {
+                bail!("invalid --check-periods '{check_periods}': must lie in 2..=10000");
+            }
             let band = th.band(samples)?;
             let checks = match &check {
                 None => Vec::new(),
@@ -379,10 +388,16 @@ pub fn run(command: AnalyzeCommand) -> Result<ExitCode> {
             format,
         } => {
             let th = theory(&params, law, "reversals")?;
+            if heading_window == 0 {
+                bail!("invalid --heading-window '0': must be at least one period");
+            }
             let a = check_amplitude("--amplitude", amplitude, wheel(&params)?)?;
             check_t_end(t_end).map_err(|e| anyhow::anyhow!("invalid --t-end '{t_end:?}': {e}"))?;
             let ode = ode(rtol)?;
             let (lo, hi, n) = common::frequency_spec(&spec)?;
+            if n > MAX_RUNS {
+                bail!("invalid --frequencies '{spec}': at most {MAX_RUNS} frequencies (use a study for more)");
+            }
             let omegas = frequencies(lo, hi, n).map_err(|e| anyhow::anyhow!("invalid --frequencies '{spec}': {e}"))?;
             let runs = omegas
                 .iter()

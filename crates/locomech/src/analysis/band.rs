@@ -66,7 +66,9 @@ pub enum BandError {
         resonance: f64,
     },
     /// The parameters span too many orders of magnitude for double precision.
-    #[error("the parameters are too extreme for double precision: {quantity} is {value:e}")]
+    #[error(
+        "the parameters are too extreme: {quantity} is {value:e}, outside the range the equations resolve in double precision"
+    )]
     OutOfRange {
         /// Which quantity.
         quantity: &'static str,
@@ -88,10 +90,10 @@ pub enum BandError {
         reason: String,
     },
     /// The engine's equations failed.
-    #[error("the equations of motion failed: {0}")]
+    #[error("the equations of motion failed")]
     Engine(#[from] DynamicsError),
     /// A simulation failed.
-    #[error("the simulation failed: {0}")]
+    #[error("the simulation failed")]
     Integration(#[from] OdeError<DynamicsError>),
     /// A long run is too short to fit a growth law.
     #[error("T = {t_end} is too short: the fit needs at least 100 forcing periods, T ≥ {minimum}")]
@@ -100,6 +102,16 @@ pub enum BandError {
         t_end: f64,
         /// The shortest accepted.
         minimum: f64,
+    },
+    /// The orbit is so unstable that its period map leaves double precision.
+    #[error(
+        "the undulation at J_LT = {j_lt} is too unstable to shoot: a perturbation grows by e^{efolds:.0} per period (the wheel leads), beyond double precision"
+    )]
+    TooUnstable {
+        /// The momentum asked for.
+        j_lt: f64,
+        /// The largest growth exponent times the period.
+        efolds: f64,
     },
     /// No periodic orbit was found.
     #[error(transparent)]
@@ -123,7 +135,7 @@ impl Units {
     fn new(p: &BeanieParams) -> Result<Self, BandError> {
         let p = BeanieParams::new(p.m, p.b, p.c, p.k, p.a)?;
         let time = in_range("the time unit √(m a²/k)", (p.m / p.k).sqrt() * p.a)?;
-        let inertia = |name, v: f64| in_range(name, v / p.m / p.a / p.a);
+        let inertia = |name, v: f64| within(name, v / p.m / p.a / p.a, MAX_RATIO);
         Ok(Self {
             hat: BeanieParams {
                 m: 1.0,
@@ -141,7 +153,19 @@ impl Units {
     /// A frequency in the beanie's units.
     fn omega_hat(&self, omega: f64) -> Result<f64, BandError> {
         positive("omega", omega)?;
-        in_range("ω √(m a²/k)", omega * self.time)
+        within("ω √(m a²/k)", omega * self.time, MAX_RATIO.sqrt())
+    }
+
+    /// A forward momentum in the beanie's units.
+    fn momentum_hat(&self, j_lt: f64) -> Result<f64, BandError> {
+        let j = crate::param::finite("J_LT", j_lt)? / (self.mass * self.length / self.time);
+        if j.abs() > MAX_RATIO.sqrt() || !j.is_finite() {
+            return Err(BandError::OutOfRange {
+                quantity: "J_LT √(m a²/k)/(m a)",
+                value: j,
+            });
+        }
+        Ok(if j.abs() < f64::MIN_POSITIVE { 0.0 } else { j })
     }
 }
 
@@ -149,6 +173,19 @@ impl Units {
 /// steady forward motion otherwise (an equilibrium of the unforced equations).
 fn base(u: f64) -> [f64; 4] {
     [0.0, u, 0.0, 0.0]
+}
+
+/// How far from the beanie's own units a ratio (inertia, squared frequency or momentum) may be:
+/// beyond, the engine's equations lose their digits.
+const MAX_RATIO: f64 = 1e12;
+
+/// A positive value within `[1/max, max]`, else [`BandError::OutOfRange`].
+fn within(quantity: &'static str, value: f64, max: f64) -> Result<f64, BandError> {
+    if value.is_finite() && value >= 1.0 / max && value <= max {
+        Ok(value)
+    } else {
+        Err(BandError::OutOfRange { quantity, value })
+    }
 }
 
 /// A finite, normal (or zero) value, else [`BandError::OutOfRange`].
@@ -731,8 +768,7 @@ impl Theory {
     pub fn frozen_rate(&self, omega: f64, j_lt: f64) -> Result<f64, BandError> {
         let w = self.units.omega_hat(omega)?;
         let u = &self.units;
-        let j_unit = u.mass * u.length / u.time;
-        let j_hat = in_range("J_LT m⁻¹ a⁻¹ √(m a²/k)", crate::param::finite("J_LT", j_lt)? / j_unit)?;
+        let j_hat = self.units.momentum_hat(j_lt)?;
         let lin = self.engine.linearise(j_hat, w)?;
         let (rate, _) = self
             .engine
@@ -747,8 +783,8 @@ impl Theory {
     ///
     /// # Errors
     /// [`BandError`] as for [`Self::frozen_rate`], or [`BandError::NotConverged`] when `J^p G`
-    /// has not settled by `J = 10¹²` natural units (near `ω_nat`, where the expansion in
-    /// `1/J` fails).
+    /// has not settled by `J ≈ 10⁶` natural units (near `ω_nat`, where the expansion in `1/J`
+    /// fails).
     pub fn asymptotic(&self, omega: f64) -> Result<Asymptotic, BandError> {
         let u = &self.units;
         let j_unit = u.mass * u.length / u.time;
@@ -770,7 +806,8 @@ impl Theory {
                         residual: change,
                     });
                 }
-                if j > 1e12 * j_unit {
+                // the next doubling would leave the momenta the equations resolve
+                if 8.0 * j > MAX_RATIO.sqrt() * j_unit {
                     return Err(BandError::NotConverged {
                         what: "J^p G(J) as J grows",
                         residual: change,
@@ -1106,8 +1143,20 @@ impl Theory {
         let u = &self.units;
         let w = u.omega_hat(omega)?;
         let a_hat = amplitude / u.length;
-        let j_hat = in_range("J_LT m⁻¹ a⁻¹ √(m a²/k)", j_lt / (u.mass * u.length / u.time))?;
+        let j_hat = u.momentum_hat(j_lt)?;
         let lin = self.engine.linearise(j_hat, w).map_err(|e| self.in_caller_units(e))?;
+        // the fast block's growth over a period: beyond ~e^300 the period map overflows
+        let idx = [0, 2, 3];
+        let fast = nalgebra::Matrix3::from_fn(|r, c| lin.matrix[(idx[r], idx[c])]);
+        let efolds = fast
+            .complex_eigenvalues()
+            .iter()
+            .fold(f64::NEG_INFINITY, |m, z| m.max(z.re))
+            * TAU
+            / w;
+        if efolds > 300.0 {
+            return Err(BandError::TooUnstable { j_lt, efolds });
+        }
         let y = lin.response(w).map_err(|e| self.in_caller_units(e))?;
         let y0 = at_phase(&y, 0.0);
         let guess = [a_hat * y0[0], a_hat * y0[2], a_hat * y0[3]];

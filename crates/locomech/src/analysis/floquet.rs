@@ -39,7 +39,7 @@ pub enum FloquetError<E> {
     #[error("the shooting Jacobian M − I is singular (a Floquet multiplier equals 1)")]
     Singular,
     /// The integration failed.
-    #[error("the integration failed: {0}")]
+    #[error("the integration failed")]
     Integration(#[from] OdeError<E>),
 }
 
@@ -128,7 +128,8 @@ pub struct PeriodicOrbit<const N: usize> {
     pub initial: [f64; N],
     /// The period.
     pub period: f64,
-    /// `|P(y) − y|` relative to `max(1, |y|)` at the orbit.
+    /// `|P(y) − y|` relative to `max(1, |y|)` at the orbit (on an unstable orbit, the
+    /// integration error amplified by the multipliers).
     pub residual: f64,
     /// Newton steps taken.
     pub iterations: usize,
@@ -163,7 +164,9 @@ pub fn multipliers(m: &DMatrix<f64>) -> Vec<[f64; 2]> {
 }
 
 /// Finds the periodic orbit of period `period` near `guess` by Newton shooting, until
-/// `|P(y) − y| ≤ tolerance · max(1, |y|)`.
+/// `|P(y) − y| ≤ tolerance · max(1, |y|)` or, after a step, the step itself is that small (on
+/// an unstable orbit the residual carries the integration error times the multipliers; the
+/// reported residual says how large it is).
 ///
 /// `S` must be `N (N + 1)` (checked at compile time).
 ///
@@ -192,12 +195,16 @@ pub fn shoot<Sys: OdeSystem<N>, const N: usize, const S: usize>(
     }
     let mut y = *guess;
     let mut residual = f64::INFINITY;
+    // the last Newton step, relative: on an unstable orbit the residual carries the
+    // integration error amplified by the multipliers, while the step still measures how far
+    // the orbit is
+    let mut last_step = f64::INFINITY;
     for iteration in 0..=max_iterations {
         let (end, m) = period_map::<Sys, N, S>(sys, t0, &y, period, ode)?;
         let r = DVector::from_fn(N, |i, _| end[i] - y[i]);
         let size = y.iter().fold(1.0_f64, |s, v| s.max(v.abs()));
         residual = r.amax() / size;
-        if residual <= tolerance {
+        if residual <= tolerance || last_step <= tolerance {
             let multipliers = multipliers(&m);
             let spectral_radius = multipliers.first().map_or(0.0, |z| z[0].hypot(z[1]));
             return Ok(PeriodicOrbit {
@@ -225,6 +232,7 @@ pub fn shoot<Sys: OdeSystem<N>, const N: usize, const S: usize>(
         for i in 0..N {
             y[i] += step[i];
         }
+        last_step = step.amax() / y.iter().fold(1.0_f64, |s, v| s.max(v.abs()));
     }
     Err(FloquetError::NotConverged {
         iterations: max_iterations,

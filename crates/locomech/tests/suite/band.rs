@@ -245,15 +245,23 @@ fn bad_requests_are_errors() {
     ));
 }
 
+/// Outside the band `J_LT` reverses (the forced response drains it, the wheel comes to lead,
+/// the beanie turns); inside it grows and never does.
 #[test]
-fn explore_reversals() {
+fn j_lt_reverses_outside_the_band_and_never_inside() {
     let th = paper();
     let ode = OdeOptions::with_tolerances(1e-8, 1e-10);
-    for w in [0.5, 0.7, 0.9, 0.98, 1.2, 1.5, 1.8, 1.9, 2.2] {
-        let r = th.reversals(w, 1.0, 3000.0, 10, &ode).unwrap();
-        println!(
-            "{w} {:?} {:?} {:?} {:?} J {:.3} evals {}",
-            r.momentum_reversals, r.heading_switches, r.momentum_time, r.heading_time, r.final_momentum, r.rhs_evals
-        );
+    for w in [0.5, 0.8, 1.2, 1.5, 1.9, 2.2] {
+        let r = th.reversals(w, 1.0, 2000.0, 10, &ode).unwrap();
+        let inside = 1.0 < w && w < 3f64.sqrt();
+        assert_eq!(r.momentum_reversals == 0, inside, "{r:?}");
+        assert_eq!(r.momentum_time.is_none(), inside, "{r:?}");
+        if inside {
+            assert!(r.final_momentum > 5.0, "{r:?}");
+        } else {
+            // many reversals, tens of seconds apart
+            assert!(r.momentum_reversals > 20 && r.momentum_time.unwrap() < 100.0, "{r:?}");
+        }
     }
+    assert!(matches!(th.reversals(0.5, 1.0, 100.0, 10, &ode), Err(BandError::TooShort { .. })));
 }
