@@ -263,5 +263,8 @@ fn j_lt_reverses_outside_the_band_and_never_inside() {
             assert!(r.momentum_reversals > 20 && r.momentum_time.unwrap() < 100.0, "{r:?}");
         }
     }
-    assert!(matches!(th.reversals(0.5, 1.0, 100.0, 10, &ode), Err(BandError::TooShort { .. })));
+    assert!(matches!(
+        th.reversals(0.5, 1.0, 100.0, 10, &ode),
+        Err(BandError::TooShort { .. })
+    ));
 }
