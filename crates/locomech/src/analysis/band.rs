@@ -30,6 +30,7 @@
 #![allow(clippy::indexing_slicing)]
 
 use crate::analysis::floquet::{FloquetError, PeriodicOrbit, shoot};
+use crate::analysis::frequency::simpson_mean;
 use crate::dynamics::DynamicsError;
 use crate::ode::{OdeError, OdeOptions, OdeSystem, Sampler, integrate, linspace};
 use crate::param::{InvalidParameter, positive};
@@ -352,6 +353,13 @@ impl Engine {
 const RESONANCE_GAP: f64 = 1e-9;
 
 impl Linear {
+    /// The fast block of `L`: rows and columns `φ, θ̇, φ̇` (at held `J_LT` the forward speed
+    /// does not enter them).
+    fn fast(&self) -> nalgebra::Matrix3<f64> {
+        let idx = [0, 2, 3];
+        nalgebra::Matrix3::from_fn(|r, c| self.matrix[(idx[r], idx[c])])
+    }
+
     /// The periodic response `Y` (`y₁ = Re(Y e^{iωt})`) per unit amplitude.
     fn response(&self, omega: f64) -> Result<Vector4<Complex<f64>>, BandError> {
         if let Some(&r) = self
@@ -702,36 +710,15 @@ impl Theory {
             Start::Response => std::array::from_fn(|i| a_hat * theory.initial[i] * per[i]),
             Start::Rest => [0.0; 4],
         };
-        let drive = self.engine.drive(a_hat, w)?;
-        let shape = shape_system(&self.engine.sys, &drive).ok_or(BandError::FixedAxis)?;
         let period = TAU / w;
-        let per_period = 64;
-        // one block of samples per period (the shared ends repeated)
-        let times: Vec<f64> = (0..periods)
-            .flat_map(|p| linspace(p as f64 * period, (p + 1) as f64 * period, per_period + 1))
-            .collect();
-        let mut sampler = Sampler::<4>::new(times);
-        let sol = integrate(&shape, 0.0, y0, period * periods as f64, ode, &mut sampler)?;
-        let j: Vec<f64> = sampler
-            .samples
+        let ends: Vec<f64> = (1..=periods).map(|p| p as f64 * period).collect();
+        let (blocks, rhs_evals) = self.engine.period_means(a_hat, w, y0, &ends, 64, ode)?;
+        let means: Vec<[f64; 2]> = ends
             .iter()
-            .map(|(t, y)| shape_momentum(&shape, &self.engine.sys, *t, y))
+            .zip(&blocks)
+            .map(|(e, b)| [e - 0.5 * period, b[0]])
             .collect();
-        let means: Vec<[f64; 2]> = j
-            .chunks_exact(per_period + 1)
-            .enumerate()
-            .map(|(p, seg)| [(p as f64 + 0.5) * period, simpson_mean(seg)])
-            .collect();
-        let n = means.len() as f64;
-        let (tm, jm) = (
-            means.iter().map(|m| m[0]).sum::<f64>() / n,
-            means.iter().map(|m| m[1]).sum::<f64>() / n,
-        );
-        let (sxy, sxx) = means.iter().fold((0.0, 0.0), |(sxy, sxx), m| {
-            (sxy + (m[0] - tm) * (m[1] - jm), sxx + (m[0] - tm) * (m[0] - tm))
-        });
-        let slope_hat = sxy / sxx;
-        let rate = slope_hat * u.mass * u.length / (u.time * u.time);
+        let rate = fit(&means).0 * u.mass * u.length / (u.time * u.time);
         Ok(EarlyGrowth {
             omega,
             amplitude,
@@ -741,7 +728,7 @@ impl Theory {
                 Start::Rest => theory.rest_rate,
             } * amplitude
                 * amplitude,
-            rhs_evals: sol.stats.rhs_evals,
+            rhs_evals,
         })
     }
 }
@@ -832,23 +819,9 @@ impl Theory {
     /// [`BandError`] for invalid parameters, a `T` shorter than 100 forcing periods, or a
     /// failed simulation.
     pub fn long_run(&self, omega: f64, amplitude: f64, t_end: f64, ode: &OdeOptions) -> Result<LongRun, BandError> {
-        positive("A", amplitude)?;
-        positive("T", t_end)?;
-        if t_end > crate::system::beanie::MAX_T_END {
-            return Err(InvalidParameter::new("T", t_end, "must not exceed 1e6").into());
-        }
+        let (w, a_hat, t_hat) = self.long_request(omega, amplitude, t_end)?;
         let u = &self.units;
-        let (w, a_hat, t_hat) = (u.omega_hat(omega)?, amplitude / u.length, t_end / u.time);
         let period = TAU / w;
-        if t_hat < 100.0 * period {
-            return Err(BandError::TooShort {
-                t_end,
-                minimum: 100.0 * period * u.time,
-            });
-        }
-        let drive = self.engine.drive(a_hat, w)?;
-        let shape = shape_system(&self.engine.sys, &drive).ok_or(BandError::FixedAxis)?;
-        let per_period = 64;
         let windows = 48;
         // one-period windows ending at log-spaced times, none overlapping the one before
         let mut ends: Vec<f64> = Vec::with_capacity(windows);
@@ -860,22 +833,12 @@ impl Theory {
                 ends.push(end);
             }
         }
-        let times: Vec<f64> = ends
-            .iter()
-            .flat_map(|&end| linspace(end - period, end, per_period + 1))
-            .collect();
-        let mut sampler = Sampler::<4>::new(times);
-        let sol = integrate(&shape, 0.0, [0.0; 4], t_hat, ode, &mut sampler)?;
-        let j: Vec<f64> = sampler
-            .samples
-            .iter()
-            .map(|(t, y)| shape_momentum(&shape, &self.engine.sys, *t, y))
-            .collect();
+        let (blocks, rhs_evals) = self.engine.period_means(a_hat, w, [0.0; 4], &ends, 64, ode)?;
         let j_unit = u.mass * u.length / u.time;
         let points: Vec<[f64; 2]> = ends
             .iter()
-            .zip(j.chunks_exact(per_period + 1))
-            .map(|(&end, seg)| [(end - 0.5 * period) * u.time, simpson_mean(seg) * j_unit])
+            .zip(&blocks)
+            .map(|(&end, b)| [(end - 0.5 * period) * u.time, b[0] * j_unit])
             .collect();
         if points.iter().any(|p| !(p[1] > 0.0 && p[1].is_finite())) {
             return Err(BandError::NoBand {
@@ -896,29 +859,76 @@ impl Theory {
             exponent_se,
             rate: slope / 3.0,
             points,
-            rhs_evals: sol.stats.rhs_evals,
+            rhs_evals,
         })
     }
 }
 
-/// The mean of samples at `n + 1` even spacings over an interval (Simpson's rule, `n` even).
-fn simpson_mean(samples: &[f64]) -> f64 {
-    let n = samples.len().saturating_sub(1);
-    let sum: f64 = samples
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let w = if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            w * v
-        })
-        .sum();
-    sum / (3.0 * n as f64)
+impl Theory {
+    /// A long run's frequency, amplitude and final time in the beanie's units, checked: `A`
+    /// positive, `T` at most [`crate::system::beanie::MAX_T_END`] and at least 100 periods.
+    fn long_request(&self, omega: f64, amplitude: f64, t_end: f64) -> Result<(f64, f64, f64), BandError> {
+        positive("A", amplitude)?;
+        positive("T", t_end)?;
+        if t_end > crate::system::beanie::MAX_T_END {
+            return Err(InvalidParameter::new("T", t_end, "must not exceed 1e6").into());
+        }
+        let u = &self.units;
+        let (w, t_hat) = (u.omega_hat(omega)?, t_end / u.time);
+        let period = TAU / w;
+        if t_hat < 100.0 * period {
+            return Err(BandError::TooShort {
+                t_end,
+                minimum: 100.0 * period * u.time,
+            });
+        }
+        Ok((w, amplitude / u.length, t_hat))
+    }
+}
+
+impl Engine {
+    /// A run of the [`Shape`] equations at amplitude `a` and frequency `omega` from `y0` at
+    /// `t = 0`, averaged over the forcing period ending at each of `ends` (increasing, each at
+    /// least a period after the one before): `[mean J_LT, mean θ̇]` per period (Simpson on
+    /// `intervals` intervals), and the right-hand-side evaluations.
+    ///
+    /// [`Shape`]: crate::system::beanie::Shape
+    fn period_means(
+        &self,
+        a: f64,
+        omega: f64,
+        y0: [f64; 4],
+        ends: &[f64],
+        intervals: usize,
+        ode: &OdeOptions,
+    ) -> Result<(Vec<[f64; 2]>, usize), BandError> {
+        let drive = self.drive(a, omega)?;
+        let shape = shape_system(&self.sys, &drive).ok_or(BandError::FixedAxis)?;
+        let period = TAU / omega;
+        // one block of samples per period (a shared end is repeated)
+        let times: Vec<f64> = ends
+            .iter()
+            .flat_map(|&e| linspace(e - period, e, intervals + 1))
+            .collect();
+        let t_end = ends.last().copied().unwrap_or(period);
+        let mut sampler = Sampler::<4>::new(times);
+        let sol = integrate(&shape, 0.0, y0, t_end, ode, &mut sampler)?;
+        let (mut j, mut th) = (Vec::with_capacity(intervals + 1), Vec::with_capacity(intervals + 1));
+        let means = sampler
+            .samples
+            .chunks_exact(intervals + 1)
+            .map(|block| {
+                j.clear();
+                th.clear();
+                for (t, y) in block {
+                    j.push(shape_momentum(&shape, &self.sys, *t, y));
+                    th.push(y[2]);
+                }
+                [simpson_mean(&j), simpson_mean(&th)]
+            })
+            .collect();
+        Ok((means, sol.stats.rhs_evals))
+    }
 }
 
 impl Theory {
@@ -939,41 +949,15 @@ impl Theory {
         heading_window: usize,
         ode: &OdeOptions,
     ) -> Result<Reversals, BandError> {
-        positive("A", amplitude)?;
-        positive("T", t_end)?;
-        if t_end > crate::system::beanie::MAX_T_END {
-            return Err(InvalidParameter::new("T", t_end, "must not exceed 1e6").into());
-        }
+        let (w, a_hat, t_hat) = self.long_request(omega, amplitude, t_end)?;
         let u = &self.units;
-        let (w, a_hat, t_hat) = (u.omega_hat(omega)?, amplitude / u.length, t_end / u.time);
         let period = TAU / w;
         let periods = (t_hat / period).floor() as usize;
-        if periods < 100 {
-            return Err(BandError::TooShort {
-                t_end,
-                minimum: 100.0 * period * u.time,
-            });
-        }
-        let drive = self.engine.drive(a_hat, w)?;
-        let shape = shape_system(&self.engine.sys, &drive).ok_or(BandError::FixedAxis)?;
-        let per_period = 16;
-        let times: Vec<f64> = (0..periods)
-            .flat_map(|p| linspace(p as f64 * period, (p + 1) as f64 * period, per_period + 1))
-            .collect();
-        let mut sampler = Sampler::<4>::new(times);
-        let sol = integrate(&shape, 0.0, [0.0; 4], periods as f64 * period, ode, &mut sampler)?;
+        let ends: Vec<f64> = (1..=periods).map(|p| p as f64 * period).collect();
+        let (blocks, rhs_evals) = self.engine.period_means(a_hat, w, [0.0; 4], &ends, 16, ode)?;
         let skip = 10;
-        let mut j_means = Vec::with_capacity(periods);
-        let mut rates = Vec::with_capacity(periods);
-        for seg in sampler.samples.chunks_exact(per_period + 1).skip(skip) {
-            let j: Vec<f64> = seg
-                .iter()
-                .map(|(t, y)| shape_momentum(&shape, &self.engine.sys, *t, y))
-                .collect();
-            let th: Vec<f64> = seg.iter().map(|(_, y)| y[2]).collect();
-            j_means.push(simpson_mean(&j));
-            rates.push(simpson_mean(&th));
-        }
+        let j_means: Vec<f64> = blocks.iter().skip(skip).map(|b| b[0]).collect();
+        let rates: Vec<f64> = blocks.iter().skip(skip).map(|b| b[1]).collect();
         let window = heading_window.max(1);
         let smooth: Vec<f64> = rates
             .chunks(window)
@@ -991,7 +975,7 @@ impl Theory {
             momentum_time: (jc > 0).then(|| span / jc as f64),
             heading_time: (hc > 0).then(|| span / hc as f64),
             final_momentum: j_means.last().map_or(f64::NAN, |j| j * u.mass * u.length / u.time),
-            rhs_evals: sol.stats.rhs_evals,
+            rhs_evals,
         })
     }
 }
@@ -1146,9 +1130,8 @@ impl Theory {
         let j_hat = u.momentum_hat(j_lt)?;
         let lin = self.engine.linearise(j_hat, w).map_err(|e| self.in_caller_units(e))?;
         // the fast block's growth over a period: beyond ~e^300 the period map overflows
-        let idx = [0, 2, 3];
-        let fast = nalgebra::Matrix3::from_fn(|r, c| lin.matrix[(idx[r], idx[c])]);
-        let efolds = fast
+        let efolds = lin
+            .fast()
             .complex_eigenvalues()
             .iter()
             .fold(f64::NEG_INFINITY, |m, z| m.max(z.re))
@@ -1236,10 +1219,8 @@ impl Theory {
             crate::param::finite("J_LT", j_lt)? / (u.mass * u.length / u.time),
         )?;
         let lin = self.engine.linearise(j_hat, 1.0)?;
-        // the fast block: rows and columns φ, θ̇, φ̇ (u does not enter them at frozen J)
-        let idx = [0, 2, 3];
-        let fast = nalgebra::Matrix3::from_fn(|r, c| lin.matrix[(idx[r], idx[c])]);
-        let mut z: Vec<[f64; 2]> = fast
+        let mut z: Vec<[f64; 2]> = lin
+            .fast()
             .complex_eigenvalues()
             .iter()
             .map(|z| [z.re / u.time, z.im / u.time])

@@ -156,22 +156,8 @@ fn window_request<const N: usize>(
 /// intervals of the `n + 1` samples).
 fn window_mean(j_lt: &[f64], rhs_evals: usize, omega: f64, t_end: f64) -> Result<SweepPoint, SimulationError> {
     let n = 3 * WINDOW_SAMPLES_PER_PERIOD;
-    let window = 3.0 * (std::f64::consts::TAU / omega);
-    let h = window / n as f64;
-    let mut acc = 0.0;
-    let mut count = 0;
-    for (i, &j) in j_lt.iter().enumerate() {
-        let weight = if i == 0 || i == n {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
-        acc += weight * j;
-        count += 1;
-    }
-    if count != n + 1 || !acc.is_finite() {
+    let mean = simpson_mean(j_lt);
+    if j_lt.len() != n + 1 || !mean.is_finite() {
         return Err(SimulationError::NotRepresentable {
             quantity: "mean forward momentum",
             t: t_end,
@@ -179,9 +165,29 @@ fn window_mean(j_lt: &[f64], rhs_evals: usize, omega: f64, t_end: f64) -> Result
     }
     Ok(SweepPoint {
         omega,
-        mean_j_lt: acc * h / 3.0 / window,
+        mean_j_lt: mean,
         rhs_evals,
     })
+}
+
+/// The mean of samples at `n + 1` even spacings over an interval (Simpson's rule, `n` even).
+pub(crate) fn simpson_mean(samples: &[f64]) -> f64 {
+    let n = samples.len().saturating_sub(1);
+    let sum: f64 = samples
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            w * v
+        })
+        .sum();
+    sum / (3.0 * n as f64)
 }
 
 /// A frequency sweep of a [`Mechanical`] system on a driven platform: the mean forward momentum
